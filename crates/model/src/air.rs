@@ -80,7 +80,8 @@ impl AirSpring {
     /// Absolute pressure `P(dh) = P0 (V0/V)^n`, Pa.
     #[inline(always)]
     pub fn pressure_pa(&self, dh_m: f64) -> f64 {
-        self.params.p0_pa * (self.params.v0_m3 / self.volume_m3(dh_m)).powf(self.params.polytropic_n)
+        self.params.p0_pa
+            * (self.params.v0_m3 / self.volume_m3(dh_m)).powf(self.params.polytropic_n)
     }
 
     /// Total force `F_air(dh) = (P - Pa) A_e`, N.

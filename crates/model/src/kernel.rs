@@ -190,7 +190,8 @@ impl CarBatch {
     pub fn push(&mut self, car: &CarParams) {
         self.sprung_mass_kg.push(car.sprung_mass_kg);
         self.unsprung_mass_kg.push(car.unsprung_mass_kg);
-        self.spring_stiffness_n_per_m.push(car.spring_stiffness_n_per_m);
+        self.spring_stiffness_n_per_m
+            .push(car.spring_stiffness_n_per_m);
         self.tire_stiffness_n_per_m.push(car.tire_stiffness_n_per_m);
         self.damping_n_s_per_m.push(car.damping_n_s_per_m);
         self.p0_pa.push(car.air.p0_pa);
@@ -249,7 +250,10 @@ impl CarBatch {
         let n = self.len();
         for (name, len) in [
             ("unsprung_mass_kg", self.unsprung_mass_kg.len()),
-            ("spring_stiffness_n_per_m", self.spring_stiffness_n_per_m.len()),
+            (
+                "spring_stiffness_n_per_m",
+                self.spring_stiffness_n_per_m.len(),
+            ),
             ("tire_stiffness_n_per_m", self.tire_stiffness_n_per_m.len()),
             ("damping_n_s_per_m", self.damping_n_s_per_m.len()),
             ("p0_pa", self.p0_pa.len()),
@@ -261,7 +265,10 @@ impl CarBatch {
             ("c_min_n_s_per_m", self.c_min_n_s_per_m.len()),
             ("c_max_n_s_per_m", self.c_max_n_s_per_m.len()),
         ] {
-            assert_eq!(len, n, "CarBatch column {name} has {len} cars, expected {n}");
+            assert_eq!(
+                len, n,
+                "CarBatch column {name} has {len} cars, expected {n}"
+            );
         }
     }
 
@@ -307,9 +314,15 @@ pub fn simulate_car<O: Observer>(
     };
     let per_stage = control == ControlMode::PerStage;
     match (model.spring, model.damper) {
-        (SpringKind::Linear, DamperKind::Passive) => run::<_, _, _, false>(car, linear(), passive(), road, obs),
-        (SpringKind::Linear, DamperKind::Skyhook) if per_stage => run::<_, _, _, true>(car, linear(), sky(), road, obs),
-        (SpringKind::Linear, DamperKind::Skyhook) => run::<_, _, _, false>(car, linear(), sky(), road, obs),
+        (SpringKind::Linear, DamperKind::Passive) => {
+            run::<_, _, _, false>(car, linear(), passive(), road, obs)
+        }
+        (SpringKind::Linear, DamperKind::Skyhook) if per_stage => {
+            run::<_, _, _, true>(car, linear(), sky(), road, obs)
+        }
+        (SpringKind::Linear, DamperKind::Skyhook) => {
+            run::<_, _, _, false>(car, linear(), sky(), road, obs)
+        }
         (SpringKind::Air, damper) => {
             let Some(air) = AirLaw::new(car) else {
                 return LaneOutcome {
@@ -319,7 +332,9 @@ pub fn simulate_car<O: Observer>(
             };
             match damper {
                 DamperKind::Passive => run::<_, _, _, false>(car, air, passive(), road, obs),
-                DamperKind::Skyhook if per_stage => run::<_, _, _, true>(car, air, sky(), road, obs),
+                DamperKind::Skyhook if per_stage => {
+                    run::<_, _, _, true>(car, air, sky(), road, obs)
+                }
                 DamperKind::Skyhook => run::<_, _, _, false>(car, air, sky(), road, obs),
             }
         }
@@ -433,7 +448,12 @@ fn accelerations<S: SpringLaw>(
 
 #[inline(always)]
 fn axpy(y: [f64; 4], h: f64, d: [f64; 4]) -> [f64; 4] {
-    [y[0] + h * d[0], y[1] + h * d[1], y[2] + h * d[2], y[3] + h * d[3]]
+    [
+        y[0] + h * d[0],
+        y[1] + h * d[1],
+        y[2] + h * d[2],
+        y[3] + h * d[3],
+    ]
 }
 
 fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
@@ -474,7 +494,13 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         if k == n {
             break;
         }
-        let stage_c = |y: &[f64; 4]| if PER_STAGE { damper.coefficient(y[1], y[3]).0 } else { c };
+        let stage_c = |y: &[f64; 4]| {
+            if PER_STAGE {
+                damper.coefficient(y[1], y[3]).0
+            } else {
+                c
+            }
+        };
         let z_h = z[2 * k + 1];
         let z_1 = z[2 * k + 2];
         let d1 = [y[1], as1, y[3], au1];

@@ -40,4 +40,6 @@ pub use params::{
     AirSpringParams, CarParams, ControlMode, DamperKind, ModelKind, SkyhookParams, SpringKind,
     GRAVITY_M_S2,
 };
-pub use road::{Cutoff, Iso8608, Road, RoadClass, RoadProfile, ISO8608_N0_CYCLES_PER_M, SEED_CUTOFF_HZ};
+pub use road::{
+    Cutoff, Iso8608, Road, RoadClass, RoadProfile, ISO8608_N0_CYCLES_PER_M, SEED_CUTOFF_HZ,
+};

@@ -151,7 +151,11 @@ impl Iso8608 {
         let mut z = 0.0;
         for (j, slot) in out.iter_mut().enumerate() {
             let xi: f64 = StandardNormal.sample(&mut rng);
-            z = if j == 0 { sigma * xi } else { phi * z + gain * xi };
+            z = if j == 0 {
+                sigma * xi
+            } else {
+                phi * z + gain * xi
+            };
             *slot = z;
         }
     }
