@@ -1,1 +1,2 @@
+//! The `sweep` command-line tool.
 fn main() {}

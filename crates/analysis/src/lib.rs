@@ -1,1 +1,36 @@
-//! stub
+//! Analysis of quarter-car runs: streaming metric accumulators, Ogata step
+//! characteristics, and linear analysis with faer (modes, frequency response, exact
+//! responses, stationary RMS from the Lyapunov equation).
+//!
+//! The crate knows nothing of YAML: it turns what the kernel observes into numbers.
+//!
+//! # Example
+//!
+//! ```
+//! use quarter_sweep_analysis::{LinearQuarterCar, MetricAccumulator, MetricConfig, StepTarget};
+//! use quarter_sweep_model::{simulate_car, CarParams, ControlMode, ModelKind, Road};
+//!
+//! let car = CarParams::default();
+//! let road = Road::Step { amplitude_m: 0.05, t0_s: 0.0 }.profile(1e-3, 10_000);
+//! let config = MetricConfig {
+//!     warmup_steps: 0,
+//!     step: Some(StepTarget { t0_s: 0.0, final_value_m: 0.05 }),
+//! };
+//! let mut acc = MetricAccumulator::new(&config);
+//! let outcome = simulate_car(&car, ModelKind::LINEAR_PASSIVE, &road, ControlMode::PerStep, &mut acc);
+//! assert!(outcome.status.is_ok());
+//! let metrics = acc.finish().unwrap();
+//! let overshoot = metrics.step.unwrap().overshoot_pct.unwrap();
+//! // The body mode of the seed car (0.78 Hz) is damped at about 10 %.
+//! let body = LinearQuarterCar::linear(&car).modes().unwrap()[0];
+//! assert!((body.damping_ratio - 0.10).abs() < 0.02);
+//! // Its x_s step response overshoots by about 76 % (the damper zero adds to it).
+//! assert!(overshoot > 60.0 && overshoot < 90.0);
+//! ```
+#![deny(missing_docs)]
+
+mod linear;
+mod metrics;
+
+pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
+pub use metrics::{MetricAccumulator, MetricConfig, Metrics, StepCharacteristics, StepTarget};

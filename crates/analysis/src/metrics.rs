@@ -1,0 +1,226 @@
+//! Streaming metric accumulators (seed eqs. 14-16 plus peaks and step characteristics).
+//!
+//! Fed at every step point `t_k = k dt` by the kernel; RMS and peak metrics use only
+//! `k >= warmup_steps`, i.e. `t_k` in `[warmup_s, duration_s]`:
+//!
+//! - `rms_acc_m_s2 = sqrt(mean(a_s^2))` (seed eq. 14), `a_s` the right-hand side at `t_k`;
+//! - `rms_disp_m = sqrt(mean(x_s^2))` (seed eq. 15);
+//! - `rms_tire_force_n = sqrt(mean((k_u (x_u - z))^2))` (seed eq. 16);
+//! - `peak_acc_m_s2 = max |a_s|`; `rms_travel_m`, `max_travel_m = max |x_s - x_u|`.
+//!
+//! Step characteristics follow Ogata (the seed's ref. [16]) on `y = x_s / amplitude` from
+//! the step time `t0` on, over the whole run (not only after warm-up), with crossings
+//! interpolated linearly between step points:
+//!
+//! - delay time: first `y >= 0.5`; rise time: first `y >= 1` (0-100 %, for underdamped
+//!   responses) and `t(y >= 0.9) - t(y >= 0.1)` (10-90 %);
+//! - peak time: time of the maximum of `y` (the first peak for the responses studied
+//!   here); overshoot `100 (y_max - 1)` %, 0 when `y` never exceeds 1;
+//! - settling time: when `y` last enters the band `|y - 1| <= 0.02` for good; missing
+//!   if it is outside the band at the end of the run.
+//!
+//! A metric that does not apply or was never reached is `None`, never NaN.
+
+use quarter_sweep_model::{Observer, Sample};
+
+/// What the accumulator measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricConfig {
+    /// First step index that counts for RMS and peak metrics.
+    pub warmup_steps: usize,
+    /// Step input to characterise, for step roads.
+    pub step: Option<StepTarget>,
+}
+
+/// The step input whose response is characterised.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepTarget {
+    /// Time of the step, s.
+    pub t0_s: f64,
+    /// Final value of the response (the step amplitude), m. Must be non-zero.
+    pub final_value_m: f64,
+}
+
+/// Scalar metrics of one run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics {
+    /// RMS sprung-mass acceleration, m/s^2.
+    pub rms_acc_m_s2: f64,
+    /// RMS sprung-mass displacement, m.
+    pub rms_disp_m: f64,
+    /// RMS dynamic tire force, N.
+    pub rms_tire_force_n: f64,
+    /// Peak |a_s|, m/s^2.
+    pub peak_acc_m_s2: f64,
+    /// RMS suspension travel, m.
+    pub rms_travel_m: f64,
+    /// Max |suspension travel|, m.
+    pub max_travel_m: f64,
+    /// Step characteristics, for step roads.
+    pub step: Option<StepCharacteristics>,
+}
+
+/// Ogata's step-response characteristics, times measured from the step.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct StepCharacteristics {
+    /// Time to 50 % of the final value, s.
+    pub delay_time_s: Option<f64>,
+    /// Time to the first crossing of 100 %, s.
+    pub rise_time_s: Option<f64>,
+    /// Time from 10 % to 90 %, s.
+    pub rise_time_10_90_s: Option<f64>,
+    /// Time of the maximum, s.
+    pub peak_time_s: Option<f64>,
+    /// Maximum overshoot, % of the final value.
+    pub overshoot_pct: Option<f64>,
+    /// 2 % settling time, s.
+    pub settling_time_s: Option<f64>,
+}
+
+/// Accumulates [`Metrics`] as an [`Observer`], without storing the time series.
+#[derive(Clone, Debug)]
+pub struct MetricAccumulator {
+    warmup_steps: usize,
+    count: u64,
+    sum_acc2: f64,
+    sum_disp2: f64,
+    sum_tire2: f64,
+    sum_travel2: f64,
+    peak_acc: f64,
+    max_travel: f64,
+    step: Option<StepTracker>,
+}
+
+impl MetricAccumulator {
+    /// A fresh accumulator.
+    pub fn new(config: &MetricConfig) -> Self {
+        Self {
+            warmup_steps: config.warmup_steps,
+            count: 0,
+            sum_acc2: 0.0,
+            sum_disp2: 0.0,
+            sum_tire2: 0.0,
+            sum_travel2: 0.0,
+            peak_acc: 0.0,
+            max_travel: 0.0,
+            step: config.step.map(StepTracker::new),
+        }
+    }
+
+    /// The metrics so far; `None` if no sample was inside the window.
+    pub fn finish(&self) -> Option<Metrics> {
+        if self.count == 0 {
+            return None;
+        }
+        let n = self.count as f64;
+        Some(Metrics {
+            rms_acc_m_s2: (self.sum_acc2 / n).sqrt(),
+            rms_disp_m: (self.sum_disp2 / n).sqrt(),
+            rms_tire_force_n: (self.sum_tire2 / n).sqrt(),
+            peak_acc_m_s2: self.peak_acc,
+            rms_travel_m: (self.sum_travel2 / n).sqrt(),
+            max_travel_m: self.max_travel,
+            step: self.step.as_ref().map(StepTracker::finish),
+        })
+    }
+}
+
+impl Observer for MetricAccumulator {
+    #[inline(always)]
+    fn observe(&mut self, s: &Sample) {
+        if let Some(step) = &mut self.step {
+            step.observe(s.t_s, s.x_s_m);
+        }
+        if s.step < self.warmup_steps {
+            return;
+        }
+        self.count += 1;
+        self.sum_acc2 += s.a_s_m_s2 * s.a_s_m_s2;
+        self.sum_disp2 += s.x_s_m * s.x_s_m;
+        self.sum_tire2 += s.tire_force_n * s.tire_force_n;
+        self.sum_travel2 += s.travel_m * s.travel_m;
+        self.peak_acc = self.peak_acc.max(s.a_s_m_s2.abs());
+        self.max_travel = self.max_travel.max(s.travel_m.abs());
+    }
+}
+
+const LEVELS: [f64; 4] = [0.1, 0.5, 0.9, 1.0];
+const BAND: f64 = 0.02;
+
+#[derive(Clone, Debug)]
+struct StepTracker {
+    target: StepTarget,
+    prev: Option<(f64, f64)>,
+    crossings: [Option<f64>; 4],
+    peak: Option<(f64, f64)>,
+    entered_band_s: Option<f64>,
+    outside: bool,
+}
+
+impl StepTracker {
+    fn new(target: StepTarget) -> Self {
+        Self {
+            target,
+            prev: None,
+            crossings: [None; 4],
+            peak: None,
+            entered_band_s: None,
+            outside: true,
+        }
+    }
+
+    #[inline(always)]
+    fn observe(&mut self, t_s: f64, x_m: f64) {
+        if t_s < self.target.t0_s {
+            return;
+        }
+        let t = t_s - self.target.t0_s;
+        let y = x_m / self.target.final_value_m;
+        let outside = (y - 1.0).abs() > BAND;
+        match self.prev {
+            None => {
+                for (slot, level) in self.crossings.iter_mut().zip(LEVELS) {
+                    if y >= level {
+                        *slot = Some(t);
+                    }
+                }
+                if !outside {
+                    self.entered_band_s = Some(t);
+                }
+            }
+            Some((tp, yp)) => {
+                let cross = |level: f64| tp + (level - yp) / (y - yp) * (t - tp);
+                for (slot, level) in self.crossings.iter_mut().zip(LEVELS) {
+                    if slot.is_none() && y >= level {
+                        *slot = Some(cross(level));
+                    }
+                }
+                if self.outside && !outside {
+                    let edge = if yp > 1.0 { 1.0 + BAND } else { 1.0 - BAND };
+                    self.entered_band_s = Some(cross(edge));
+                }
+            }
+        }
+        if self.peak.is_none_or(|(_, yp)| y > yp) {
+            self.peak = Some((t, y));
+        }
+        self.outside = outside;
+        self.prev = Some((t, y));
+    }
+
+    fn finish(&self) -> StepCharacteristics {
+        let [t10, t50, t90, t100] = self.crossings;
+        StepCharacteristics {
+            delay_time_s: t50,
+            rise_time_s: t100,
+            rise_time_10_90_s: t10.zip(t90).map(|(a, b)| b - a),
+            peak_time_s: self.peak.map(|(t, _)| t),
+            overshoot_pct: self.peak.map(|(_, y)| (100.0 * (y - 1.0)).max(0.0)),
+            settling_time_s: if self.outside {
+                None
+            } else {
+                self.entered_band_s
+            },
+        }
+    }
+}
