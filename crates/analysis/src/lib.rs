@@ -30,7 +30,12 @@
 #![deny(missing_docs)]
 
 mod linear;
+mod output;
 mod metrics;
 
 pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
 pub use metrics::{MetricAccumulator, MetricConfig, Metrics, StepCharacteristics, StepTarget};
+pub use output::{
+    temp_path_for, timeseries_batch, timeseries_schema, writer_properties, AtomicParquetWriter,
+    OutputError, ResultRow, ResultsSchema, ROW_GROUP_ROWS,
+};

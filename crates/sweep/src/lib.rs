@@ -1,1 +1,44 @@
-//! stub
+//! The sweep engine: YAML spec -> checked [`Spec`] -> [`Plan`] of runs -> batches on a
+//! rayon pool -> rows -> Parquet.
+//!
+//! # Example
+//!
+//! ```
+//! use quarter_sweep::{Plan, RunOptions, Spec};
+//!
+//! let yaml = "
+//! simulation: {dt_s: 0.001, duration_s: 2.0, warmup_s: 0.5}
+//! air_spring: {p0_pa: [0.6e6, 0.7e6]}
+//! models: [linear_passive, air_passive]
+//! roads:
+//!   - step: {amplitude_m: 0.05}
+//! ";
+//! let spec = Spec::parse("inline.yaml", yaml.as_bytes()).unwrap();
+//! let plan = Plan::new(spec);
+//! // p0_pa multiplies only the air spring: 1 linear run + 2 air runs.
+//! assert_eq!(plan.total_runs(), 3);
+//! let out = std::env::temp_dir().join(format!("qs-doc-{}", std::process::id()));
+//! let opts = RunOptions { out_dir: out.clone(), threads: 1, batch_size: 64, progress: false };
+//! let summary = quarter_sweep::run(&plan, &opts).unwrap();
+//! assert_eq!(summary.status_counts[0], ("ok", 3));
+//! assert!(out.join("results.parquet").exists());
+//! # std::fs::remove_dir_all(out).unwrap();
+//! ```
+#![deny(missing_docs)]
+
+mod check;
+mod error;
+mod exec;
+mod param;
+mod plan;
+mod spec;
+
+pub use check::{check_report, estimate_car_steps_per_s};
+pub use error::{Loc, RunError, SpecError};
+pub use exec::{run, RunOptions, RunSummary, DEFAULT_BATCH_SIZE, TOOL_VERSION};
+pub use param::Param;
+pub use plan::{Batch, Group, Plan};
+pub use spec::{
+    road_seed, Applies, Axis, RecordFilter, RoadCase, Simulation, Spec, MAX_RUNS,
+    RK4_STABILITY_LIMIT,
+};

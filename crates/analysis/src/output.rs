@@ -1,0 +1,367 @@
+//! Parquet output: the results table (one row per run) and the long-format time series,
+//! written in row groups as the sweep goes and published atomically.
+//!
+//! Results columns (DESIGN.md section 3): `run_id` (u64), `model`, `spring`, `damper`,
+//! `road`, `road_class` (dictionary-encoded strings), `speed_mps`, `replicate`, one f64
+//! column per swept parameter under its spec key, `status`, then the metrics (f64, null
+//! when the run's status is not `ok` or the metric does not apply).
+//!
+//! A file is written to a temporary path outside the dataset directory, fsynced and then
+//! renamed into place, so a reader never sees a partial file.
+
+use arrow_array::builder::{
+    BooleanBuilder, Float64Builder, StringDictionaryBuilder, UInt32Builder, UInt64Builder,
+};
+use arrow_array::types::Int32Type;
+use arrow_array::{ArrayRef, RecordBatch};
+use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use parquet::arrow::ArrowWriter;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use quarter_sweep_model::{LaneStatus, ModelKind, Sample};
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crate::Metrics;
+
+/// Rows per Parquet row group: bounds the writer's memory.
+pub const ROW_GROUP_ROWS: usize = 65_536;
+
+/// Errors while writing output.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file-system operation failed.
+    #[error("{op} {path}: {source}")]
+    Io {
+        /// What was attempted.
+        op: &'static str,
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The Parquet writer failed.
+    #[error("writing Parquet {path}: {source}")]
+    Parquet {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: parquet::errors::ParquetError,
+    },
+    /// Building an Arrow batch failed (a bug: the columns are built together).
+    #[error("building an Arrow batch for {path}: {source}")]
+    Arrow {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: arrow_schema::ArrowError,
+    },
+}
+
+/// One row of the results table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResultRow {
+    /// Stable run identifier.
+    pub run_id: u64,
+    /// The model.
+    pub model: ModelKind,
+    /// Road kind: `step`, `bump`, `sine` or `iso8608`.
+    pub road: &'static str,
+    /// ISO 8608 class letter, when given by class.
+    pub road_class: Option<&'static str>,
+    /// Vehicle speed, m/s, for bump and iso8608 roads.
+    pub speed_mps: Option<f64>,
+    /// Replicate index of a random road.
+    pub replicate: Option<u32>,
+    /// Values of the swept parameters, in [`ResultsSchema::param_columns`] order; `None`
+    /// where a parameter does not apply to the run.
+    pub params: Vec<Option<f64>>,
+    /// Health of the run.
+    pub status: LaneStatus,
+    /// Metrics, for `ok` runs.
+    pub metrics: Option<Metrics>,
+}
+
+/// The dynamic part of the results schema: which swept parameters get columns.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ResultsSchema {
+    /// Column names of the swept parameters (their spec keys).
+    pub param_columns: Vec<String>,
+}
+
+const METRIC_COLUMNS: [&str; 12] = [
+    "rms_acc_m_s2",
+    "rms_disp_m",
+    "rms_tire_force_n",
+    "peak_acc_m_s2",
+    "rms_travel_m",
+    "max_travel_m",
+    "delay_time_s",
+    "rise_time_s",
+    "rise_time_10_90_s",
+    "peak_time_s",
+    "overshoot_pct",
+    "settling_time_s",
+];
+
+fn dict() -> DataType {
+    DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
+}
+
+impl ResultsSchema {
+    /// The Arrow schema of the results table.
+    pub fn arrow_schema(&self) -> SchemaRef {
+        let mut fields = vec![
+            Field::new("run_id", DataType::UInt64, false),
+            Field::new("model", dict(), false),
+            Field::new("spring", dict(), false),
+            Field::new("damper", dict(), false),
+            Field::new("road", dict(), false),
+            Field::new("road_class", dict(), true),
+            Field::new("speed_mps", DataType::Float64, true),
+            Field::new("replicate", DataType::UInt32, true),
+        ];
+        fields.extend(
+            self.param_columns
+                .iter()
+                .map(|c| Field::new(c, DataType::Float64, true)),
+        );
+        fields.push(Field::new("status", dict(), false));
+        fields.extend(
+            METRIC_COLUMNS
+                .iter()
+                .map(|c| Field::new(*c, DataType::Float64, true)),
+        );
+        Arc::new(Schema::new(fields))
+    }
+
+    /// Builds one record batch from rows.
+    pub fn record_batch(&self, rows: &[ResultRow]) -> Result<RecordBatch, arrow_schema::ArrowError> {
+        let n = rows.len();
+        let mut run_id = UInt64Builder::with_capacity(n);
+        let mut strings: Vec<StringDictionaryBuilder<Int32Type>> =
+            (0..6).map(|_| StringDictionaryBuilder::new()).collect();
+        let mut speed = Float64Builder::with_capacity(n);
+        let mut replicate = UInt32Builder::with_capacity(n);
+        let mut params: Vec<Float64Builder> = self
+            .param_columns
+            .iter()
+            .map(|_| Float64Builder::with_capacity(n))
+            .collect();
+        let mut metrics: Vec<Float64Builder> = METRIC_COLUMNS
+            .iter()
+            .map(|_| Float64Builder::with_capacity(n))
+            .collect();
+        for row in rows {
+            run_id.append_value(row.run_id);
+            strings[0].append_value(row.model.name());
+            strings[1].append_value(row.model.spring_name());
+            strings[2].append_value(row.model.damper_name());
+            strings[3].append_value(row.road);
+            strings[4].append_option(row.road_class);
+            strings[5].append_value(row.status.name());
+            speed.append_option(row.speed_mps);
+            replicate.append_option(row.replicate);
+            assert_eq!(row.params.len(), params.len(), "row {} params", row.run_id);
+            for (b, v) in params.iter_mut().zip(&row.params) {
+                b.append_option(*v);
+            }
+            let values = metric_values(row.metrics.as_ref());
+            for (b, v) in metrics.iter_mut().zip(values) {
+                b.append_option(v);
+            }
+        }
+        let mut strings = strings.into_iter().map(|mut b| Arc::new(b.finish()) as ArrayRef);
+        let mut columns: Vec<ArrayRef> = vec![Arc::new(run_id.finish())];
+        columns.extend(strings.by_ref().take(5));
+        columns.push(Arc::new(speed.finish()));
+        columns.push(Arc::new(replicate.finish()));
+        columns.extend(params.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+        columns.extend(strings);
+        columns.extend(metrics.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+        RecordBatch::try_new(self.arrow_schema(), columns)
+    }
+}
+
+fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 12] {
+    let Some(m) = m else { return [None; 12] };
+    let s = m.step.unwrap_or_default();
+    [
+        Some(m.rms_acc_m_s2),
+        Some(m.rms_disp_m),
+        Some(m.rms_tire_force_n),
+        Some(m.peak_acc_m_s2),
+        Some(m.rms_travel_m),
+        Some(m.max_travel_m),
+        s.delay_time_s,
+        s.rise_time_s,
+        s.rise_time_10_90_s,
+        s.peak_time_s,
+        s.overshoot_pct,
+        s.settling_time_s,
+    ]
+}
+
+/// The Arrow schema of the time-series table (long format).
+pub fn timeseries_schema() -> SchemaRef {
+    let f = |n: &str| Field::new(n, DataType::Float64, false);
+    Arc::new(Schema::new(vec![
+        Field::new("run_id", DataType::UInt64, false),
+        f("t_s"),
+        f("x_s_m"),
+        f("x_u_m"),
+        f("v_s_m_s"),
+        f("v_u_m_s"),
+        f("a_s_m_s2"),
+        f("z_m"),
+        f("tire_force_n"),
+        Field::new("valve_on", DataType::Boolean, false),
+    ]))
+}
+
+/// Builds a time-series record batch for one run's samples.
+pub fn timeseries_batch(run_id: u64, samples: &[Sample]) -> Result<RecordBatch, arrow_schema::ArrowError> {
+    let n = samples.len();
+    let mut id = UInt64Builder::with_capacity(n);
+    let mut cols: Vec<Float64Builder> = (0..8).map(|_| Float64Builder::with_capacity(n)).collect();
+    let mut valve = BooleanBuilder::with_capacity(n);
+    for s in samples {
+        id.append_value(run_id);
+        for (b, v) in cols.iter_mut().zip([
+            s.t_s,
+            s.x_s_m,
+            s.x_u_m,
+            s.v_s_m_s,
+            s.v_u_m_s,
+            s.a_s_m_s2,
+            s.z_m,
+            s.tire_force_n,
+        ]) {
+            b.append_value(v);
+        }
+        valve.append_value(s.valve_on);
+    }
+    let mut columns: Vec<ArrayRef> = vec![Arc::new(id.finish())];
+    columns.extend(cols.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+    columns.push(Arc::new(valve.finish()));
+    RecordBatch::try_new(timeseries_schema(), columns)
+}
+
+/// Writer properties shared by every file: zstd, bounded row groups, footer metadata.
+pub fn writer_properties(metadata: &[(String, String)]) -> WriterProperties {
+    WriterProperties::builder()
+        .set_compression(Compression::ZSTD(ZstdLevel::default()))
+        .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
+        .set_key_value_metadata(Some(
+            metadata
+                .iter()
+                .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+                .collect(),
+        ))
+        .build()
+}
+
+/// A Parquet file being written to a temporary path and published by [`Self::finish`].
+pub struct AtomicParquetWriter {
+    final_path: PathBuf,
+    temp_path: PathBuf,
+    writer: Option<ArrowWriter<File>>,
+}
+
+/// Where the temporary file for `final_path` lives: beside the dataset directory (same
+/// file system), never inside it, so directory readers never pick it up.
+pub fn temp_path_for(final_path: &Path) -> PathBuf {
+    let dir = final_path.parent().unwrap_or(Path::new("."));
+    let dir_name = dir
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let file = final_path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    parent.join(format!(".{dir_name}.{file}.{}.partial", std::process::id()))
+}
+
+impl AtomicParquetWriter {
+    /// Opens the temporary file.
+    pub fn create(
+        final_path: &Path,
+        schema: SchemaRef,
+        metadata: &[(String, String)],
+    ) -> Result<Self, OutputError> {
+        let temp_path = temp_path_for(final_path);
+        let file = File::create(&temp_path).map_err(|source| OutputError::Io {
+            op: "creating",
+            path: temp_path.clone(),
+            source,
+        })?;
+        let writer = ArrowWriter::try_new(file, schema, Some(writer_properties(metadata)))
+            .map_err(|source| OutputError::Parquet {
+                path: temp_path.clone(),
+                source,
+            })?;
+        Ok(Self {
+            final_path: final_path.to_path_buf(),
+            temp_path,
+            writer: Some(writer),
+        })
+    }
+
+    /// Writes a batch (buffered into row groups of [`ROW_GROUP_ROWS`]).
+    pub fn write(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
+        let w = self.writer.as_mut().expect("writer used after finish");
+        w.write(batch).map_err(|source| OutputError::Parquet {
+            path: self.temp_path.clone(),
+            source,
+        })
+    }
+
+    /// Adds footer metadata known only at the end (a run summary).
+    pub fn append_metadata(&mut self, key: &str, value: String) {
+        if let Some(w) = self.writer.as_mut() {
+            w.append_key_value_metadata(KeyValue::new(key.to_string(), value));
+        }
+    }
+
+    /// Closes the file, fsyncs it, renames it into place and fsyncs the directory.
+    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+        let writer = self.writer.take().expect("finish called twice");
+        let file = writer.into_inner().map_err(|source| OutputError::Parquet {
+            path: self.temp_path.clone(),
+            source,
+        })?;
+        file.sync_all().map_err(|source| OutputError::Io {
+            op: "syncing",
+            path: self.temp_path.clone(),
+            source,
+        })?;
+        drop(file);
+        std::fs::rename(&self.temp_path, &self.final_path).map_err(|source| OutputError::Io {
+            op: "renaming into place",
+            path: self.final_path.clone(),
+            source,
+        })?;
+        if let Some(dir) = self.final_path.parent() {
+            if let Ok(d) = File::open(dir) {
+                let _ = d.sync_all();
+            }
+        }
+        Ok(self.final_path.clone())
+    }
+}
+
+impl Drop for AtomicParquetWriter {
+    /// An unfinished writer (an error, or a panic elsewhere) removes its temporary file.
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.temp_path);
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! `sweep check`: what a spec will do, before it runs.
+
+use crate::plan::Plan;
+use quarter_sweep_analysis::LinearQuarterCar;
+use quarter_sweep_model::{
+    AirSpring, AirSpringParams, CarBatch, CarParams, ControlMode, ModelKind, Observer, Road,
+    Sample, SpringKind, GRAVITY_M_S2,
+};
+use std::fmt::Write;
+use std::time::Instant;
+
+struct Sink(f64);
+
+impl Observer for Sink {
+    fn observe(&mut self, s: &Sample) {
+        self.0 += s.a_s_m_s2;
+    }
+}
+
+/// Measures single-thread car-steps per second of `model` on this machine (a short run of
+/// 32 cars x 4000 steps).
+pub fn estimate_car_steps_per_s(model: ModelKind, control: ControlMode) -> f64 {
+    let road = Road::Sine { amplitude_m: 0.02, frequency_hz: 1.5 }.profile(1e-3, 4000);
+    let batch = CarBatch::from_cars(&vec![CarParams::default(); 32]);
+    let started = Instant::now();
+    let lanes = batch.simulate(model, &road, control, |_| Sink(0.0));
+    let elapsed = started.elapsed().as_secs_f64().max(1e-9);
+    std::hint::black_box(lanes);
+    32.0 * 4000.0 / elapsed
+}
+
+/// The text `sweep check` prints.
+pub fn check_report(plan: &Plan, threads: usize) -> String {
+    let spec = &plan.spec;
+    let sim = &spec.simulation;
+    let mut s = String::new();
+    let _ = writeln!(s, "spec {} ({}): valid", spec.file, spec.name);
+    let _ = writeln!(
+        s,
+        "simulation: dt {} s, {} s ({} steps), metrics from {} s, control {}, seed {}",
+        sim.dt_s, sim.duration_s, sim.n_steps, sim.warmup_s, sim.control.name(), sim.seed
+    );
+    let kinds = ["step", "bump", "sine", "iso8608"];
+    let _ = writeln!(s, "\nruns per model and road:");
+    let _ = writeln!(s, "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}", "model", kinds[0], kinds[1], kinds[2], kinds[3], "total");
+    let mut per_model = Vec::new();
+    for &model in &spec.models {
+        let mut row = [0u64; 4];
+        for g in plan.groups.iter().filter(|g| g.model == model) {
+            let k = kinds.iter().position(|k| *k == plan.case(g).kind).unwrap_or(0);
+            row[k] += g.runs;
+        }
+        let total: u64 = row.iter().sum();
+        per_model.push((model, total));
+        let _ = writeln!(s, "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}", model.name(), row[0], row[1], row[2], row[3], total);
+    }
+    let _ = writeln!(
+        s,
+        "total: {} runs on {} road realisations, {:.3e} car-steps",
+        plan.total_runs(),
+        spec.road_cases.len(),
+        plan.total_car_steps() as f64
+    );
+    if !plan.param_columns.is_empty() {
+        let _ = writeln!(s, "swept columns: {}", plan.param_columns.join(", "));
+    }
+    let recorded: u64 = plan.groups.iter().filter(|g| g.record).map(|g| g.runs).sum();
+    if recorded > 0 {
+        let bytes = recorded as f64 * (sim.n_steps as f64 + 1.0) * 81.0;
+        let _ = writeln!(s, "record: {recorded} runs get a time series (about {:.1} MB before compression)", bytes / 1e6);
+    }
+
+    let mut seconds = 0.0;
+    for &(model, runs) in &per_model {
+        let rate = estimate_car_steps_per_s(model, sim.control);
+        seconds += runs as f64 * sim.n_steps as f64 / (rate * threads as f64);
+    }
+    let _ = writeln!(s, "estimated time: {} on {threads} thread(s) (from a short measured run of each model)", human_seconds(seconds));
+
+    if spec.models.iter().any(|m| m.spring == SpringKind::Air) {
+        let _ = writeln!(s, "\nair spring at dh = 0 (F_air(0) carries the static load by assumption, DESIGN.md 1):");
+        let _ = writeln!(
+            s,
+            "  {:>9} {:>9} {:>8} {:>6} {:>7} {:>9} {:>9} {:>6} {:>10} {:>8} {:>17}",
+            "p0_pa", "pa_pa", "v0_m3", "n", "h0_m", "m_s kg", "F_air0 N", "/m_s g", "k_air0 N/m", "f_body", "stroke dh m"
+        );
+        let get = |key: &str| spec.axes.iter().find(|a| a.key == key).map(|a| a.values.clone()).unwrap_or_default();
+        let combos: Vec<(AirSpringParams, f64)> = {
+            let mut v = Vec::new();
+            for &p0 in &get("p0_pa") {
+                for &pa in &get("pa_pa") {
+                    for &v0 in &get("v0_m3") {
+                        for &n in &get("polytropic_n") {
+                            for &h0 in &get("h0_m") {
+                                for &ms in &get("sprung_mass_kg") {
+                                    v.push((AirSpringParams { p0_pa: p0, pa_pa: pa, v0_m3: v0, polytropic_n: n, h0_m: h0 }, ms));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            v
+        };
+        let shown = 12;
+        for (air, ms) in combos.iter().take(shown) {
+            let spring = AirSpring::new(*air);
+            let load = ms * GRAVITY_M_S2;
+            let car = CarParams { sprung_mass_kg: *ms, air: *air, ..CarParams::default() };
+            let f_body = LinearQuarterCar::air_linearised(&car)
+                .modes()
+                .ok()
+                .and_then(|m| m.first().map(|m| format!("{:.3} Hz", m.natural_frequency_hz)))
+                .unwrap_or_else(|| "-".into());
+            let stroke = spring
+                .stroke_m()
+                .map(|(lo, hi)| format!("{lo:+.4}..{hi:+.4}"))
+                .unwrap_or_else(|| "none (k_air(0) <= 0)".into());
+            let _ = writeln!(
+                s,
+                "  {:>9.4e} {:>9.4e} {:>8.4} {:>6.3} {:>7.4} {:>9.1} {:>9.0} {:>6.2} {:>10.0} {:>8} {:>17}",
+                air.p0_pa, air.pa_pa, air.v0_m3, air.polytropic_n, air.h0_m, ms, spring.static_force_n(),
+                spring.static_force_n() / load, spring.stiffness_n_per_m(0.0), f_body, stroke
+            );
+        }
+        if combos.len() > shown {
+            let _ = writeln!(s, "  ... and {} more combinations", combos.len() - shown);
+        }
+    }
+    s
+}
+
+fn human_seconds(s: f64) -> String {
+    if s < 1.0 {
+        "under 1 s".into()
+    } else if s < 120.0 {
+        format!("about {s:.0} s")
+    } else if s < 7200.0 {
+        format!("about {:.0} min", s / 60.0)
+    } else {
+        format!("about {:.1} h", s / 3600.0)
+    }
+}

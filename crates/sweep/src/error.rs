@@ -1,0 +1,120 @@
+//! Errors of spec parsing, validation and sweep execution.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Where in the spec file something is: `file:line:column`, or just `file`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Loc {
+    /// The spec file as given.
+    pub file: String,
+    /// 1-based line, when known.
+    pub line: Option<u64>,
+    /// 1-based column, when known.
+    pub column: Option<u64>,
+}
+
+impl fmt::Display for Loc {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (self.line, self.column) {
+            (Some(l), Some(c)) => write!(f, "{}:{l}:{c}", self.file),
+            (Some(l), None) => write!(f, "{}:{l}", self.file),
+            _ => write!(f, "{}", self.file),
+        }
+    }
+}
+
+/// A spec that cannot be run. Every message names the file, the line and column where
+/// known, the key path, the bad value and what is allowed.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the spec: {source}")]
+    Read {
+        /// The file.
+        file: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not UTF-8.
+    #[error("{loc}: the spec is not valid UTF-8 text (first bad byte here); save it as UTF-8")]
+    NotUtf8 {
+        /// Where the first invalid byte is.
+        loc: Loc,
+    },
+    /// The file holds no YAML document.
+    #[error("{file}: the spec is empty; it needs at least a `roads:` list (see README, Spec reference)")]
+    Empty {
+        /// The file.
+        file: String,
+    },
+    /// The YAML does not parse or does not fit the spec's shape (unknown key, wrong type).
+    #[error("{loc}: {key}{message}")]
+    Yaml {
+        /// Where.
+        loc: Loc,
+        /// The key on that line, as `key `<name>`: `, or empty.
+        key: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value is out of its allowed range.
+    #[error("{loc}: {key} = {value} is not allowed: {allowed}")]
+    Invalid {
+        /// Where.
+        loc: Loc,
+        /// Key path, e.g. `air_spring.p0_pa`.
+        key: String,
+        /// The offending value.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// The sweep is larger than the cap.
+    #[error("{loc}: the sweep has {runs} runs, more than the cap of {cap}; split it with --shard or narrow the grids")]
+    TooLarge {
+        /// Where (the file).
+        loc: Loc,
+        /// Runs in the sweep.
+        runs: u128,
+        /// The cap.
+        cap: u64,
+    },
+}
+
+/// Errors while running a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The spec is bad.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// Writing output failed.
+    #[error(transparent)]
+    Output(#[from] quarter_sweep_analysis::OutputError),
+    /// The output directory could not be created.
+    #[error("creating output directory {path}: {source}")]
+    OutDir {
+        /// The directory.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The thread pool could not be built.
+    #[error("building a pool of {threads} threads: {message}")]
+    Pool {
+        /// Requested threads.
+        threads: usize,
+        /// The cause.
+        message: String,
+    },
+    /// A bad `--shard` value.
+    #[error("--shard {value}: {allowed}")]
+    Shard {
+        /// What was given.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+}

@@ -1,0 +1,225 @@
+//! Running a plan: batches over a rayon pool, rows streamed to Parquet in run order.
+
+use crate::error::RunError;
+use crate::plan::{Batch, Plan};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use quarter_sweep_analysis::{
+    timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricAccumulator, MetricConfig,
+    ResultRow, ResultsSchema, StepTarget,
+};
+use quarter_sweep_model::{CarBatch, LaneStatus, Recorder, Road, Sample};
+use rayon::prelude::*;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Version written into every output footer.
+pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Default cars per batch.
+pub const DEFAULT_BATCH_SIZE: u64 = 64;
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Output directory.
+    pub out_dir: PathBuf,
+    /// Worker threads; 0 means all cores.
+    pub threads: usize,
+    /// Cars per batch (results do not depend on it).
+    pub batch_size: u64,
+    /// Show a progress bar (it also hides itself when stderr is not a terminal).
+    pub progress: bool,
+}
+
+/// What a finished sweep did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    /// Runs simulated.
+    pub runs: u64,
+    /// Runs per status, in the order ok, stroke_exceeded, diverged.
+    pub status_counts: Vec<(&'static str, u64)>,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Car-steps simulated.
+    pub car_steps: u128,
+    /// Threads used.
+    pub threads: usize,
+    /// The results file.
+    pub results_path: PathBuf,
+    /// The time-series file, if any run was recorded.
+    pub timeseries_path: Option<PathBuf>,
+}
+
+impl RunSummary {
+    /// Car-steps per second of wall time.
+    pub fn car_steps_per_s(&self) -> f64 {
+        self.car_steps as f64 / self.wall_s.max(1e-9)
+    }
+
+    /// The summary as a small JSON object (stored in the results footer).
+    pub fn to_json(&self) -> String {
+        let counts: Vec<String> = self.status_counts.iter().map(|(k, v)| format!("\"{k}\": {v}")).collect();
+        format!(
+            "{{\"runs\": {}, \"status\": {{{}}}, \"wall_s\": {:.3}, \"car_steps\": {}, \"car_steps_per_s\": {:.4e}, \"threads\": {}}}",
+            self.runs,
+            counts.join(", "),
+            self.wall_s,
+            self.car_steps,
+            self.car_steps_per_s(),
+            self.threads
+        )
+    }
+}
+
+/// Output of one batch.
+struct BatchOutput {
+    rows: Vec<ResultRow>,
+    series: Vec<(u64, Vec<Sample>)>,
+}
+
+/// Simulates one batch: one road realisation shared by all its cars.
+fn run_batch(plan: &Plan, batch: &Batch) -> BatchOutput {
+    let group = &plan.groups[batch.group];
+    let case = plan.case(group);
+    let sim = &plan.spec.simulation;
+    let profile = case.road.profile(sim.dt_s, sim.n_steps);
+    let config = MetricConfig {
+        warmup_steps: sim.warmup_steps,
+        step: match case.road {
+            Road::Step { amplitude_m, t0_s } => Some(StepTarget { t0_s, final_value_m: amplitude_m }),
+            _ => None,
+        },
+    };
+    let cars: Vec<_> = (batch.start..batch.start + batch.len).map(|i| plan.car(group, i)).collect();
+    let lanes = CarBatch::from_cars(&cars).simulate(group.model, &profile, sim.control, |_| {
+        (MetricAccumulator::new(&config), group.record.then(|| Recorder::with_steps(sim.n_steps)))
+    });
+    let mut rows = Vec::with_capacity(cars.len());
+    let mut series = Vec::new();
+    for (i, (car, (outcome, (metrics, recorder)))) in cars.iter().zip(lanes).enumerate() {
+        let run_id = group.first_run_id + batch.start + i as u64;
+        rows.push(ResultRow {
+            run_id,
+            model: group.model,
+            road: case.kind,
+            road_class: case.class.map(|c| c.letter()),
+            speed_mps: case.speed_mps,
+            replicate: case.replicate,
+            params: plan.param_values(group, car),
+            status: outcome.status,
+            metrics: if outcome.status.is_ok() { metrics.finish() } else { None },
+        });
+        if let Some(rec) = recorder {
+            series.push((run_id, rec.samples));
+        }
+    }
+    BatchOutput { rows, series }
+}
+
+/// Runs per wave: results of a wave are collected, then written in run order.
+const WAVE_RUNS: u64 = 16_384;
+
+/// Runs the plan and writes `results.parquet` (and `timeseries.parquet`) into
+/// `opts.out_dir`. Files appear only when complete.
+pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    let threads = if opts.threads == 0 {
+        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+    } else {
+        opts.threads
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| RunError::Pool { threads, message: e.to_string() })?;
+    std::fs::create_dir_all(&opts.out_dir).map_err(|source| RunError::OutDir { path: opts.out_dir.clone(), source })?;
+    let metadata = vec![
+        ("quarter_sweep.spec".to_string(), plan.spec.text.clone()),
+        ("quarter_sweep.spec_file".to_string(), plan.spec.file.clone()),
+        ("quarter_sweep.version".to_string(), TOOL_VERSION.to_string()),
+    ];
+    let schema = ResultsSchema { param_columns: plan.param_columns.clone() };
+    let results_path = opts.out_dir.join("results.parquet");
+    let mut results = AtomicParquetWriter::create(&results_path, schema.arrow_schema(), &metadata)?;
+    let any_record = plan.groups.iter().any(|g| g.record);
+    let ts_path = opts.out_dir.join("timeseries.parquet");
+    let mut series_writer = if any_record {
+        Some(AtomicParquetWriter::create(&ts_path, timeseries_schema(), &metadata)?)
+    } else {
+        None
+    };
+
+    let total = plan.total_runs();
+    let bar = if opts.progress {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs ({per_sec}, ETA {eta})")
+            .expect("valid template"),
+    );
+
+    let started = Instant::now();
+    let batches = plan.batches(opts.batch_size);
+    let mut counts = [0u64; 3];
+    let mut wave_start = 0;
+    while wave_start < batches.len() {
+        let mut wave_end = wave_start;
+        let mut runs = 0;
+        while wave_end < batches.len() && (runs < WAVE_RUNS || wave_end == wave_start) {
+            runs += batches[wave_end].len;
+            wave_end += 1;
+        }
+        let outputs: Vec<BatchOutput> = pool.install(|| {
+            batches[wave_start..wave_end]
+                .par_iter()
+                .map(|b| {
+                    let out = run_batch(plan, b);
+                    bar.inc(b.len);
+                    out
+                })
+                .collect()
+        });
+        for out in outputs {
+            for row in &out.rows {
+                counts[match row.status {
+                    LaneStatus::Ok => 0,
+                    LaneStatus::StrokeExceeded => 1,
+                    LaneStatus::Diverged => 2,
+                }] += 1;
+            }
+            let batch = schema.record_batch(&out.rows).map_err(|source| quarter_sweep_analysis::OutputError::Arrow {
+                path: results_path.clone(),
+                source,
+            })?;
+            results.write(&batch)?;
+            if let Some(w) = series_writer.as_mut() {
+                for (run_id, samples) in &out.series {
+                    let b = timeseries_batch(*run_id, samples).map_err(|source| quarter_sweep_analysis::OutputError::Arrow {
+                        path: ts_path.clone(),
+                        source,
+                    })?;
+                    w.write(&b)?;
+                }
+            }
+        }
+        wave_start = wave_end;
+    }
+    bar.finish_and_clear();
+    let summary = RunSummary {
+        runs: total,
+        status_counts: vec![("ok", counts[0]), ("stroke_exceeded", counts[1]), ("diverged", counts[2])],
+        wall_s: started.elapsed().as_secs_f64(),
+        car_steps: plan.total_car_steps(),
+        threads,
+        results_path: results_path.clone(),
+        timeseries_path: series_writer.as_ref().map(|_| ts_path.clone()),
+    };
+    results.append_metadata("quarter_sweep.summary", summary.to_json());
+    if let Some(mut w) = series_writer {
+        w.append_metadata("quarter_sweep.summary", summary.to_json());
+        w.finish()?;
+    }
+    results.finish()?;
+    Ok(summary)
+}

@@ -1,0 +1,148 @@
+//! A numeric parameter in a spec: a scalar, a list, or an inclusive grid.
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
+use std::fmt;
+
+/// A numeric parameter: `0.7e6`, `[0.1, 0.2]` or `{start: a, stop: b, steps: n}`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Param {
+    /// One value.
+    Scalar(f64),
+    /// Explicit values, in order.
+    List(Vec<f64>),
+    /// `start + i (stop - start) / (steps - 1)`, `i = 0..steps`, inclusive of both ends.
+    Grid {
+        /// First value.
+        start: f64,
+        /// Last value.
+        stop: f64,
+        /// Number of values (>= 1; 1 only when start == stop).
+        steps: u64,
+    },
+}
+
+impl Param {
+    /// Number of values, without expanding.
+    pub fn len(&self) -> u64 {
+        match self {
+            Param::Scalar(_) => 1,
+            Param::List(v) => v.len() as u64,
+            Param::Grid { steps, .. } => *steps,
+        }
+    }
+
+    /// Whether there are no values (an empty list or a zero-step grid).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Expands to the values. The grid computes `start + i * step` for each `i`, never
+    /// accumulating a float step, and ends exactly at `stop`.
+    pub fn values(&self) -> Vec<f64> {
+        match self {
+            Param::Scalar(v) => vec![*v],
+            Param::List(v) => v.clone(),
+            Param::Grid { start, stop, steps } => {
+                let n = *steps;
+                (0..n)
+                    .map(|i| {
+                        if i + 1 == n {
+                            *stop
+                        } else {
+                            start + i as f64 * (stop - start) / (n - 1) as f64
+                        }
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Param {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(ParamVisitor)
+    }
+}
+
+struct ParamVisitor;
+
+impl<'de> Visitor<'de> for ParamVisitor {
+    type Value = Param;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number, a list of numbers, or a grid {start, stop, steps}")
+    }
+
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Param, E> {
+        Ok(Param::Scalar(v))
+    }
+
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Param, E> {
+        Ok(Param::Scalar(v as f64))
+    }
+
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Param, E> {
+        Ok(Param::Scalar(v as f64))
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Param, A::Error> {
+        let mut values = Vec::new();
+        while let Some(v) = seq.next_element::<f64>()? {
+            values.push(v);
+        }
+        Ok(Param::List(values))
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Param, A::Error> {
+        let (mut start, mut stop, mut steps) = (None, None, None);
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "start" => start = Some(map.next_value::<f64>()?),
+                "stop" => stop = Some(map.next_value::<f64>()?),
+                "steps" => steps = Some(map.next_value::<u64>()?),
+                other => {
+                    return Err(de::Error::custom(format!(
+                        "unknown grid key `{other}`; a grid has exactly start, stop and steps"
+                    )))
+                }
+            }
+        }
+        match (start, stop, steps) {
+            (Some(start), Some(stop), Some(steps)) => Ok(Param::Grid { start, stop, steps }),
+            _ => Err(de::Error::custom(
+                "a grid needs all of start, stop and steps, e.g. {start: 0.4e6, stop: 0.9e6, steps: 11}",
+            )),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_is_inclusive_and_exact_at_both_ends() {
+        let g = Param::Grid { start: 0.4e6, stop: 0.9e6, steps: 11 };
+        let v = g.values();
+        assert_eq!(v.len(), 11);
+        assert_eq!(v[0], 0.4e6);
+        assert_eq!(v[10], 0.9e6);
+        assert_eq!(v[5], 0.4e6 + 5.0 * 0.5e6 / 10.0);
+    }
+
+    #[test]
+    fn grid_does_not_accumulate_a_float_step() {
+        let g = Param::Grid { start: 0.0, stop: 1.0, steps: 1001 };
+        for (i, v) in g.values().iter().enumerate() {
+            assert_eq!(*v, i as f64 / 1000.0 * 1.0, "i = {i}");
+        }
+    }
+
+    #[test]
+    fn lengths() {
+        assert_eq!(Param::Scalar(1.0).len(), 1);
+        assert!(Param::List(vec![]).is_empty());
+        assert_eq!(Param::Grid { start: 1.0, stop: 1.0, steps: 1 }.values(), vec![1.0]);
+    }
+}

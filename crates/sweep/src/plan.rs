@@ -1,0 +1,177 @@
+//! Expansion of a checked spec into groups of runs and batches.
+//!
+//! # Expansion order (documented contract; `run_id` follows it)
+//!
+//! 1. road realisations in spec order: each `roads` entry in turn, and inside an entry
+//!    its keys in the order of the spec reference with the last fastest, then (for
+//!    `iso8608`) class, speed, cut-off and replicate;
+//! 2. models in the order of the spec's `models` list;
+//! 3. the car-parameter axes that apply to the model, in the order `vehicle`
+//!    (sprung_mass_kg, unsprung_mass_kg, spring_stiffness_n_per_m, tire_stiffness_n_per_m,
+//!    damping_n_s_per_m), `air_spring` (p0_pa, pa_pa, v0_m3, polytropic_n, h0_m),
+//!    `skyhook` (zeta_sky, c_min_n_s_per_m, c_max_n_s_per_m), the last axis fastest.
+//!
+//! `run_id` is the position in that order, from 0, so it is stable for a spec. A *group*
+//! is one model on one road realisation; batches are slices of a group, so each batch
+//! generates its road once and shares it between its cars. Runs are decoded from their
+//! index on demand: the plan's memory does not grow with the number of runs.
+
+use crate::spec::{RoadCase, Spec};
+use quarter_sweep_model::{CarParams, ModelKind};
+
+/// One model on one road realisation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    /// The model.
+    pub model: ModelKind,
+    /// Index into [`Spec::road_cases`].
+    pub case: usize,
+    /// Indices into [`Spec::axes`] of the axes that multiply this model.
+    pub axes: Vec<usize>,
+    /// `run_id` of the first run.
+    pub first_run_id: u64,
+    /// Number of runs.
+    pub runs: u64,
+    /// Whether a `record` filter matches this group.
+    pub record: bool,
+}
+
+/// A slice of a group simulated together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Batch {
+    /// Index into [`Plan::groups`].
+    pub group: usize,
+    /// First run within the group.
+    pub start: u64,
+    /// Number of runs.
+    pub len: u64,
+}
+
+/// Where a swept output column takes its value from.
+#[derive(Clone, Debug, PartialEq)]
+enum ColumnSource {
+    Axis(usize),
+    Road(&'static str),
+}
+
+/// The expanded sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// The spec.
+    pub spec: Spec,
+    /// Groups in run order.
+    pub groups: Vec<Group>,
+    /// Names of the swept-parameter columns.
+    pub param_columns: Vec<String>,
+    sources: Vec<ColumnSource>,
+}
+
+impl Plan {
+    /// Expands a spec.
+    pub fn new(spec: Spec) -> Self {
+        let mut groups = Vec::new();
+        let mut next = 0u64;
+        for (case_idx, case) in spec.road_cases.iter().enumerate() {
+            for &model in &spec.models {
+                let axes: Vec<usize> = (0..spec.axes.len()).filter(|&i| spec.axes[i].applies.to(model)).collect();
+                let runs: u64 = axes.iter().map(|&i| spec.axes[i].values.len() as u64).product();
+                let record = spec.record.iter().any(|f| f.matches(model, case));
+                groups.push(Group { model, case: case_idx, axes, first_run_id: next, runs, record });
+                next += runs;
+            }
+        }
+        let mut param_columns = Vec::new();
+        let mut sources = Vec::new();
+        for (i, axis) in spec.axes.iter().enumerate() {
+            let used = spec.models.iter().any(|m| axis.applies.to(*m));
+            if used && axis.values.len() > 1 {
+                param_columns.push(axis.key.to_string());
+                sources.push(ColumnSource::Axis(i));
+            }
+        }
+        let mut road_keys: Vec<&'static str> = Vec::new();
+        for case in &spec.road_cases {
+            for (k, _) in &case.params {
+                if !road_keys.contains(k) {
+                    road_keys.push(k);
+                }
+            }
+        }
+        for key in road_keys {
+            let mut distinct: Vec<f64> = Vec::new();
+            for case in &spec.road_cases {
+                for (k, v) in &case.params {
+                    if *k == key && !distinct.contains(v) {
+                        distinct.push(*v);
+                    }
+                }
+            }
+            if distinct.len() > 1 && !param_columns.iter().any(|c| c == key) {
+                param_columns.push(key.to_string());
+                sources.push(ColumnSource::Road(key));
+            }
+        }
+        Plan { spec, groups, param_columns, sources }
+    }
+
+    /// Total runs.
+    pub fn total_runs(&self) -> u64 {
+        self.groups.iter().map(|g| g.runs).sum()
+    }
+
+    /// Total car-steps (runs x steps).
+    pub fn total_car_steps(&self) -> u128 {
+        u128::from(self.total_runs()) * self.spec.simulation.n_steps as u128
+    }
+
+    /// The road realisation of a group.
+    pub fn case(&self, group: &Group) -> &RoadCase {
+        &self.spec.road_cases[group.case]
+    }
+
+    /// Splits every group into batches of at most `batch_size` runs, in run order.
+    pub fn batches(&self, batch_size: u64) -> Vec<Batch> {
+        let size = batch_size.max(1);
+        let mut out = Vec::new();
+        for (g, group) in self.groups.iter().enumerate() {
+            let mut start = 0;
+            while start < group.runs {
+                let len = size.min(group.runs - start);
+                out.push(Batch { group: g, start, len });
+                start += len;
+            }
+        }
+        out
+    }
+
+    /// The car of run `index` within `group` (mixed-radix decoding, last axis fastest).
+    pub fn car(&self, group: &Group, index: u64) -> CarParams {
+        let mut car = CarParams::default();
+        for axis in &self.spec.axes {
+            axis.set(&mut car, axis.values[0]);
+        }
+        let mut rest = index;
+        for &a in group.axes.iter().rev() {
+            let axis = &self.spec.axes[a];
+            let n = axis.values.len() as u64;
+            axis.set(&mut car, axis.values[(rest % n) as usize]);
+            rest /= n;
+        }
+        car
+    }
+
+    /// Values of the swept columns for a run of `group` with parameters `car`.
+    pub fn param_values(&self, group: &Group, car: &CarParams) -> Vec<Option<f64>> {
+        let case = self.case(group);
+        self.sources
+            .iter()
+            .map(|s| match s {
+                ColumnSource::Axis(i) => {
+                    let axis = &self.spec.axes[*i];
+                    axis.applies.to(group.model).then(|| axis.get(car))
+                }
+                ColumnSource::Road(key) => case.params.iter().find(|(k, _)| k == key).map(|(_, v)| *v),
+            })
+            .collect()
+    }
+}
