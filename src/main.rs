@@ -24,7 +24,9 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate every run of a spec and write DIR/results.parquet.
-    #[command(after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR/timeseries.parquet. Files appear only when complete.")]
+    #[command(
+        after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR/timeseries.parquet. Files appear only when complete."
+    )]
     Run {
         /// The YAML spec.
         spec: PathBuf,
@@ -54,7 +56,9 @@ enum Command {
 
 fn cores(threads: usize) -> usize {
     if threads == 0 {
-        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
     } else {
         threads
     }
@@ -83,7 +87,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let plan = Plan::new(spec);
             write!(stdout, "{}", check_report(&plan, cores(threads)))?;
         }
-        Command::Run { spec, out, threads, batch_size, quiet } => {
+        Command::Run {
+            spec,
+            out,
+            threads,
+            batch_size,
+            quiet,
+        } => {
             let spec = Spec::load(&spec)?;
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
             let plan = Plan::new(spec);
@@ -93,7 +103,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 batch_size,
                 progress: !quiet && std::io::stderr().is_terminal(),
             };
-            let summary = quarter_sweep::run(&plan, &opts).with_context(|| format!("running {}", plan.spec.file))?;
+            let summary = quarter_sweep::run(&plan, &opts)
+                .with_context(|| format!("running {}", plan.spec.file))?;
             if !quiet {
                 let flagged: Vec<String> = summary
                     .status_counts
@@ -107,7 +118,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     "{} runs: {} ok{}; {:.2} s wall on {} thread(s), {:.3e} car-steps/s",
                     summary.runs,
                     summary.status_counts[0].1,
-                    if flagged.is_empty() { String::new() } else { format!(", flagged: {}", flagged.join(", ")) },
+                    if flagged.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", flagged: {}", flagged.join(", "))
+                    },
                     summary.wall_s,
                     summary.threads,
                     summary.car_steps_per_s()

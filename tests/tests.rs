@@ -1,1 +1,7 @@
-//! End-to-end tests of the `sweep` binary.
+//! End-to-end tests of the `sweep` binary, grouped by topic.
+
+mod util;
+
+mod bad_input;
+mod determinism;
+mod end_to_end;

@@ -30,8 +30,8 @@
 #![deny(missing_docs)]
 
 mod linear;
-mod output;
 mod metrics;
+mod output;
 
 pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
 pub use metrics::{MetricAccumulator, MetricConfig, Metrics, StepCharacteristics, StepTarget};

@@ -141,7 +141,10 @@ impl ResultsSchema {
     }
 
     /// Builds one record batch from rows.
-    pub fn record_batch(&self, rows: &[ResultRow]) -> Result<RecordBatch, arrow_schema::ArrowError> {
+    pub fn record_batch(
+        &self,
+        rows: &[ResultRow],
+    ) -> Result<RecordBatch, arrow_schema::ArrowError> {
         let n = rows.len();
         let mut run_id = UInt64Builder::with_capacity(n);
         let mut strings: Vec<StringDictionaryBuilder<Int32Type>> =
@@ -176,7 +179,9 @@ impl ResultsSchema {
                 b.append_option(v);
             }
         }
-        let mut strings = strings.into_iter().map(|mut b| Arc::new(b.finish()) as ArrayRef);
+        let mut strings = strings
+            .into_iter()
+            .map(|mut b| Arc::new(b.finish()) as ArrayRef);
         let mut columns: Vec<ArrayRef> = vec![Arc::new(run_id.finish())];
         columns.extend(strings.by_ref().take(5));
         columns.push(Arc::new(speed.finish()));
@@ -225,7 +230,10 @@ pub fn timeseries_schema() -> SchemaRef {
 }
 
 /// Builds a time-series record batch for one run's samples.
-pub fn timeseries_batch(run_id: u64, samples: &[Sample]) -> Result<RecordBatch, arrow_schema::ArrowError> {
+pub fn timeseries_batch(
+    run_id: u64,
+    samples: &[Sample],
+) -> Result<RecordBatch, arrow_schema::ArrowError> {
     let n = samples.len();
     let mut id = UInt64Builder::with_capacity(n);
     let mut cols: Vec<Float64Builder> = (0..8).map(|_| Float64Builder::with_capacity(n)).collect();
@@ -281,7 +289,10 @@ pub fn temp_path_for(final_path: &Path) -> PathBuf {
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
-    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let file = final_path
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())

@@ -20,7 +20,11 @@ impl Observer for Sink {
 /// Measures single-thread car-steps per second of `model` on this machine (a short run of
 /// 32 cars x 4000 steps).
 pub fn estimate_car_steps_per_s(model: ModelKind, control: ControlMode) -> f64 {
-    let road = Road::Sine { amplitude_m: 0.02, frequency_hz: 1.5 }.profile(1e-3, 4000);
+    let road = Road::Sine {
+        amplitude_m: 0.02,
+        frequency_hz: 1.5,
+    }
+    .profile(1e-3, 4000);
     let batch = CarBatch::from_cars(&vec![CarParams::default(); 32]);
     let started = Instant::now();
     let lanes = batch.simulate(model, &road, control, |_| Sink(0.0));
@@ -38,21 +42,42 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
     let _ = writeln!(
         s,
         "simulation: dt {} s, {} s ({} steps), metrics from {} s, control {}, seed {}",
-        sim.dt_s, sim.duration_s, sim.n_steps, sim.warmup_s, sim.control.name(), sim.seed
+        sim.dt_s,
+        sim.duration_s,
+        sim.n_steps,
+        sim.warmup_s,
+        sim.control.name(),
+        sim.seed
     );
     let kinds = ["step", "bump", "sine", "iso8608"];
     let _ = writeln!(s, "\nruns per model and road:");
-    let _ = writeln!(s, "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}", "model", kinds[0], kinds[1], kinds[2], kinds[3], "total");
+    let _ = writeln!(
+        s,
+        "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}",
+        "model", kinds[0], kinds[1], kinds[2], kinds[3], "total"
+    );
     let mut per_model = Vec::new();
     for &model in &spec.models {
         let mut row = [0u64; 4];
         for g in plan.groups.iter().filter(|g| g.model == model) {
-            let k = kinds.iter().position(|k| *k == plan.case(g).kind).unwrap_or(0);
+            let k = kinds
+                .iter()
+                .position(|k| *k == plan.case(g).kind)
+                .unwrap_or(0);
             row[k] += g.runs;
         }
         let total: u64 = row.iter().sum();
         per_model.push((model, total));
-        let _ = writeln!(s, "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}", model.name(), row[0], row[1], row[2], row[3], total);
+        let _ = writeln!(
+            s,
+            "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}",
+            model.name(),
+            row[0],
+            row[1],
+            row[2],
+            row[3],
+            total
+        );
     }
     let _ = writeln!(
         s,
@@ -64,10 +89,19 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
     if !plan.param_columns.is_empty() {
         let _ = writeln!(s, "swept columns: {}", plan.param_columns.join(", "));
     }
-    let recorded: u64 = plan.groups.iter().filter(|g| g.record).map(|g| g.runs).sum();
+    let recorded: u64 = plan
+        .groups
+        .iter()
+        .filter(|g| g.record)
+        .map(|g| g.runs)
+        .sum();
     if recorded > 0 {
         let bytes = recorded as f64 * (sim.n_steps as f64 + 1.0) * 81.0;
-        let _ = writeln!(s, "record: {recorded} runs get a time series (about {:.1} MB before compression)", bytes / 1e6);
+        let _ = writeln!(
+            s,
+            "record: {recorded} runs get a time series (about {:.1} MB before compression)",
+            bytes / 1e6
+        );
     }
 
     let mut seconds = 0.0;
@@ -75,16 +109,39 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         let rate = estimate_car_steps_per_s(model, sim.control);
         seconds += runs as f64 * sim.n_steps as f64 / (rate * threads as f64);
     }
-    let _ = writeln!(s, "estimated time: {} on {threads} thread(s) (from a short measured run of each model)", human_seconds(seconds));
+    let _ = writeln!(
+        s,
+        "estimated time: {} on {threads} thread(s) (from a short measured run of each model)",
+        human_seconds(seconds)
+    );
 
     if spec.models.iter().any(|m| m.spring == SpringKind::Air) {
-        let _ = writeln!(s, "\nair spring at dh = 0 (F_air(0) carries the static load by assumption, DESIGN.md 1):");
+        let _ = writeln!(
+            s,
+            "\nair spring at dh = 0 (F_air(0) carries the static load by assumption, DESIGN.md 1):"
+        );
         let _ = writeln!(
             s,
             "  {:>9} {:>9} {:>8} {:>6} {:>7} {:>9} {:>9} {:>6} {:>10} {:>8} {:>17}",
-            "p0_pa", "pa_pa", "v0_m3", "n", "h0_m", "m_s kg", "F_air0 N", "/m_s g", "k_air0 N/m", "f_body", "stroke dh m"
+            "p0_pa",
+            "pa_pa",
+            "v0_m3",
+            "n",
+            "h0_m",
+            "m_s kg",
+            "F_air0 N",
+            "/m_s g",
+            "k_air0 N/m",
+            "f_body",
+            "stroke dh m"
         );
-        let get = |key: &str| spec.axes.iter().find(|a| a.key == key).map(|a| a.values.clone()).unwrap_or_default();
+        let get = |key: &str| {
+            spec.axes
+                .iter()
+                .find(|a| a.key == key)
+                .map(|a| a.values.clone())
+                .unwrap_or_default()
+        };
         let combos: Vec<(AirSpringParams, f64)> = {
             let mut v = Vec::new();
             for &p0 in &get("p0_pa") {
@@ -93,7 +150,16 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
                         for &n in &get("polytropic_n") {
                             for &h0 in &get("h0_m") {
                                 for &ms in &get("sprung_mass_kg") {
-                                    v.push((AirSpringParams { p0_pa: p0, pa_pa: pa, v0_m3: v0, polytropic_n: n, h0_m: h0 }, ms));
+                                    v.push((
+                                        AirSpringParams {
+                                            p0_pa: p0,
+                                            pa_pa: pa,
+                                            v0_m3: v0,
+                                            polytropic_n: n,
+                                            h0_m: h0,
+                                        },
+                                        ms,
+                                    ));
                                 }
                             }
                         }
@@ -106,11 +172,18 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         for (air, ms) in combos.iter().take(shown) {
             let spring = AirSpring::new(*air);
             let load = ms * GRAVITY_M_S2;
-            let car = CarParams { sprung_mass_kg: *ms, air: *air, ..CarParams::default() };
+            let car = CarParams {
+                sprung_mass_kg: *ms,
+                air: *air,
+                ..CarParams::default()
+            };
             let f_body = LinearQuarterCar::air_linearised(&car)
                 .modes()
                 .ok()
-                .and_then(|m| m.first().map(|m| format!("{:.3} Hz", m.natural_frequency_hz)))
+                .and_then(|m| {
+                    m.first()
+                        .map(|m| format!("{:.3} Hz", m.natural_frequency_hz))
+                })
                 .unwrap_or_else(|| "-".into());
             let stroke = spring
                 .stroke_m()

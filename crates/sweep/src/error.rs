@@ -44,7 +44,9 @@ pub enum SpecError {
         loc: Loc,
     },
     /// The file holds no YAML document.
-    #[error("{file}: the spec is empty; it needs at least a `roads:` list (see README, Spec reference)")]
+    #[error(
+        "{file}: the spec is empty; it needs at least a `roads:` list (see README, Spec reference)"
+    )]
     Empty {
         /// The file.
         file: String,
@@ -72,7 +74,7 @@ pub enum SpecError {
         allowed: String,
     },
     /// The sweep is larger than the cap.
-    #[error("{loc}: the sweep has {runs} runs, more than the cap of {cap}; split it with --shard or narrow the grids")]
+    #[error("{loc}: the sweep has {runs} runs, more than the cap of {cap}; the largest axes are {largest}: narrow them or split the spec into several")]
     TooLarge {
         /// Where (the file).
         loc: Loc,
@@ -80,6 +82,8 @@ pub enum SpecError {
         runs: u128,
         /// The cap.
         cap: u64,
+        /// The largest axes with their sizes.
+        largest: String,
     },
 }
 

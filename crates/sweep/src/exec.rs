@@ -58,7 +58,11 @@ impl RunSummary {
 
     /// The summary as a small JSON object (stored in the results footer).
     pub fn to_json(&self) -> String {
-        let counts: Vec<String> = self.status_counts.iter().map(|(k, v)| format!("\"{k}\": {v}")).collect();
+        let counts: Vec<String> = self
+            .status_counts
+            .iter()
+            .map(|(k, v)| format!("\"{k}\": {v}"))
+            .collect();
         format!(
             "{{\"runs\": {}, \"status\": {{{}}}, \"wall_s\": {:.3}, \"car_steps\": {}, \"car_steps_per_s\": {:.4e}, \"threads\": {}}}",
             self.runs,
@@ -86,13 +90,21 @@ fn run_batch(plan: &Plan, batch: &Batch) -> BatchOutput {
     let config = MetricConfig {
         warmup_steps: sim.warmup_steps,
         step: match case.road {
-            Road::Step { amplitude_m, t0_s } => Some(StepTarget { t0_s, final_value_m: amplitude_m }),
+            Road::Step { amplitude_m, t0_s } => Some(StepTarget {
+                t0_s,
+                final_value_m: amplitude_m,
+            }),
             _ => None,
         },
     };
-    let cars: Vec<_> = (batch.start..batch.start + batch.len).map(|i| plan.car(group, i)).collect();
+    let cars: Vec<_> = (batch.start..batch.start + batch.len)
+        .map(|i| plan.car(group, i))
+        .collect();
     let lanes = CarBatch::from_cars(&cars).simulate(group.model, &profile, sim.control, |_| {
-        (MetricAccumulator::new(&config), group.record.then(|| Recorder::with_steps(sim.n_steps)))
+        (
+            MetricAccumulator::new(&config),
+            group.record.then(|| Recorder::with_steps(sim.n_steps)),
+        )
     });
     let mut rows = Vec::with_capacity(cars.len());
     let mut series = Vec::new();
@@ -107,7 +119,11 @@ fn run_batch(plan: &Plan, batch: &Batch) -> BatchOutput {
             replicate: case.replicate,
             params: plan.param_values(group, car),
             status: outcome.status,
-            metrics: if outcome.status.is_ok() { metrics.finish() } else { None },
+            metrics: if outcome.status.is_ok() {
+                metrics.finish()
+            } else {
+                None
+            },
         });
         if let Some(rec) = recorder {
             series.push((run_id, rec.samples));
@@ -123,27 +139,47 @@ const WAVE_RUNS: u64 = 16_384;
 /// `opts.out_dir`. Files appear only when complete.
 pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let threads = if opts.threads == 0 {
-        std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
     } else {
         opts.threads
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| RunError::Pool { threads, message: e.to_string() })?;
-    std::fs::create_dir_all(&opts.out_dir).map_err(|source| RunError::OutDir { path: opts.out_dir.clone(), source })?;
+        .map_err(|e| RunError::Pool {
+            threads,
+            message: e.to_string(),
+        })?;
+    std::fs::create_dir_all(&opts.out_dir).map_err(|source| RunError::OutDir {
+        path: opts.out_dir.clone(),
+        source,
+    })?;
     let metadata = vec![
         ("quarter_sweep.spec".to_string(), plan.spec.text.clone()),
-        ("quarter_sweep.spec_file".to_string(), plan.spec.file.clone()),
-        ("quarter_sweep.version".to_string(), TOOL_VERSION.to_string()),
+        (
+            "quarter_sweep.spec_file".to_string(),
+            plan.spec.file.clone(),
+        ),
+        (
+            "quarter_sweep.version".to_string(),
+            TOOL_VERSION.to_string(),
+        ),
     ];
-    let schema = ResultsSchema { param_columns: plan.param_columns.clone() };
+    let schema = ResultsSchema {
+        param_columns: plan.param_columns.clone(),
+    };
     let results_path = opts.out_dir.join("results.parquet");
     let mut results = AtomicParquetWriter::create(&results_path, schema.arrow_schema(), &metadata)?;
     let any_record = plan.groups.iter().any(|g| g.record);
     let ts_path = opts.out_dir.join("timeseries.parquet");
     let mut series_writer = if any_record {
-        Some(AtomicParquetWriter::create(&ts_path, timeseries_schema(), &metadata)?)
+        Some(AtomicParquetWriter::create(
+            &ts_path,
+            timeseries_schema(),
+            &metadata,
+        )?)
     } else {
         None
     };
@@ -155,8 +191,10 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         ProgressBar::hidden()
     };
     bar.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs ({per_sec}, ETA {eta})")
-            .expect("valid template"),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs ({per_sec}, ETA {eta})",
+        )
+        .expect("valid template"),
     );
 
     let started = Instant::now();
@@ -188,16 +226,20 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
                     LaneStatus::Diverged => 2,
                 }] += 1;
             }
-            let batch = schema.record_batch(&out.rows).map_err(|source| quarter_sweep_analysis::OutputError::Arrow {
-                path: results_path.clone(),
-                source,
+            let batch = schema.record_batch(&out.rows).map_err(|source| {
+                quarter_sweep_analysis::OutputError::Arrow {
+                    path: results_path.clone(),
+                    source,
+                }
             })?;
             results.write(&batch)?;
             if let Some(w) = series_writer.as_mut() {
                 for (run_id, samples) in &out.series {
-                    let b = timeseries_batch(*run_id, samples).map_err(|source| quarter_sweep_analysis::OutputError::Arrow {
-                        path: ts_path.clone(),
-                        source,
+                    let b = timeseries_batch(*run_id, samples).map_err(|source| {
+                        quarter_sweep_analysis::OutputError::Arrow {
+                            path: ts_path.clone(),
+                            source,
+                        }
                     })?;
                     w.write(&b)?;
                 }
@@ -208,7 +250,11 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     bar.finish_and_clear();
     let summary = RunSummary {
         runs: total,
-        status_counts: vec![("ok", counts[0]), ("stroke_exceeded", counts[1]), ("diverged", counts[2])],
+        status_counts: vec![
+            ("ok", counts[0]),
+            ("stroke_exceeded", counts[1]),
+            ("diverged", counts[2]),
+        ],
         wall_s: started.elapsed().as_secs_f64(),
         car_steps: plan.total_car_steps(),
         threads,

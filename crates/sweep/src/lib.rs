@@ -25,6 +25,9 @@
 //! # std::fs::remove_dir_all(out).unwrap();
 //! ```
 #![deny(missing_docs)]
+// Spec errors carry their location and values by value; they are built once per failed
+// parse, so boxing them to shrink `Result` buys nothing.
+#![allow(clippy::result_large_err)]
 
 mod check;
 mod error;

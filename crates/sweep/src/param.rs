@@ -123,7 +123,11 @@ mod tests {
 
     #[test]
     fn grid_is_inclusive_and_exact_at_both_ends() {
-        let g = Param::Grid { start: 0.4e6, stop: 0.9e6, steps: 11 };
+        let g = Param::Grid {
+            start: 0.4e6,
+            stop: 0.9e6,
+            steps: 11,
+        };
         let v = g.values();
         assert_eq!(v.len(), 11);
         assert_eq!(v[0], 0.4e6);
@@ -133,7 +137,11 @@ mod tests {
 
     #[test]
     fn grid_does_not_accumulate_a_float_step() {
-        let g = Param::Grid { start: 0.0, stop: 1.0, steps: 1001 };
+        let g = Param::Grid {
+            start: 0.0,
+            stop: 1.0,
+            steps: 1001,
+        };
         for (i, v) in g.values().iter().enumerate() {
             assert_eq!(*v, i as f64 / 1000.0 * 1.0, "i = {i}");
         }
@@ -143,6 +151,14 @@ mod tests {
     fn lengths() {
         assert_eq!(Param::Scalar(1.0).len(), 1);
         assert!(Param::List(vec![]).is_empty());
-        assert_eq!(Param::Grid { start: 1.0, stop: 1.0, steps: 1 }.values(), vec![1.0]);
+        assert_eq!(
+            Param::Grid {
+                start: 1.0,
+                stop: 1.0,
+                steps: 1
+            }
+            .values(),
+            vec![1.0]
+        );
     }
 }

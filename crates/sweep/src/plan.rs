@@ -73,10 +73,22 @@ impl Plan {
         let mut next = 0u64;
         for (case_idx, case) in spec.road_cases.iter().enumerate() {
             for &model in &spec.models {
-                let axes: Vec<usize> = (0..spec.axes.len()).filter(|&i| spec.axes[i].applies.to(model)).collect();
-                let runs: u64 = axes.iter().map(|&i| spec.axes[i].values.len() as u64).product();
+                let axes: Vec<usize> = (0..spec.axes.len())
+                    .filter(|&i| spec.axes[i].applies.to(model))
+                    .collect();
+                let runs: u64 = axes
+                    .iter()
+                    .map(|&i| spec.axes[i].values.len() as u64)
+                    .product();
                 let record = spec.record.iter().any(|f| f.matches(model, case));
-                groups.push(Group { model, case: case_idx, axes, first_run_id: next, runs, record });
+                groups.push(Group {
+                    model,
+                    case: case_idx,
+                    axes,
+                    first_run_id: next,
+                    runs,
+                    record,
+                });
                 next += runs;
             }
         }
@@ -111,7 +123,12 @@ impl Plan {
                 sources.push(ColumnSource::Road(key));
             }
         }
-        Plan { spec, groups, param_columns, sources }
+        Plan {
+            spec,
+            groups,
+            param_columns,
+            sources,
+        }
     }
 
     /// Total runs.
@@ -137,7 +154,11 @@ impl Plan {
             let mut start = 0;
             while start < group.runs {
                 let len = size.min(group.runs - start);
-                out.push(Batch { group: g, start, len });
+                out.push(Batch {
+                    group: g,
+                    start,
+                    len,
+                });
                 start += len;
             }
         }
@@ -170,7 +191,9 @@ impl Plan {
                     let axis = &self.spec.axes[*i];
                     axis.applies.to(group.model).then(|| axis.get(car))
                 }
-                ColumnSource::Road(key) => case.params.iter().find(|(k, _)| k == key).map(|(_, v)| *v),
+                ColumnSource::Road(key) => {
+                    case.params.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
+                }
             })
             .collect()
     }

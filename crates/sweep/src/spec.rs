@@ -355,7 +355,13 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
-    fn invalid(&self, l: &Location, key: &str, value: impl fmt::Display, allowed: impl Into<String>) -> SpecError {
+    fn invalid(
+        &self,
+        l: &Location,
+        key: &str,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> SpecError {
         SpecError::Invalid {
             loc: loc(self.file, l),
             key: key.to_string(),
@@ -373,7 +379,13 @@ impl Checker<'_> {
     }
 
     /// Expands a parameter and checks every value.
-    fn param(&self, p: &P, key: &str, default: f64, rule: Rule) -> Result<(Vec<f64>, Option<Location>), SpecError> {
+    fn param(
+        &self,
+        p: &P,
+        key: &str,
+        default: f64,
+        rule: Rule,
+    ) -> Result<(Vec<f64>, Option<Location>), SpecError> {
         let Some(sp) = p else {
             return Ok((vec![default], None));
         };
@@ -384,10 +396,20 @@ impl Checker<'_> {
                     return Err(self.invalid(l, key, "{steps: 0}", "a grid needs steps >= 1"));
                 }
                 if *steps == 1 && start != stop {
-                    return Err(self.invalid(l, key, format!("{{start: {start}, stop: {stop}, steps: 1}}"), "steps: 1 needs start == stop; use steps >= 2 for a range"));
+                    return Err(self.invalid(
+                        l,
+                        key,
+                        format!("{{start: {start}, stop: {stop}, steps: 1}}"),
+                        "steps: 1 needs start == stop; use steps >= 2 for a range",
+                    ));
                 }
                 if *steps > MAX_RUNS {
-                    return Err(self.invalid(l, key, format!("{{steps: {steps}}}"), format!("at most {MAX_RUNS} steps")));
+                    return Err(self.invalid(
+                        l,
+                        key,
+                        format!("{{steps: {steps}}}"),
+                        format!("at most {MAX_RUNS} steps"),
+                    ));
                 }
                 for v in [start, stop] {
                     if !rule.ok(*v) {
@@ -407,7 +429,13 @@ impl Checker<'_> {
         Ok((values, Some(*l)))
     }
 
-    fn scalar(&self, s: &Option<Spanned<f64>>, key: &str, default: f64, rule: Rule) -> Result<(f64, Option<Location>), SpecError> {
+    fn scalar(
+        &self,
+        s: &Option<Spanned<f64>>,
+        key: &str,
+        default: f64,
+        rule: Rule,
+    ) -> Result<(f64, Option<Location>), SpecError> {
         match s {
             None => Ok((default, None)),
             Some(sp) if rule.ok(sp.value) => Ok((sp.value, Some(sp.referenced))),
@@ -469,26 +497,53 @@ impl Spec {
 
     fn from_raw(file: &str, text: &str, raw: RawSpec) -> Result<Self, SpecError> {
         let c = Checker { file };
-        let name = raw
-            .name
-            .map(|n| n.value)
-            .unwrap_or_else(|| std::path::Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into()));
+        let name = raw.name.map(|n| n.value).unwrap_or_else(|| {
+            std::path::Path::new(file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "sweep".into())
+        });
 
         let sim = raw.simulation.unwrap_or_default();
-        let (dt_s, dt_loc) = c.scalar(&sim.dt_s, "simulation.dt_s", 1e-3, Rule::Range(1e-6, 0.1))?;
-        let (duration_s, dur_loc) = c.scalar(&sim.duration_s, "simulation.duration_s", 20.0, Rule::Range(1e-3, 1e6))?;
-        let (warmup_s, warm_loc) = c.scalar(&sim.warmup_s, "simulation.warmup_s", 2.0, Rule::NonNegative)?;
+        let (dt_s, dt_loc) =
+            c.scalar(&sim.dt_s, "simulation.dt_s", 1e-3, Rule::Range(1e-6, 0.1))?;
+        let (duration_s, dur_loc) = c.scalar(
+            &sim.duration_s,
+            "simulation.duration_s",
+            20.0,
+            Rule::Range(1e-3, 1e6),
+        )?;
+        let (warmup_s, warm_loc) =
+            c.scalar(&sim.warmup_s, "simulation.warmup_s", 2.0, Rule::NonNegative)?;
         let dur_l = dur_loc.or(dt_loc).unwrap_or(Location::UNKNOWN);
         if warmup_s >= duration_s {
-            return Err(c.invalid(&warm_loc.unwrap_or(Location::UNKNOWN), "simulation.warmup_s", warmup_s, format!("warmup_s must be less than duration_s = {duration_s}")));
+            return Err(c.invalid(
+                &warm_loc.unwrap_or(Location::UNKNOWN),
+                "simulation.warmup_s",
+                warmup_s,
+                format!("warmup_s must be less than duration_s = {duration_s}"),
+            ));
         }
         let steps_f = duration_s / dt_s;
         let n_steps = steps_f.round();
         if (steps_f - n_steps).abs() > 1e-6 * n_steps.max(1.0) {
-            return Err(c.invalid(&dur_l, "simulation.duration_s", duration_s, format!("a whole number of dt_s = {dt_s} steps (nearest: {})", n_steps * dt_s)));
+            return Err(c.invalid(
+                &dur_l,
+                "simulation.duration_s",
+                duration_s,
+                format!(
+                    "a whole number of dt_s = {dt_s} steps (nearest: {})",
+                    n_steps * dt_s
+                ),
+            ));
         }
         if n_steps > 1e9 {
-            return Err(c.invalid(&dur_l, "simulation.duration_s", duration_s, format!("at most 1e9 steps of dt_s = {dt_s}")));
+            return Err(c.invalid(
+                &dur_l,
+                "simulation.duration_s",
+                duration_s,
+                format!("at most 1e9 steps of dt_s = {dt_s}"),
+            ));
         }
         let n_steps = n_steps as usize;
         let warmup_steps = ((warmup_s / dt_s) - 1e-9).ceil().max(0.0) as usize;
@@ -497,11 +552,26 @@ impl Spec {
             Some(s) => match s.value.as_str() {
                 "per_step" => ControlMode::PerStep,
                 "per_stage" => ControlMode::PerStage,
-                other => return Err(c.invalid(&s.referenced, "simulation.control", format!("{other:?}"), "per_step or per_stage")),
+                other => {
+                    return Err(c.invalid(
+                        &s.referenced,
+                        "simulation.control",
+                        format!("{other:?}"),
+                        "per_step or per_stage",
+                    ))
+                }
             },
         };
         let seed = sim.seed.map(|s| s.value).unwrap_or(1);
-        let simulation = Simulation { dt_s, duration_s, warmup_s, control, seed, n_steps, warmup_steps };
+        let simulation = Simulation {
+            dt_s,
+            duration_s,
+            warmup_s,
+            control,
+            seed,
+            n_steps,
+            warmup_steps,
+        };
 
         let models = match &raw.models {
             None => ModelKind::ALL.to_vec(),
@@ -511,9 +581,21 @@ impl Spec {
                 }
                 let mut out = Vec::new();
                 for m in &list.value {
-                    let kind = ModelKind::from_name(&m.value).ok_or_else(|| c.invalid(&m.referenced, "models", format!("{:?}", m.value), "one of linear_passive, linear_skyhook, air_passive, air_skyhook"))?;
+                    let kind = ModelKind::from_name(&m.value).ok_or_else(|| {
+                        c.invalid(
+                            &m.referenced,
+                            "models",
+                            format!("{:?}", m.value),
+                            "one of linear_passive, linear_skyhook, air_passive, air_skyhook",
+                        )
+                    })?;
                     if out.contains(&kind) {
-                        return Err(c.invalid(&m.referenced, "models", &m.value, "each model once"));
+                        return Err(c.invalid(
+                            &m.referenced,
+                            "models",
+                            &m.value,
+                            "each model once",
+                        ));
                     }
                     out.push(kind);
                 }
@@ -528,35 +610,145 @@ impl Spec {
         let mut axes = Vec::new();
         let mut locs: Vec<Option<Location>> = Vec::new();
         let specs: [(&P, &'static str, &'static str, f64, Rule, Applies); 13] = [
-            (&veh.sprung_mass_kg, "vehicle", "sprung_mass_kg", d.sprung_mass_kg, Rule::Positive, Applies::All),
-            (&veh.unsprung_mass_kg, "vehicle", "unsprung_mass_kg", d.unsprung_mass_kg, Rule::Positive, Applies::All),
-            (&veh.spring_stiffness_n_per_m, "vehicle", "spring_stiffness_n_per_m", d.spring_stiffness_n_per_m, Rule::Positive, Applies::LinearOrSkyhook),
-            (&veh.tire_stiffness_n_per_m, "vehicle", "tire_stiffness_n_per_m", d.tire_stiffness_n_per_m, Rule::Positive, Applies::All),
-            (&veh.damping_n_s_per_m, "vehicle", "damping_n_s_per_m", d.damping_n_s_per_m, Rule::NonNegative, Applies::Passive),
-            (&air.p0_pa, "air_spring", "p0_pa", d.air.p0_pa, Rule::Positive, Applies::Air),
-            (&air.pa_pa, "air_spring", "pa_pa", d.air.pa_pa, Rule::Positive, Applies::Air),
-            (&air.v0_m3, "air_spring", "v0_m3", d.air.v0_m3, Rule::Positive, Applies::Air),
-            (&air.polytropic_n, "air_spring", "polytropic_n", d.air.polytropic_n, Rule::Range(1.0, 1.67), Applies::Air),
-            (&air.h0_m, "air_spring", "h0_m", d.air.h0_m, Rule::Positive, Applies::Air),
-            (&sky.zeta_sky, "skyhook", "zeta_sky", d.skyhook.zeta_sky, Rule::Range(0.0, 20.0), Applies::Skyhook),
-            (&sky.c_min_n_s_per_m, "skyhook", "c_min_n_s_per_m", d.skyhook.c_min_n_s_per_m, Rule::NonNegative, Applies::Skyhook),
-            (&sky.c_max_n_s_per_m, "skyhook", "c_max_n_s_per_m", d.skyhook.c_max_n_s_per_m, Rule::Positive, Applies::Skyhook),
+            (
+                &veh.sprung_mass_kg,
+                "vehicle",
+                "sprung_mass_kg",
+                d.sprung_mass_kg,
+                Rule::Positive,
+                Applies::All,
+            ),
+            (
+                &veh.unsprung_mass_kg,
+                "vehicle",
+                "unsprung_mass_kg",
+                d.unsprung_mass_kg,
+                Rule::Positive,
+                Applies::All,
+            ),
+            (
+                &veh.spring_stiffness_n_per_m,
+                "vehicle",
+                "spring_stiffness_n_per_m",
+                d.spring_stiffness_n_per_m,
+                Rule::Positive,
+                Applies::LinearOrSkyhook,
+            ),
+            (
+                &veh.tire_stiffness_n_per_m,
+                "vehicle",
+                "tire_stiffness_n_per_m",
+                d.tire_stiffness_n_per_m,
+                Rule::Positive,
+                Applies::All,
+            ),
+            (
+                &veh.damping_n_s_per_m,
+                "vehicle",
+                "damping_n_s_per_m",
+                d.damping_n_s_per_m,
+                Rule::NonNegative,
+                Applies::Passive,
+            ),
+            (
+                &air.p0_pa,
+                "air_spring",
+                "p0_pa",
+                d.air.p0_pa,
+                Rule::Positive,
+                Applies::Air,
+            ),
+            (
+                &air.pa_pa,
+                "air_spring",
+                "pa_pa",
+                d.air.pa_pa,
+                Rule::Positive,
+                Applies::Air,
+            ),
+            (
+                &air.v0_m3,
+                "air_spring",
+                "v0_m3",
+                d.air.v0_m3,
+                Rule::Positive,
+                Applies::Air,
+            ),
+            (
+                &air.polytropic_n,
+                "air_spring",
+                "polytropic_n",
+                d.air.polytropic_n,
+                Rule::Range(1.0, 1.67),
+                Applies::Air,
+            ),
+            (
+                &air.h0_m,
+                "air_spring",
+                "h0_m",
+                d.air.h0_m,
+                Rule::Positive,
+                Applies::Air,
+            ),
+            (
+                &sky.zeta_sky,
+                "skyhook",
+                "zeta_sky",
+                d.skyhook.zeta_sky,
+                Rule::Range(0.0, 20.0),
+                Applies::Skyhook,
+            ),
+            (
+                &sky.c_min_n_s_per_m,
+                "skyhook",
+                "c_min_n_s_per_m",
+                d.skyhook.c_min_n_s_per_m,
+                Rule::NonNegative,
+                Applies::Skyhook,
+            ),
+            (
+                &sky.c_max_n_s_per_m,
+                "skyhook",
+                "c_max_n_s_per_m",
+                d.skyhook.c_max_n_s_per_m,
+                Rule::Positive,
+                Applies::Skyhook,
+            ),
         ];
         for (p, section, key, default, rule, applies) in specs {
             let (values, l) = c.param(p, &format!("{section}.{key}"), default, rule)?;
-            axes.push(Axis { key, section, values, applies });
+            axes.push(Axis {
+                key,
+                section,
+                values,
+                applies,
+            });
             locs.push(l);
         }
         let ax = |key: &str| axes.iter().position(|a| a.key == key).unwrap();
         let min = |i: usize| axes[i].values.iter().copied().fold(f64::INFINITY, f64::min);
-        let max = |i: usize| axes[i].values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let max = |i: usize| {
+            axes[i]
+                .values
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
         let uses_air = models.iter().any(|m| m.spring == SpringKind::Air);
         let uses_sky = models.iter().any(|m| m.damper == DamperKind::Skyhook);
         let at = |i: usize| locs[i].unwrap_or(Location::UNKNOWN);
         if uses_air {
             let (p0, pa, v0, h0) = (ax("p0_pa"), ax("pa_pa"), ax("v0_m3"), ax("h0_m"));
             if min(p0) <= max(pa) {
-                return Err(c.invalid(&at(p0), "air_spring.p0_pa", min(p0), format!("p0_pa must exceed pa_pa = {} (absolute pressure above atmospheric)", max(pa))));
+                return Err(c.invalid(
+                    &at(p0),
+                    "air_spring.p0_pa",
+                    min(p0),
+                    format!(
+                        "p0_pa must exceed pa_pa = {} (absolute pressure above atmospheric)",
+                        max(pa)
+                    ),
+                ));
             }
             let bag = effective_area_m2(0.0) * max(h0);
             if min(v0) <= bag {
@@ -566,7 +758,15 @@ impl Spec {
         if uses_sky {
             let (lo, hi) = (ax("c_min_n_s_per_m"), ax("c_max_n_s_per_m"));
             if max(lo) > min(hi) {
-                return Err(c.invalid(&at(lo), "skyhook.c_min_n_s_per_m", max(lo), format!("c_min_n_s_per_m must not exceed c_max_n_s_per_m = {}", min(hi))));
+                return Err(c.invalid(
+                    &at(lo),
+                    "skyhook.c_min_n_s_per_m",
+                    max(lo),
+                    format!(
+                        "c_min_n_s_per_m must not exceed c_max_n_s_per_m = {}",
+                        min(hi)
+                    ),
+                ));
             }
         }
 
@@ -587,7 +787,11 @@ impl Spec {
             if model.damper == DamperKind::Skyhook {
                 lin.damping_n_s_per_m = max(ax("c_max_n_s_per_m"));
             }
-            let fastest = lin.state_matrix().eigenvalues().map(|v| v.iter().map(|l| l.norm()).fold(0.0, f64::max)).unwrap_or(0.0);
+            let fastest = lin
+                .state_matrix()
+                .eigenvalues()
+                .map(|v| v.iter().map(|l| l.norm()).fold(0.0, f64::max))
+                .unwrap_or(0.0);
             if fastest * dt_s > RK4_STABILITY_LIMIT {
                 return Err(c.invalid(&dt_loc.unwrap_or(Location::UNKNOWN), "simulation.dt_s", dt_s, format!("{model}: the fastest mode has |lambda| = {fastest:.1} 1/s, so explicit RK4 needs dt_s <= {RK4_STABILITY_LIMIT}/|lambda| = {:.6} s", RK4_STABILITY_LIMIT / fastest)));
             }
@@ -601,24 +805,76 @@ impl Spec {
             let v = &r.value;
             let model = match &v.model {
                 None => None,
-                Some(m) => Some(ModelKind::from_name(m).ok_or_else(|| c.invalid(l, "record.model", format!("{m:?}"), "one of linear_passive, linear_skyhook, air_passive, air_skyhook"))?),
+                Some(m) => Some(ModelKind::from_name(m).ok_or_else(|| {
+                    c.invalid(
+                        l,
+                        "record.model",
+                        format!("{m:?}"),
+                        "one of linear_passive, linear_skyhook, air_passive, air_skyhook",
+                    )
+                })?),
             };
             if let Some(road) = &v.road {
                 if !["step", "bump", "sine", "iso8608"].contains(&road.as_str()) {
-                    return Err(c.invalid(l, "record.road", format!("{road:?}"), "one of step, bump, sine, iso8608"));
+                    return Err(c.invalid(
+                        l,
+                        "record.road",
+                        format!("{road:?}"),
+                        "one of step, bump, sine, iso8608",
+                    ));
                 }
             }
             let road_class = match &v.road_class {
                 None => None,
-                Some(s) => Some(RoadClass::from_letter(s).ok_or_else(|| c.invalid(l, "record.road_class", format!("{s:?}"), "a class letter A-H"))?),
+                Some(s) => Some(RoadClass::from_letter(s).ok_or_else(|| {
+                    c.invalid(
+                        l,
+                        "record.road_class",
+                        format!("{s:?}"),
+                        "a class letter A-H",
+                    )
+                })?),
             };
-            record.push(RecordFilter { model, road: v.road.clone(), road_class, replicate: v.replicate });
+            record.push(RecordFilter {
+                model,
+                road: v.road.clone(),
+                road_class,
+                replicate: v.replicate,
+            });
         }
 
-        let spec = Spec { file: file.into(), text: text.into(), name, simulation, models, axes, road_cases, record };
+        let spec = Spec {
+            file: file.into(),
+            text: text.into(),
+            name,
+            simulation,
+            models,
+            axes,
+            road_cases,
+            record,
+        };
         let runs = spec.total_runs();
         if runs > u128::from(MAX_RUNS) {
-            return Err(SpecError::TooLarge { loc: c.file_loc(), runs, cap: MAX_RUNS });
+            let mut sizes: Vec<(String, usize)> = spec
+                .axes
+                .iter()
+                .filter(|a| a.values.len() > 1)
+                .map(|a| (format!("{}.{}", a.section, a.key), a.values.len()))
+                .collect();
+            sizes.push(("roads (realisations)".into(), spec.road_cases.len()));
+            sizes.sort_by_key(|s| std::cmp::Reverse(s.1));
+            let largest = sizes
+                .iter()
+                .take(3)
+                .map(|(k, n)| format!("{k} ({n})"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(SpecError::TooLarge {
+                loc: c.file_loc(),
+                runs,
+                cap: MAX_RUNS,
+                largest,
+            });
         }
         Ok(spec)
     }
@@ -645,7 +901,10 @@ fn max_air_stiffness(axes: &[Axis]) -> f64 {
     let get = |key: &str| &axes.iter().find(|a| a.key == key).unwrap().values;
     let ends = |key: &str| {
         let v = get(key);
-        [v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(f64::NEG_INFINITY, f64::max)]
+        [
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ]
     };
     let mut worst: f64 = 0.0;
     for p0 in ends("p0_pa") {
@@ -653,7 +912,13 @@ fn max_air_stiffness(axes: &[Axis]) -> f64 {
             for v0 in ends("v0_m3") {
                 for n in ends("polytropic_n") {
                     for h0 in ends("h0_m") {
-                        let s = AirSpring::new(AirSpringParams { p0_pa: p0, pa_pa: pa, v0_m3: v0, polytropic_n: n, h0_m: h0 });
+                        let s = AirSpring::new(AirSpringParams {
+                            p0_pa: p0,
+                            pa_pa: pa,
+                            v0_m3: v0,
+                            polytropic_n: n,
+                            h0_m: h0,
+                        });
                         if let Some((lo, hi)) = s.stroke_m() {
                             for i in 0..=100 {
                                 let dh = lo + (hi - lo) * f64::from(i) / 100.0;
@@ -668,44 +933,101 @@ fn max_air_stiffness(axes: &[Axis]) -> f64 {
     worst
 }
 
-fn road_cases(c: &Checker, roads: &Spanned<Vec<RawRoad>>, seed: u64) -> Result<Vec<RoadCase>, SpecError> {
+fn road_cases(
+    c: &Checker,
+    roads: &Spanned<Vec<RawRoad>>,
+    seed: u64,
+) -> Result<Vec<RoadCase>, SpecError> {
     if roads.value.is_empty() {
-        return Err(c.invalid(&roads.referenced, "roads", "[]", "a non-empty list of step, bump, sine or iso8608 entries"));
+        return Err(c.invalid(
+            &roads.referenced,
+            "roads",
+            "[]",
+            "a non-empty list of step, bump, sine or iso8608 entries",
+        ));
     }
     let mut out = Vec::new();
     for (entry, r) in roads.value.iter().enumerate() {
         let k = |key: &str, kind: &str| format!("roads[{entry}].{kind}.{key}");
         match r {
             RawRoad::Step(s) => {
-                let (amp, _) = c.param(&s.amplitude_m, &k("amplitude_m", "step"), 0.05, Rule::NonZero)?;
+                let (amp, _) = c.param(
+                    &s.amplitude_m,
+                    &k("amplitude_m", "step"),
+                    0.05,
+                    Rule::NonZero,
+                )?;
                 let (t0, _) = c.param(&s.t0_s, &k("t0_s", "step"), 0.0, Rule::NonNegative)?;
                 for &a in &amp {
                     for &t in &t0 {
-                        out.push(RoadCase { kind: "step", road: Road::Step { amplitude_m: a, t0_s: t }, class: None, speed_mps: None, replicate: None, params: vec![("amplitude_m", a), ("t0_s", t)] });
+                        out.push(RoadCase {
+                            kind: "step",
+                            road: Road::Step {
+                                amplitude_m: a,
+                                t0_s: t,
+                            },
+                            class: None,
+                            speed_mps: None,
+                            replicate: None,
+                            params: vec![("amplitude_m", a), ("t0_s", t)],
+                        });
                     }
                 }
             }
             RawRoad::Bump(b) => {
                 let (h, _) = c.param(&b.height_m, &k("height_m", "bump"), 0.05, Rule::NonZero)?;
                 let (len, _) = c.param(&b.length_m, &k("length_m", "bump"), 1.0, Rule::Positive)?;
-                let (v, _) = c.param(&b.speed_mps, &k("speed_mps", "bump"), 10.0, Rule::Positive)?;
+                let (v, _) =
+                    c.param(&b.speed_mps, &k("speed_mps", "bump"), 10.0, Rule::Positive)?;
                 let (t0, _) = c.param(&b.t0_s, &k("t0_s", "bump"), 0.0, Rule::NonNegative)?;
                 for &hh in &h {
                     for &l in &len {
                         for &vv in &v {
                             for &t in &t0 {
-                                out.push(RoadCase { kind: "bump", road: Road::Bump { height_m: hh, length_m: l, speed_mps: vv, t0_s: t }, class: None, speed_mps: Some(vv), replicate: None, params: vec![("height_m", hh), ("length_m", l), ("t0_s", t)] });
+                                out.push(RoadCase {
+                                    kind: "bump",
+                                    road: Road::Bump {
+                                        height_m: hh,
+                                        length_m: l,
+                                        speed_mps: vv,
+                                        t0_s: t,
+                                    },
+                                    class: None,
+                                    speed_mps: Some(vv),
+                                    replicate: None,
+                                    params: vec![("height_m", hh), ("length_m", l), ("t0_s", t)],
+                                });
                             }
                         }
                     }
                 }
             }
             RawRoad::Sine(s) => {
-                let (amp, _) = c.param(&s.amplitude_m, &k("amplitude_m", "sine"), 0.02, Rule::NonZero)?;
-                let (f, _) = c.param(&s.frequency_hz, &k("frequency_hz", "sine"), 1.5, Rule::Positive)?;
+                let (amp, _) = c.param(
+                    &s.amplitude_m,
+                    &k("amplitude_m", "sine"),
+                    0.02,
+                    Rule::NonZero,
+                )?;
+                let (f, _) = c.param(
+                    &s.frequency_hz,
+                    &k("frequency_hz", "sine"),
+                    1.5,
+                    Rule::Positive,
+                )?;
                 for &a in &amp {
                     for &ff in &f {
-                        out.push(RoadCase { kind: "sine", road: Road::Sine { amplitude_m: a, frequency_hz: ff }, class: None, speed_mps: None, replicate: None, params: vec![("amplitude_m", a), ("frequency_hz", ff)] });
+                        out.push(RoadCase {
+                            kind: "sine",
+                            road: Road::Sine {
+                                amplitude_m: a,
+                                frequency_hz: ff,
+                            },
+                            class: None,
+                            speed_mps: None,
+                            replicate: None,
+                            params: vec![("amplitude_m", a), ("frequency_hz", ff)],
+                        });
                     }
                 }
             }
@@ -713,39 +1035,118 @@ fn road_cases(c: &Checker, roads: &Spanned<Vec<RawRoad>>, seed: u64) -> Result<V
                 let roughness: Vec<(Option<RoadClass>, f64)> = match (&iso.class, &iso.gd_n0_m3) {
                     (Some(cl), Some(g)) => {
                         let _ = cl;
-                        return Err(c.invalid(&g.referenced, &k("gd_n0_m3", "iso8608"), "given with class", "either class or gd_n0_m3, not both"));
+                        return Err(c.invalid(
+                            &g.referenced,
+                            &k("gd_n0_m3", "iso8608"),
+                            "given with class",
+                            "either class or gd_n0_m3, not both",
+                        ));
                     }
                     (Some(cl), None) => {
                         if cl.value.0.is_empty() {
-                            return Err(c.invalid(&cl.referenced, &k("class", "iso8608"), "[]", "a class letter A-H or a non-empty list of them"));
+                            return Err(c.invalid(
+                                &cl.referenced,
+                                &k("class", "iso8608"),
+                                "[]",
+                                "a class letter A-H or a non-empty list of them",
+                            ));
                         }
                         let mut v = Vec::new();
                         for s in &cl.value.0 {
-                            let class = RoadClass::from_letter(s).ok_or_else(|| c.invalid(&cl.referenced, &k("class", "iso8608"), format!("{s:?}"), "ISO 8608 class letters A, B, C, D, E, F, G or H"))?;
+                            let class = RoadClass::from_letter(s).ok_or_else(|| {
+                                c.invalid(
+                                    &cl.referenced,
+                                    &k("class", "iso8608"),
+                                    format!("{s:?}"),
+                                    "ISO 8608 class letters A, B, C, D, E, F, G or H",
+                                )
+                            })?;
                             v.push((Some(class), class.gd_n0_m3()));
                         }
                         v
                     }
-                    (None, Some(_)) => c.param(&iso.gd_n0_m3, &k("gd_n0_m3", "iso8608"), 0.0, Rule::Range(1e-9, 1.0))?.0.into_iter().map(|g| (None, g)).collect(),
+                    (None, Some(_)) => c
+                        .param(
+                            &iso.gd_n0_m3,
+                            &k("gd_n0_m3", "iso8608"),
+                            0.0,
+                            Rule::Range(1e-9, 1.0),
+                        )?
+                        .0
+                        .into_iter()
+                        .map(|g| (None, g))
+                        .collect(),
                     (None, None) => vec![(Some(RoadClass::C), RoadClass::C.gd_n0_m3())],
                 };
-                let (speeds, _) = c.param(&iso.speed_mps, &k("speed_mps", "iso8608"), 20.0, Rule::Range(0.1, 200.0))?;
+                let (speeds, _) = c.param(
+                    &iso.speed_mps,
+                    &k("speed_mps", "iso8608"),
+                    20.0,
+                    Rule::Range(0.1, 200.0),
+                )?;
                 let replicates = match &iso.replicates {
                     None => 1,
                     Some(r) if r.value >= 1 => r.value,
-                    Some(r) => return Err(c.invalid(&r.referenced, &k("replicates", "iso8608"), r.value, "an integer >= 1")),
+                    Some(r) => {
+                        return Err(c.invalid(
+                            &r.referenced,
+                            &k("replicates", "iso8608"),
+                            r.value,
+                            "an integer >= 1",
+                        ))
+                    }
                 };
-                let cutoffs: Vec<(Cutoff, &'static str, f64)> = match (&iso.cutoff_hz, &iso.cutoff_cycles_per_m) {
-                    (Some(_), Some(n)) => return Err(c.invalid(&n.referenced, &k("cutoff_cycles_per_m", "iso8608"), "given with cutoff_hz", "either cutoff_hz or cutoff_cycles_per_m, not both")),
-                    (_, Some(_)) => c.param(&iso.cutoff_cycles_per_m, &k("cutoff_cycles_per_m", "iso8608"), 0.011, Rule::Range(1e-5, 1.0))?.0.into_iter().map(|n| (Cutoff::CyclesPerM(n), "cutoff_cycles_per_m", n)).collect(),
-                    _ => c.param(&iso.cutoff_hz, &k("cutoff_hz", "iso8608"), SEED_CUTOFF_HZ, Rule::Range(1e-4, 10.0))?.0.into_iter().map(|f| (Cutoff::Hz(f), "cutoff_hz", f)).collect(),
-                };
+                let cutoffs: Vec<(Cutoff, &'static str, f64)> =
+                    match (&iso.cutoff_hz, &iso.cutoff_cycles_per_m) {
+                        (Some(_), Some(n)) => {
+                            return Err(c.invalid(
+                                &n.referenced,
+                                &k("cutoff_cycles_per_m", "iso8608"),
+                                "given with cutoff_hz",
+                                "either cutoff_hz or cutoff_cycles_per_m, not both",
+                            ))
+                        }
+                        (_, Some(_)) => c
+                            .param(
+                                &iso.cutoff_cycles_per_m,
+                                &k("cutoff_cycles_per_m", "iso8608"),
+                                0.011,
+                                Rule::Range(1e-5, 1.0),
+                            )?
+                            .0
+                            .into_iter()
+                            .map(|n| (Cutoff::CyclesPerM(n), "cutoff_cycles_per_m", n))
+                            .collect(),
+                        _ => c
+                            .param(
+                                &iso.cutoff_hz,
+                                &k("cutoff_hz", "iso8608"),
+                                SEED_CUTOFF_HZ,
+                                Rule::Range(1e-4, 10.0),
+                            )?
+                            .0
+                            .into_iter()
+                            .map(|f| (Cutoff::Hz(f), "cutoff_hz", f))
+                            .collect(),
+                    };
                 for &(class, gd) in &roughness {
                     for &v in &speeds {
                         for &(cutoff, ckey, cval) in &cutoffs {
                             for rep in 0..replicates {
-                                let road = Road::Iso8608(Iso8608 { gd_n0_m3: gd, speed_mps: v, cutoff, seed: road_seed(seed, entry, rep) });
-                                out.push(RoadCase { kind: "iso8608", road, class, speed_mps: Some(v), replicate: Some(rep), params: vec![("gd_n0_m3", gd), (ckey, cval)] });
+                                let road = Road::Iso8608(Iso8608 {
+                                    gd_n0_m3: gd,
+                                    speed_mps: v,
+                                    cutoff,
+                                    seed: road_seed(seed, entry, rep),
+                                });
+                                out.push(RoadCase {
+                                    kind: "iso8608",
+                                    road,
+                                    class,
+                                    speed_mps: Some(v),
+                                    replicate: Some(rep),
+                                    params: vec![("gd_n0_m3", gd), (ckey, cval)],
+                                });
                             }
                         }
                     }
@@ -767,14 +1168,25 @@ fn yaml_error(file: &str, text: &str, e: &serde_saphyr::Error) -> SpecError {
             let t = src.trim_start().trim_start_matches("- ");
             let (k, _) = t.split_once(':')?;
             let k = k.trim().trim_start_matches('{').trim();
-            (!k.is_empty() && !k.contains(' ')).then(|| format!("key `{k}`: "))
+            (!k.is_empty() && !k.contains(' ')).then(|| format!("at `{k}`: "))
         })
         .unwrap_or_default();
     // The parser's message may carry its own location and a snippet: keep the first line.
     let full = e.to_string();
-    let message = full.lines().next().unwrap_or("").trim().to_string();
+    let mut message = full.lines().next().unwrap_or("").trim();
+    message = message.strip_prefix("error: ").unwrap_or(message);
+    if message.starts_with("line ") {
+        if let Some((_, rest)) = message.split_once(": ") {
+            message = rest;
+        }
+    }
+    let message = message.to_string();
     SpecError::Yaml {
-        loc: Loc { file: file.into(), line, column },
+        loc: Loc {
+            file: file.into(),
+            line,
+            column,
+        },
         key,
         message,
     }

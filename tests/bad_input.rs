@@ -1,0 +1,94 @@
+//! A catalogue of malformed specs: each exits non-zero with a message naming the key
+//! and, where known, the line, and leaves no Parquet file behind.
+
+use crate::util::{parquet_files, sweep, Scratch};
+
+const OK_ROADS: &str = "roads:\n  - step: {amplitude_m: 0.05}\n";
+
+/// (name, spec bytes, substrings the message must contain).
+fn catalogue() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>)> {
+    let with_roads = |head: &str| format!("{head}{OK_ROADS}").into_bytes();
+    vec![
+        ("unknown top-level key", with_roads("vehicel: {sprung_mass_kg: 800}\n"), vec![":1:", "vehicel"]),
+        ("unknown nested key", with_roads("vehicle:\n  sprung_mass: 800\n"), vec![":2:", "sprung_mass"]),
+        ("wrong type", with_roads("vehicle:\n  sprung_mass_kg: heavy\n"), vec![":2:", "sprung_mass_kg", "heavy"]),
+        ("non-finite number", with_roads("air_spring:\n  p0_pa: .nan\n"), vec![":2:", "p0_pa"]),
+        ("infinite number in a list", with_roads("air_spring:\n  p0_pa: [0.6e6, .inf]\n"), vec![":2:", "p0_pa"]),
+        ("negative mass", with_roads("vehicle:\n  sprung_mass_kg: -800\n"), vec![":2:", "vehicle.sprung_mass_kg", "-800", "> 0"]),
+        ("zero tire stiffness", with_roads("vehicle:\n  tire_stiffness_n_per_m: 0\n"), vec![":2:", "tire_stiffness_n_per_m"]),
+        ("non-positive volume", with_roads("air_spring:\n  v0_m3: -1\n"), vec![":2:", "v0_m3"]),
+        ("p0 not above pa", with_roads("air_spring:\n  p0_pa: 0.1e6\n  pa_pa: 0.1e6\n"), vec![":2:", "p0_pa", "pa_pa"]),
+        ("v0 below bag volume", with_roads("air_spring:\n  v0_m3: 0.01\n"), vec![":2:", "v0_m3", "A_e(0) h0"]),
+        ("warmup not below duration", with_roads("simulation:\n  duration_s: 2.0\n  warmup_s: 2.0\n"), vec![":3:", "warmup_s", "duration_s"]),
+        ("dt beyond RK4 stability", with_roads("simulation:\n  dt_s: 0.05\n"), vec![":2:", "dt_s", "RK4", "dt_s <="]),
+        ("zero-step grid", with_roads("skyhook:\n  zeta_sky: {start: 0.1, stop: 1.0, steps: 0}\n"), vec![":2:", "zeta_sky", "steps"]),
+        ("empty list", with_roads("skyhook:\n  zeta_sky: []\n"), vec![":2:", "zeta_sky", "non-empty"]),
+        ("unknown grid key", with_roads("skyhook:\n  zeta_sky: {start: 0.1, stop: 1.0, step: 3}\n"), vec![":2:", "zeta_sky", "step"]),
+        ("unknown model", with_roads("models: [linear_passive, air_bag]\n"), vec![":1:", "models", "air_bag"]),
+        ("unknown road class", b"roads:\n  - iso8608: {class: [C, Q]}\n".to_vec(), vec![":2:", "class", "Q"]),
+        ("unknown road kind", b"roads:\n  - gravel: {depth_m: 1}\n".to_vec(), vec![":2:", "gravel"]),
+        ("grid beyond the cap", with_roads("vehicle:\n  sprung_mass_kg: {start: 100, stop: 1000, steps: 100000}\n  unsprung_mass_kg: {start: 10, stop: 100, steps: 10000}\n"), vec!["4000000000", "100000000", "vehicle.sprung_mass_kg (100000)"]),
+        ("empty roads", b"roads: []\n".to_vec(), vec![":1:", "roads"]),
+        ("empty file", b"".to_vec(), vec!["empty"]),
+        ("only comments", b"# nothing here\n\n".to_vec(), vec!["empty"]),
+        ("not UTF-8", b"roads:\n  - step: {amplitude_m: \xff\xfe}\n".to_vec(), vec![":2:", "UTF-8"]),
+        ("truncated YAML", b"roads:\n  - iso8608: {class: [C, D\n".to_vec(), vec![":2:", "iso8608"]),
+        ("class and gd_n0_m3 together", b"roads:\n  - iso8608: {class: C, gd_n0_m3: 1e-4}\n".to_vec(), vec![":2:", "gd_n0_m3", "not both"]),
+        ("bad control", with_roads("simulation: {control: sometimes}\n"), vec![":1:", "control", "per_step"]),
+    ]
+}
+
+#[test]
+fn every_malformed_spec_is_refused_clearly_and_writes_nothing() {
+    let cases = catalogue();
+    assert!(cases.len() >= 12);
+    for (name, bytes, needles) in cases {
+        let s = Scratch::new();
+        let spec = s.spec("bad.yaml", &bytes);
+        let out = s.path().join("out");
+        for cmd in ["run", "check"] {
+            let mut args = vec![cmd.to_string(), spec.display().to_string()];
+            if cmd == "run" {
+                args.extend(["--out".to_string(), out.display().to_string()]);
+            }
+            let o = sweep(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!o.status.success(), "{name}: {cmd} exited 0");
+            assert_eq!(
+                o.status.code(),
+                Some(1),
+                "{name}: {cmd}: exit code (a panic gives 101): {err}"
+            );
+            assert!(err.starts_with("Error: "), "{name}: {err}");
+            assert!(
+                err.contains("bad.yaml"),
+                "{name}: message names the file: {err}"
+            );
+            for n in &needles {
+                assert!(err.contains(n), "{name}: message lacks {n:?}: {err}");
+            }
+            assert_eq!(
+                err.trim_end().lines().count(),
+                1,
+                "{name}: one paragraph: {err}"
+            );
+            assert!(
+                !err.contains("panicked") && !err.contains("backtrace"),
+                "{name}: {err}"
+            );
+        }
+        assert!(parquet_files(&out).is_empty(), "{name}: left Parquet files");
+        assert!(!out.exists(), "{name}: created the output directory");
+    }
+}
+
+#[test]
+fn missing_file_is_a_clear_error() {
+    let o = sweep(["check", "/nonexistent/spec.yaml"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("/nonexistent/spec.yaml") && err.contains("cannot read"),
+        "{err}"
+    );
+}
