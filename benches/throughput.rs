@@ -1,0 +1,91 @@
+//! Throughput benches: car-steps per second per model, 1 vs 2 threads, road generation.
+//!
+//! `cargo bench --bench throughput` measures; `cargo test` runs each bench once as a smoke
+//! test (criterion's test mode), never as a timing gate.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use quarter_sweep_analysis::{MetricAccumulator, MetricConfig};
+use quarter_sweep_model::{
+    CarBatch, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass, RoadProfile,
+};
+use rayon::prelude::*;
+use std::hint::black_box;
+
+const CARS: usize = 1024;
+const STEPS: usize = 2000;
+const BATCH: usize = 64;
+
+/// A P0 x zeta_sky grid of cars, split into batches (built outside the timed closure).
+fn batches() -> Vec<CarBatch> {
+    let cars: Vec<CarParams> = (0..CARS)
+        .map(|i| {
+            let mut c = CarParams::default();
+            c.air.p0_pa = 0.5e6 + 0.4e6 * (i % 32) as f64 / 31.0;
+            c.skyhook.zeta_sky = 0.1 + 0.9 * (i / 32) as f64 / 31.0;
+            c
+        })
+        .collect();
+    cars.chunks(BATCH).map(CarBatch::from_cars).collect()
+}
+
+fn run(batches: &[CarBatch], model: ModelKind, road: &RoadProfile) -> f64 {
+    let config = MetricConfig {
+        warmup_steps: 0,
+        step: None,
+    };
+    batches
+        .par_iter()
+        .map(|b| {
+            b.simulate(model, road, ControlMode::PerStep, |_| {
+                MetricAccumulator::new(&config)
+            })
+            .iter()
+            .filter_map(|(_, m)| m.finish().map(|m| m.rms_acc_m_s2))
+            .sum::<f64>()
+        })
+        .sum()
+}
+
+fn models(c: &mut Criterion) {
+    let road = Road::Sine {
+        amplitude_m: 0.02,
+        frequency_hz: 1.5,
+    }
+    .profile(1e-3, STEPS);
+    let batches = batches();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut group = c.benchmark_group(format!("car_steps/{threads}_threads"));
+        group.throughput(Throughput::Elements((CARS * STEPS) as u64));
+        group.sample_size(10);
+        for model in ModelKind::ALL {
+            group.bench_with_input(
+                BenchmarkId::from_parameter(model.name()),
+                &model,
+                |b, &m| b.iter(|| pool.install(|| black_box(run(&batches, m, &road)))),
+            );
+        }
+        group.finish();
+    }
+}
+
+fn road_generation(c: &mut Criterion) {
+    let road = Road::Iso8608(Iso8608 {
+        gd_n0_m3: RoadClass::C.gd_n0_m3(),
+        speed_mps: 20.0,
+        cutoff: Cutoff::default(),
+        seed: 1,
+    });
+    let mut group = c.benchmark_group("road");
+    group.throughput(Throughput::Elements(20_000));
+    group.bench_function("iso8608_20s_at_1ms", |b| {
+        b.iter(|| black_box(road.profile(1e-3, 20_000)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, models, road_generation);
+criterion_main!(benches);
