@@ -4,15 +4,17 @@
 //! test (criterion's test mode), never as a timing gate.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use quarter_sweep_analysis::{MetricAccumulator, MetricConfig};
+use quarter_sweep_analysis::{MetricChunk, MetricConfig};
 use quarter_sweep_model::{
     CarBatch, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass, RoadProfile,
 };
 use rayon::prelude::*;
 use std::hint::black_box;
 
-const CARS: usize = 1024;
-const STEPS: usize = 2000;
+/// The workload of the performance targets: 4096 cars (a 64 x 64 P0 x zeta_sky grid),
+/// dt = 1 ms, 10,000 steps on a sine road.
+const CARS: usize = 4096;
+const STEPS: usize = 10_000;
 const BATCH: usize = 64;
 
 /// A P0 x zeta_sky grid of cars, split into batches (built outside the timed closure).
@@ -20,8 +22,8 @@ fn batches() -> Vec<CarBatch> {
     let cars: Vec<CarParams> = (0..CARS)
         .map(|i| {
             let mut c = CarParams::default();
-            c.air.p0_pa = 0.5e6 + 0.4e6 * (i % 32) as f64 / 31.0;
-            c.skyhook.zeta_sky = 0.1 + 0.9 * (i / 32) as f64 / 31.0;
+            c.air.p0_pa = 0.5e6 + 0.4e6 * (i % 64) as f64 / 63.0;
+            c.skyhook.zeta_sky = 0.1 + 0.9 * (i / 64) as f64 / 63.0;
             c
         })
         .collect();
@@ -36,11 +38,12 @@ fn run(batches: &[CarBatch], model: ModelKind, road: &RoadProfile) -> f64 {
     batches
         .par_iter()
         .map(|b| {
-            b.simulate(model, road, ControlMode::PerStep, |_| {
-                MetricAccumulator::new(&config)
+            b.simulate_chunks(model, road, ControlMode::PerStep, |_, _| {
+                MetricChunk::new(&config)
             })
             .iter()
-            .filter_map(|(_, m)| m.finish().map(|m| m.rms_acc_m_s2))
+            .flat_map(|(lanes, m)| (0..lanes.len()).filter_map(|i| m.finish(i)))
+            .map(|m| m.rms_acc_m_s2)
             .sum::<f64>()
         })
         .sum()

@@ -34,7 +34,9 @@ mod metrics;
 mod output;
 
 pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
-pub use metrics::{MetricAccumulator, MetricConfig, Metrics, StepCharacteristics, StepTarget};
+pub use metrics::{
+    MetricAccumulator, MetricChunk, MetricConfig, Metrics, StepCharacteristics, StepTarget,
+};
 pub use output::{
     temp_path_for, timeseries_batch, timeseries_schema, writer_properties, AtomicParquetWriter,
     OutputError, ResultRow, ResultsSchema, ROW_GROUP_ROWS,

@@ -21,7 +21,7 @@
 //!
 //! A metric that does not apply or was never reached is `None`, never NaN.
 
-use quarter_sweep_model::{Observer, Sample};
+use quarter_sweep_model::{ChunkObserver, ChunkSample, Lanes, Observer, Sample, LANES};
 
 /// What the accumulator measures.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -141,6 +141,82 @@ impl Observer for MetricAccumulator {
         self.sum_travel2 += s.travel_m * s.travel_m;
         self.peak_acc = self.peak_acc.max(s.a_s_m_s2.abs());
         self.max_travel = self.max_travel.max(s.travel_m.abs());
+    }
+}
+
+/// The chunk version of [`MetricAccumulator`]: the sums of [`LANES`] cars in arrays, fed
+/// by the chunk kernel and vectorised with it. Lane `i` gives exactly the numbers a
+/// [`MetricAccumulator`] fed with lane `i`'s samples gives (same operations, same order).
+/// A dead lane goes on accumulating meaningless values; its metrics must not be used.
+#[derive(Clone, Debug)]
+pub struct MetricChunk {
+    warmup_steps: usize,
+    count: u64,
+    sum_acc2: Lanes,
+    sum_disp2: Lanes,
+    sum_tire2: Lanes,
+    sum_travel2: Lanes,
+    peak_acc: Lanes,
+    max_travel: Lanes,
+    step: Option<Vec<StepTracker>>,
+}
+
+impl MetricChunk {
+    /// A fresh chunk accumulator.
+    pub fn new(config: &MetricConfig) -> Self {
+        Self {
+            warmup_steps: config.warmup_steps,
+            count: 0,
+            sum_acc2: [0.0; LANES],
+            sum_disp2: [0.0; LANES],
+            sum_tire2: [0.0; LANES],
+            sum_travel2: [0.0; LANES],
+            peak_acc: [0.0; LANES],
+            max_travel: [0.0; LANES],
+            step: config.step.map(|t| vec![StepTracker::new(t); LANES]),
+        }
+    }
+
+    /// The metrics of lane `i`; `None` if no sample was inside the window.
+    pub fn finish(&self, i: usize) -> Option<Metrics> {
+        if self.count == 0 {
+            return None;
+        }
+        let n = self.count as f64;
+        Some(Metrics {
+            rms_acc_m_s2: (self.sum_acc2[i] / n).sqrt(),
+            rms_disp_m: (self.sum_disp2[i] / n).sqrt(),
+            rms_tire_force_n: (self.sum_tire2[i] / n).sqrt(),
+            peak_acc_m_s2: self.peak_acc[i],
+            rms_travel_m: (self.sum_travel2[i] / n).sqrt(),
+            max_travel_m: self.max_travel[i],
+            step: self.step.as_ref().map(|s| s[i].finish()),
+        })
+    }
+}
+
+impl ChunkObserver for MetricChunk {
+    #[inline(always)]
+    fn observe_chunk(&mut self, s: &ChunkSample) {
+        if let Some(step) = &mut self.step {
+            for (i, tracker) in step.iter_mut().enumerate() {
+                if s.alive[i] {
+                    tracker.observe(s.t_s, s.x_s_m[i]);
+                }
+            }
+        }
+        if s.step < self.warmup_steps {
+            return;
+        }
+        self.count += 1;
+        for i in 0..LANES {
+            self.sum_acc2[i] += s.a_s_m_s2[i] * s.a_s_m_s2[i];
+            self.sum_disp2[i] += s.x_s_m[i] * s.x_s_m[i];
+            self.sum_tire2[i] += s.tire_force_n[i] * s.tire_force_n[i];
+            self.sum_travel2[i] += s.travel_m[i] * s.travel_m[i];
+            self.peak_acc[i] = self.peak_acc[i].max(s.a_s_m_s2[i].abs());
+            self.max_travel[i] = self.max_travel[i].max(s.travel_m[i].abs());
+        }
     }
 }
 

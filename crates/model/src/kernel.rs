@@ -17,11 +17,14 @@
 //! `c = clamp(c_sky v_s / (v_s - v_u), c_min, c_max)`; otherwise `c = c_min`. The seed's
 //! eq. 12 divides by `v_u - v_s`, which would make `c` negative whenever the valve is on.
 //!
-//! Integration is classic RK4 with step `dt`. Each lane (car) runs its whole time loop on
-//! its own (lanes-outer, time-inner), reading only the shared road samples, so a car's
-//! result is bit-identical whatever batch it is in and wherever it sits. Nothing is
-//! allocated inside the time loop.
+//! Integration is classic RK4 with step `dt`. Cars run in chunks of [`LANES`] (see
+//! [`crate::simulate_chunk`]): lanes-outer, time-inner, reading only the shared road
+//! samples, so a car's result is bit-identical whatever batch it is in and wherever it
+//! sits. A short chunk is padded with copies of its last car. Nothing is allocated inside
+//! the time loop. [`simulate_car_scalar`] is the plain scalar path the chunk kernel is
+//! checked against.
 
+use crate::chunk::{simulate_chunk, ChunkObserver, PerLane, LANES};
 use crate::{AirSpring, CarParams, ControlMode, DamperKind, ModelKind, RoadProfile, SpringKind};
 
 /// One step point of one car, handed to an [`Observer`].
@@ -281,20 +284,69 @@ impl CarBatch {
         control: ControlMode,
         mut make_observer: impl FnMut(usize) -> O,
     ) -> Vec<(LaneOutcome, O)> {
+        let mut next = 0;
+        let chunks = self.simulate_chunks(model, road, control, |_, lanes| {
+            let obs = PerLane((next..next + lanes).map(&mut make_observer).collect());
+            next += lanes;
+            obs
+        });
+        let mut out = Vec::with_capacity(self.len());
+        for (outcomes, per_lane) in chunks {
+            out.extend(outcomes.into_iter().zip(per_lane.0));
+        }
+        out
+    }
+
+    /// Simulates the batch in chunks of [`LANES`] cars with one [`ChunkObserver`] per
+    /// chunk, the fast path: `make_observer(chunk, lanes)` gets the chunk index and its
+    /// number of real cars (the rest of the chunk is padding, whose outcomes are dropped).
+    pub fn simulate_chunks<C: ChunkObserver>(
+        &self,
+        model: ModelKind,
+        road: &RoadProfile,
+        control: ControlMode,
+        mut make_observer: impl FnMut(usize, usize) -> C,
+    ) -> Vec<(Vec<LaneOutcome>, C)> {
         self.assert_consistent();
-        (0..self.len())
-            .map(|i| {
-                let mut obs = make_observer(i);
-                let outcome = simulate_car(&self.car(i), model, road, control, &mut obs);
-                (outcome, obs)
+        let n = self.len();
+        (0..n.div_ceil(LANES))
+            .map(|chunk| {
+                let start = chunk * LANES;
+                let lanes = LANES.min(n - start);
+                let cars: [CarParams; LANES] =
+                    std::array::from_fn(|i| self.car(start + i.min(lanes - 1)));
+                let mut obs = make_observer(chunk, lanes);
+                let outcomes = simulate_chunk(&cars, model, road, control, &mut obs);
+                (outcomes[..lanes].to_vec(), obs)
             })
             .collect()
     }
 }
 
-/// Simulates one car. A failing lane stops at the step point where it failed; that point
-/// is not observed.
+/// Simulates one car through the chunk kernel (padded with copies of itself). A failing
+/// lane stops at the step point where it failed; that point is not observed.
 pub fn simulate_car<O: Observer>(
+    car: &CarParams,
+    model: ModelKind,
+    road: &RoadProfile,
+    control: ControlMode,
+    obs: &mut O,
+) -> LaneOutcome {
+    struct First<'a, O>(&'a mut O);
+    impl<O: Observer> ChunkObserver for First<'_, O> {
+        #[inline]
+        fn observe_chunk(&mut self, s: &crate::ChunkSample) {
+            if s.alive[0] {
+                self.0.observe(&s.lane(0));
+            }
+        }
+    }
+    simulate_chunk(&[*car; LANES], model, road, control, &mut First(obs))[0]
+}
+
+/// The plain scalar path: one car, `f64::powf` and `f64::clamp`, no chunking. It is the
+/// reference the chunk kernel is tested against (agreement within 1e-12 relative).
+pub fn simulate_car_scalar<O: Observer>(
     car: &CarParams,
     model: ModelKind,
     road: &RoadProfile,

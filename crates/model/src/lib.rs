@@ -30,12 +30,22 @@
 #![deny(missing_docs)]
 
 mod air;
+mod chunk;
+mod fastmath;
 mod kernel;
 mod params;
 mod road;
 
 pub use air::{effective_area_m2, effective_area_slope_m, AirSpring};
-pub use kernel::{simulate_car, CarBatch, LaneOutcome, LaneStatus, Observer, Recorder, Sample};
+pub use chunk::{simulate_chunk, ChunkObserver, ChunkSample, Lanes, PerLane, LANES};
+pub use fastmath::{
+    exp_small, in_pow_domain, in_pow_domain_ratio, ln_near_one, ln_ratio, pow_near_one, pow_ratio,
+    EXP_ARG_MAX, RATIO_MAX, RATIO_MIN,
+};
+pub use kernel::{
+    simulate_car, simulate_car_scalar, CarBatch, LaneOutcome, LaneStatus, Observer, Recorder,
+    Sample,
+};
 pub use params::{
     AirSpringParams, CarParams, ControlMode, DamperKind, ModelKind, SkyhookParams, SpringKind,
     GRAVITY_M_S2,

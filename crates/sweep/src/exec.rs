@@ -4,10 +4,10 @@ use crate::error::RunError;
 use crate::plan::{Batch, Plan};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quarter_sweep_analysis::{
-    timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricAccumulator, MetricConfig,
-    ResultRow, ResultsSchema, StepTarget,
+    timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricChunk, MetricConfig, ResultRow,
+    ResultsSchema, StepTarget,
 };
-use quarter_sweep_model::{CarBatch, LaneStatus, Recorder, Road, Sample};
+use quarter_sweep_model::{CarBatch, LaneStatus, PerLane, Recorder, Road, Sample};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -100,33 +100,47 @@ fn run_batch(plan: &Plan, batch: &Batch) -> BatchOutput {
     let cars: Vec<_> = (batch.start..batch.start + batch.len)
         .map(|i| plan.car(group, i))
         .collect();
-    let lanes = CarBatch::from_cars(&cars).simulate(group.model, &profile, sim.control, |_| {
-        (
-            MetricAccumulator::new(&config),
-            group.record.then(|| Recorder::with_steps(sim.n_steps)),
-        )
-    });
+    let chunks = CarBatch::from_cars(&cars).simulate_chunks(
+        group.model,
+        &profile,
+        sim.control,
+        |_, lanes| {
+            let recorders = group.record.then(|| {
+                PerLane(
+                    (0..lanes)
+                        .map(|_| Recorder::with_steps(sim.n_steps))
+                        .collect(),
+                )
+            });
+            (MetricChunk::new(&config), recorders)
+        },
+    );
     let mut rows = Vec::with_capacity(cars.len());
     let mut series = Vec::new();
-    for (i, (car, (outcome, (metrics, recorder)))) in cars.iter().zip(lanes).enumerate() {
-        let run_id = group.first_run_id + batch.start + i as u64;
-        rows.push(ResultRow {
-            run_id,
-            model: group.model,
-            road: case.kind,
-            road_class: case.class.map(|c| c.letter()),
-            speed_mps: case.speed_mps,
-            replicate: case.replicate,
-            params: plan.param_values(group, car),
-            status: outcome.status,
-            metrics: if outcome.status.is_ok() {
-                metrics.finish()
-            } else {
-                None
-            },
-        });
-        if let Some(rec) = recorder {
-            series.push((run_id, rec.samples));
+    let mut index = 0;
+    for (outcomes, (metrics, recorders)) in chunks {
+        let mut recorders = recorders.map(|r| r.0.into_iter());
+        for (lane, outcome) in outcomes.iter().enumerate() {
+            let run_id = group.first_run_id + batch.start + index as u64;
+            rows.push(ResultRow {
+                run_id,
+                model: group.model,
+                road: case.kind,
+                road_class: case.class.map(|c| c.letter()),
+                speed_mps: case.speed_mps,
+                replicate: case.replicate,
+                params: plan.param_values(group, &cars[index]),
+                status: outcome.status,
+                metrics: if outcome.status.is_ok() {
+                    metrics.finish(lane)
+                } else {
+                    None
+                },
+            });
+            if let Some(rec) = recorders.as_mut().and_then(|r| r.next()) {
+                series.push((run_id, rec.samples));
+            }
+            index += 1;
         }
     }
     BatchOutput { rows, series }

@@ -1,0 +1,152 @@
+//! The SIMD chunk kernel against the plain scalar path, and the chunk accumulator
+//! against the per-lane one.
+
+use quarter_sweep_analysis::{MetricAccumulator, MetricChunk, MetricConfig, Metrics, StepTarget};
+use quarter_sweep_model::{
+    simulate_car, simulate_car_scalar, CarBatch, CarParams, ControlMode, Cutoff, Iso8608,
+    ModelKind, Road, RoadClass, SkyhookParams,
+};
+
+fn roads() -> Vec<(Road, Option<StepTarget>)> {
+    vec![
+        (
+            Road::Sine {
+                amplitude_m: 0.02,
+                frequency_hz: 1.5,
+            },
+            None,
+        ),
+        (
+            Road::Iso8608(Iso8608 {
+                gd_n0_m3: RoadClass::C.gd_n0_m3(),
+                speed_mps: 20.0,
+                cutoff: Cutoff::default(),
+                seed: 5,
+            }),
+            None,
+        ),
+        (
+            Road::Step {
+                amplitude_m: 0.05,
+                t0_s: 0.0,
+            },
+            Some(StepTarget {
+                t0_s: 0.0,
+                final_value_m: 0.05,
+            }),
+        ),
+    ]
+}
+
+fn cars() -> Vec<CarParams> {
+    let mut v = vec![CarParams::default()];
+    for (p0, zeta) in [(0.45e6, 0.2), (0.85e6, 1.0)] {
+        let mut c = CarParams::default();
+        c.air.p0_pa = p0;
+        c.skyhook = SkyhookParams {
+            zeta_sky: zeta,
+            ..SkyhookParams::default()
+        };
+        v.push(c);
+    }
+    v
+}
+
+fn values(m: &Metrics) -> Vec<f64> {
+    let s = m.step.unwrap_or_default();
+    let mut v = vec![
+        m.rms_acc_m_s2,
+        m.rms_disp_m,
+        m.rms_tire_force_n,
+        m.peak_acc_m_s2,
+        m.rms_travel_m,
+        m.max_travel_m,
+    ];
+    v.extend(
+        [
+            s.delay_time_s,
+            s.rise_time_s,
+            s.peak_time_s,
+            s.overshoot_pct,
+        ]
+        .into_iter()
+        .flatten(),
+    );
+    v
+}
+
+#[test]
+fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
+    for (road, step) in roads() {
+        let profile = road.profile(1e-3, 10_000);
+        let config = MetricConfig {
+            warmup_steps: 1000,
+            step,
+        };
+        for model in ModelKind::ALL {
+            for control in [ControlMode::PerStep, ControlMode::PerStage] {
+                for car in cars() {
+                    let mut fast = MetricAccumulator::new(&config);
+                    let mut slow = MetricAccumulator::new(&config);
+                    let a = simulate_car(&car, model, &profile, control, &mut fast);
+                    let b = simulate_car_scalar(&car, model, &profile, control, &mut slow);
+                    assert_eq!(a.status, b.status, "{model} {road:?}");
+                    if !a.status.is_ok() {
+                        continue;
+                    }
+                    let (fa, fb) = (
+                        values(&fast.finish().unwrap()),
+                        values(&slow.finish().unwrap()),
+                    );
+                    assert_eq!(fa.len(), fb.len());
+                    for (x, y) in fa.iter().zip(&fb) {
+                        let rel = ((x - y) / y).abs();
+                        assert!(
+                            rel <= 1e-12,
+                            "{model} {control:?} {road:?}: {x} vs scalar {y} (rel {rel:e})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn chunk_accumulator_equals_per_lane_accumulator_bit_for_bit() {
+    let cars: Vec<CarParams> = (0..21)
+        .map(|i| {
+            let mut c = CarParams::default();
+            c.air.p0_pa = 0.5e6 + 2e4 * i as f64;
+            c.skyhook.zeta_sky = 0.1 + 0.04 * i as f64;
+            c
+        })
+        .collect();
+    let batch = CarBatch::from_cars(&cars);
+    for (road, step) in roads() {
+        let profile = road.profile(1e-3, 3000);
+        let config = MetricConfig {
+            warmup_steps: 500,
+            step,
+        };
+        for model in ModelKind::ALL {
+            let per_lane = batch.simulate(model, &profile, ControlMode::PerStep, |_| {
+                MetricAccumulator::new(&config)
+            });
+            let chunks = batch.simulate_chunks(model, &profile, ControlMode::PerStep, |_, _| {
+                MetricChunk::new(&config)
+            });
+            let mut i = 0;
+            for (outcomes, m) in &chunks {
+                for (lane, outcome) in outcomes.iter().enumerate() {
+                    assert_eq!(*outcome, per_lane[i].0);
+                    if outcome.status.is_ok() {
+                        assert_eq!(m.finish(lane), per_lane[i].1.finish(), "{model} car {i}");
+                    }
+                    i += 1;
+                }
+            }
+            assert_eq!(i, cars.len());
+        }
+    }
+}
