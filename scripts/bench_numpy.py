@@ -1,0 +1,153 @@
+# /// script
+# requires-python = ">=3.10"
+# dependencies = ["numpy>=1.26", "polars>=1.0", "pyarrow>=14"]
+# ///
+"""The performance workload in numpy, batched over cars, beside `sweep run`.
+
+    python scripts/bench_numpy.py --sweep target/release/sweep [--threads 2] [--models ...]
+
+For each model it runs `sweep run sweeps/bench/<model>.yaml` (4096 cars, 10,000 steps of
+1 ms on a sine road) and times the whole process, then simulates the same cars with the
+same physics in numpy (classic RK4, per-step skyhook control, same metric window), checks
+that the RMS figures agree, and prints car-steps per second of both and their ratio.
+
+`simulate()` is also used by the tests on small workloads, as an independent
+implementation of the equations of DESIGN.md section 1.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook"]
+DEFAULTS = dict(
+    sprung_mass_kg=800.0, unsprung_mass_kg=50.0, spring_stiffness_n_per_m=23390.0,
+    tire_stiffness_n_per_m=100000.0, damping_n_s_per_m=1200.0, p0_pa=0.7e6, pa_pa=0.1e6,
+    v0_m3=0.095, polytropic_n=1.381, h0_m=0.252, zeta_sky=0.4, c_min_n_s_per_m=0.0,
+    c_max_n_s_per_m=10000.0,
+)
+AE = [-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451]  # seed eq. 5, highest power first
+
+
+def area(dh):
+    out = np.zeros_like(dh) + AE[0]
+    for c in AE[1:]:
+        out = out * dh + c
+    return out
+
+
+def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, amp: float, freq: float) -> dict:
+    """RK4 of `len(cars)` quarter cars on z = amp sin(2 pi f t); returns RMS/peak metrics."""
+    n_cars = len(next(iter(v for v in p.values() if isinstance(v, np.ndarray))))
+    g = {k: np.broadcast_to(np.asarray(p.get(k, v), dtype=float), (n_cars,)) for k, v in DEFAULTS.items()}
+    spring, damper = model.split("_")
+    inv_ms, inv_mu, ku = 1.0 / g["sprung_mass_kg"], 1.0 / g["unsprung_mass_kg"], g["tire_stiffness_n_per_m"]
+    ae0 = AE[-1]
+    reservoir = g["v0_m3"] - ae0 * g["h0_m"]
+    static = (g["p0_pa"] - g["pa_pa"]) * ae0
+    c_sky = 2.0 * g["zeta_sky"] * np.sqrt(g["spring_stiffness_n_per_m"] * g["sprung_mass_kg"])
+
+    def f_spring(travel):
+        if spring == "linear":
+            return g["spring_stiffness_n_per_m"] * travel
+        dh = -travel
+        a = area(dh)
+        vol = reservoir + a * (g["h0_m"] - dh)
+        return static - (g["p0_pa"] * (g["v0_m3"] / vol) ** g["polytropic_n"] - g["pa_pa"]) * a
+
+    def coeff(vs, vu):
+        if damper == "passive":
+            return g["damping_n_s_per_m"]
+        rel = vs - vu
+        on = vs * rel > 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cmd = np.clip(c_sky * vs / rel, g["c_min_n_s_per_m"], g["c_max_n_s_per_m"])
+        return np.where(on, cmd, g["c_min_n_s_per_m"])
+
+    def acc(xs, vs, xu, vu, z, c):
+        fsp = f_spring(xs - xu)
+        fd = c * (vs - vu)
+        ft = ku * (xu - z)
+        return (-fsp - fd) * inv_ms, (fsp + fd - ft) * inv_mu, ft
+
+    zh = amp * np.sin(2 * math.pi * freq * np.arange(2 * n_steps + 1) * (dt / 2))
+    xs, vs, xu, vu = (np.zeros(n_cars) for _ in range(4))
+    s_acc = np.zeros(n_cars); s_disp = np.zeros(n_cars); s_tire = np.zeros(n_cars); peak = np.zeros(n_cars)
+    count = 0
+    h = dt / 2
+    for k in range(n_steps + 1):
+        c = coeff(vs, vu)
+        a1, u1, ft = acc(xs, vs, xu, vu, zh[2 * k], c)
+        if k >= warmup_steps:
+            count += 1
+            s_acc += a1 * a1; s_disp += xs * xs; s_tire += ft * ft
+            peak = np.maximum(peak, np.abs(a1))
+        if k == n_steps:
+            break
+        x2, v2, y2, w2 = xs + h * vs, vs + h * a1, xu + h * vu, vu + h * u1
+        a2, u2, _ = acc(x2, v2, y2, w2, zh[2 * k + 1], c)
+        x3, v3, y3, w3 = xs + h * v2, vs + h * a2, xu + h * w2, vu + h * u2
+        a3, u3, _ = acc(x3, v3, y3, w3, zh[2 * k + 1], c)
+        x4, v4, y4, w4 = xs + dt * v3, vs + dt * a3, xu + dt * w3, vu + dt * u3
+        a4, u4, _ = acc(x4, v4, y4, w4, zh[2 * k + 2], c)
+        s = dt / 6
+        xs, vs, xu, vu = (xs + s * (vs + 2 * v2 + 2 * v3 + v4), vs + s * (a1 + 2 * a2 + 2 * a3 + a4),
+                          xu + s * (vu + 2 * w2 + 2 * w3 + w4), vu + s * (u1 + 2 * u2 + 2 * u3 + u4))
+    return dict(rms_acc_m_s2=np.sqrt(s_acc / count), rms_disp_m=np.sqrt(s_disp / count),
+                rms_tire_force_n=np.sqrt(s_tire / count), peak_acc_m_s2=peak)
+
+
+def params_from_results(df: pl.DataFrame) -> dict:
+    """Per-car parameters from the swept columns of a results table."""
+    return {k: df[k].to_numpy() for k in DEFAULTS if k in df.columns}
+
+
+def compare(ours: pl.DataFrame, theirs: dict, rtol: float) -> float:
+    worst = 0.0
+    for metric, values in theirs.items():
+        mine = ours[metric].to_numpy()
+        worst = max(worst, float(np.max(np.abs(mine - values) / np.abs(values))))
+    if worst > rtol:
+        raise AssertionError(f"numpy and sweep disagree: max relative difference {worst:.3e} > {rtol:g}")
+    return worst
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sweep", default=str(ROOT / "target" / "release" / "sweep"), help="the sweep binary")
+    ap.add_argument("--threads", default="0", help="threads for sweep (0 = all cores)")
+    ap.add_argument("--models", nargs="*", default=MODELS)
+    ap.add_argument("--numpy-cars", type=int, default=4096, help="cars for the numpy run (a prefix of the grid)")
+    args = ap.parse_args()
+    print(f"{'model':<16}{'sweep car-steps/s':>20}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
+    for model in args.models:
+        spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            subprocess.run([args.sweep, "run", str(spec), "--out", tmp, "--threads", args.threads, "--quiet"], check=True)
+            wall = time.perf_counter() - t0
+            df = pl.read_parquet(os.path.join(tmp, "results.parquet"))
+        n_steps, dt, warm = 10_000, 1e-3, 1000
+        ours = df.height * n_steps / wall
+        sub = df.head(args.numpy_cars)
+        t0 = time.perf_counter()
+        theirs = simulate(model, params_from_results(sub), n_steps, dt, warm, 0.02, 1.5)
+        np_wall = time.perf_counter() - t0
+        worst = compare(sub, theirs, 1e-9)
+        numpy_rate = sub.height * n_steps / np_wall
+        print(f"{model:<16}{ours:>20.3e}{numpy_rate:>20.3e}{ours / numpy_rate:>8.1f}{worst:>14.1e}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
