@@ -157,7 +157,8 @@ struct AirLanes {
 }
 
 impl AirLanes {
-    /// `None` in a lane whose air spring has no valid stroke at all.
+    /// The lanes' constants, and which lanes have a valid stroke at all (a lane without
+    /// one starts dead with `stroke_exceeded`).
     fn new(cars: &[CarParams; LANES]) -> (Self, [bool; LANES]) {
         let mut ok = [true; LANES];
         let mut min_travel = [0.0; LANES];
@@ -304,40 +305,68 @@ fn stage(y: &[Lanes; 4], h: f64, d: &[Lanes; 4]) -> [Lanes; 4] {
     out
 }
 
-#[inline(always)]
-fn run<S: SpringLanes, D: DamperLanes, O: ChunkObserver, const PER_STAGE: bool>(
-    spring: &S,
-    damper: &D,
-    m: &Masses,
-    road: &RoadProfile,
-    mut alive: [bool; LANES],
-    obs: &mut O,
-) -> [LaneOutcome; LANES] {
-    let n = road.n_steps();
-    let z = road.half_step_m();
-    assert_eq!(z.len(), 2 * n + 1, "road profile length");
-    let dt = road.dt_s();
-    let half = 0.5 * dt;
-    let sixth = dt / 6.0;
-    let z0 = road.initial_height_m();
-    let mut outcome = [LaneOutcome {
-        status: LaneStatus::Ok,
-        last_step: n,
-    }; LANES];
-    for i in 0..LANES {
-        if !alive[i] {
-            outcome[i] = LaneOutcome {
-                status: LaneStatus::StrokeExceeded,
-                last_step: 0,
-            };
+/// One chunk's state in the time loop.
+struct Chunk<'a, S, D, O> {
+    spring: S,
+    damper: D,
+    masses: Masses,
+    obs: &'a mut O,
+    y: [Lanes; 4],
+    alive: [bool; LANES],
+    outcome: [LaneOutcome; LANES],
+    running: bool,
+}
+
+impl<'a, S: SpringLanes, D: DamperLanes, O: ChunkObserver> Chunk<'a, S, D, O> {
+    fn new(
+        spring: S,
+        damper: D,
+        masses: Masses,
+        alive: [bool; LANES],
+        road: &RoadProfile,
+        obs: &'a mut O,
+    ) -> Self {
+        let n = road.n_steps();
+        let z0 = road.initial_height_m();
+        let outcome = std::array::from_fn(|i| {
+            if alive[i] {
+                LaneOutcome {
+                    status: LaneStatus::Ok,
+                    last_step: n,
+                }
+            } else {
+                LaneOutcome {
+                    status: LaneStatus::StrokeExceeded,
+                    last_step: 0,
+                }
+            }
+        });
+        Self {
+            spring,
+            damper,
+            masses,
+            obs,
+            y: [[z0; LANES], [0.0; LANES], [z0; LANES], [0.0; LANES]],
+            alive,
+            outcome,
+            running: alive.iter().any(|a| *a),
         }
     }
-    let mut y = [[z0; LANES], [0.0; LANES], [z0; LANES], [0.0; LANES]];
-    for k in 0..=n {
+
+    /// Observes step point `k` and, unless it is the last, advances the state to `k + 1`.
+    #[inline(always)]
+    fn step<const PER_STAGE: bool>(&mut self, k: usize, n: usize, z: &[f64], dt: f64) {
+        if !self.running {
+            return;
+        }
+        let (spring, damper, m) = (&self.spring, &self.damper, &self.masses);
+        let half = 0.5 * dt;
+        let sixth = dt / 6.0;
+        let y = self.y;
         let z_k = z[2 * k];
         let (c, valve_on) = damper.coefficient(&y[1], &y[3]);
         let (as1, au1, f_t) = accelerations(spring, m, &c, &y, z_k);
-        obs.observe_chunk(&ChunkSample {
+        self.obs.observe_chunk(&ChunkSample {
             step: k,
             t_s: k as f64 * dt,
             x_s_m: y[0],
@@ -349,10 +378,10 @@ fn run<S: SpringLanes, D: DamperLanes, O: ChunkObserver, const PER_STAGE: bool>(
             tire_force_n: f_t,
             travel_m: map(|i| y[0][i] - y[2][i]),
             valve_on,
-            alive,
+            alive: self.alive,
         });
         if k == n {
-            break;
+            return;
         }
         let coeff = |y: &[Lanes; 4]| {
             if PER_STAGE {
@@ -372,73 +401,139 @@ fn run<S: SpringLanes, D: DamperLanes, O: ChunkObserver, const PER_STAGE: bool>(
         let y4 = stage(&y, dt, &d3);
         let (as4, au4, _) = accelerations(spring, m, &coeff(&y4), &y4, z_1);
         let d4 = [y4[1], as4, y4[3], au4];
+        let mut next = y;
         for s in 0..4 {
             for i in 0..LANES {
-                y[s][i] += sixth * (d1[s][i] + 2.0 * d2[s][i] + 2.0 * d3[s][i] + d4[s][i]);
+                next[s][i] += sixth * (d1[s][i] + 2.0 * d2[s][i] + 2.0 * d3[s][i] + d4[s][i]);
             }
         }
+        self.y = next;
         // Health: one vectorisable mask, and a scalar pass only on the rare step where a
         // lane newly fails.
-        let travel = map(|i| y[0][i] - y[2][i]);
+        let travel = map(|i| next[0][i] - next[2][i]);
         let in_stroke = spring.in_stroke(&travel);
         let mut finite = [false; LANES];
         let mut newly_failed = false;
         for i in 0..LANES {
-            finite[i] = y[0][i].is_finite()
-                & y[1][i].is_finite()
-                & y[2][i].is_finite()
-                & y[3][i].is_finite();
-            newly_failed |= alive[i] & !(finite[i] & in_stroke[i]);
+            finite[i] = next[0][i].is_finite()
+                & next[1][i].is_finite()
+                & next[2][i].is_finite()
+                & next[3][i].is_finite();
+            newly_failed |= self.alive[i] & !(finite[i] & in_stroke[i]);
         }
         if newly_failed {
             for i in 0..LANES {
-                if alive[i] && !(finite[i] && in_stroke[i]) {
-                    alive[i] = false;
+                if self.alive[i] && !(finite[i] && in_stroke[i]) {
+                    self.alive[i] = false;
                     let status = if finite[i] {
                         LaneStatus::StrokeExceeded
                     } else {
                         LaneStatus::Diverged
                     };
-                    outcome[i] = LaneOutcome {
+                    self.outcome[i] = LaneOutcome {
                         status,
                         last_step: k,
                     };
                 }
             }
-            if !alive.iter().any(|a| *a) {
+            self.running = self.alive.iter().any(|a| *a);
+        }
+    }
+}
+
+/// The time loop over `K` chunks as a `pulp` operation: `with_simd` is compiled for each
+/// instruction set and inlines the whole loop, so the lane loops vectorise with that set's
+/// registers. The `K` chunks advance together step by step: their computations are
+/// independent, so the CPU overlaps one chunk's dependency chain with the other's.
+struct Kernel<'c, 'a, S, D, O, const K: usize, const PER_STAGE: bool> {
+    chunks: &'c mut [Chunk<'a, S, D, O>; K],
+    road: &'c RoadProfile,
+}
+
+impl<S: SpringLanes, D: DamperLanes, O: ChunkObserver, const K: usize, const PER_STAGE: bool>
+    pulp::WithSimd for Kernel<'_, '_, S, D, O, K, PER_STAGE>
+{
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<Sd: pulp::Simd>(self, _simd: Sd) {
+        let n = self.road.n_steps();
+        let z = self.road.half_step_m();
+        assert_eq!(z.len(), 2 * n + 1, "road profile length");
+        let dt = self.road.dt_s();
+        for k in 0..=n {
+            for c in self.chunks.iter_mut() {
+                c.step::<PER_STAGE>(k, n, z, dt);
+            }
+            if self.chunks.iter().all(|c| !c.running) {
                 break;
             }
         }
     }
-    outcome
 }
 
-/// The time loop as a `pulp` operation: `with_simd` is compiled for each instruction set
-/// and inlines the whole loop, so the lane loops vectorise with that set's registers.
-struct Kernel<'a, S, D, O, const PER_STAGE: bool> {
-    spring: &'a S,
-    damper: &'a D,
-    masses: &'a Masses,
-    road: &'a RoadProfile,
-    alive: [bool; LANES],
-    obs: &'a mut O,
-}
-
-impl<S: SpringLanes, D: DamperLanes, O: ChunkObserver, const PER_STAGE: bool> pulp::WithSimd
-    for Kernel<'_, S, D, O, PER_STAGE>
-{
-    type Output = [LaneOutcome; LANES];
-
-    #[inline(always)]
-    fn with_simd<Sd: pulp::Simd>(self, _simd: Sd) -> Self::Output {
-        run::<S, D, O, PER_STAGE>(
-            self.spring,
-            self.damper,
-            self.masses,
-            self.road,
-            self.alive,
-            self.obs,
+/// Simulates `K` chunks of exactly [`LANES`] cars each (pad a short chunk with copies),
+/// side by side in one time loop. Lane `i` of chunk `j`'s result depends only on
+/// `cars[j][i]` and the road.
+pub fn simulate_chunks_together<O: ChunkObserver, const K: usize>(
+    cars: [&[CarParams; LANES]; K],
+    model: ModelKind,
+    road: &RoadProfile,
+    control: ControlMode,
+    obs: [&mut O; K],
+) -> [[LaneOutcome; LANES]; K] {
+    let masses = |cars: &[CarParams; LANES]| Masses {
+        inv_ms: gather(cars, |c| 1.0 / c.sprung_mass_kg),
+        inv_mu: gather(cars, |c| 1.0 / c.unsprung_mass_kg),
+        ku: gather(cars, |c| c.tire_stiffness_n_per_m),
+    };
+    let linear = |cars: &[CarParams; LANES]| {
+        (
+            LinearLanes {
+                k: gather(cars, |c| c.spring_stiffness_n_per_m),
+            },
+            [true; LANES],
         )
+    };
+    let air = |cars: &[CarParams; LANES]| AirLanes::new(cars);
+    let passive = |cars: &[CarParams; LANES]| PassiveLanes {
+        c: gather(cars, |c| c.damping_n_s_per_m),
+    };
+    let sky = |cars: &[CarParams; LANES]| SkyhookLanes {
+        c_sky: gather(cars, |c| c.c_sky_n_s_per_m()),
+        c_min: gather(cars, |c| c.skyhook.c_min_n_s_per_m),
+        c_max: gather(cars, |c| c.skyhook.c_max_n_s_per_m),
+    };
+    let per_stage = control == ControlMode::PerStage;
+    let arch = pulp::Arch::new();
+    let mut obs = obs.into_iter();
+    macro_rules! go {
+        ($spring:expr, $damper:expr, $ps:literal) => {{
+            let mut chunks: [_; K] = std::array::from_fn(|j| {
+                let (spring, alive) = $spring(cars[j]);
+                Chunk::new(
+                    spring,
+                    $damper(cars[j]),
+                    masses(cars[j]),
+                    alive,
+                    road,
+                    obs.next().expect("one observer per chunk"),
+                )
+            });
+            arch.dispatch(Kernel::<_, _, _, K, $ps> {
+                chunks: &mut chunks,
+                road,
+            });
+            chunks.map(|c| c.outcome)
+        }};
+    }
+    match (model.spring, model.damper, per_stage) {
+        (SpringKind::Linear, DamperKind::Passive, _) => go!(linear, passive, false),
+        (SpringKind::Linear, DamperKind::Skyhook, true) => go!(linear, sky, true),
+        (SpringKind::Linear, DamperKind::Skyhook, false) => go!(linear, sky, false),
+        (SpringKind::Air, DamperKind::Passive, _) => go!(air, passive, false),
+        (SpringKind::Air, DamperKind::Skyhook, true) => go!(air, sky, true),
+        (SpringKind::Air, DamperKind::Skyhook, false) => go!(air, sky, false),
     }
 }
 
@@ -451,52 +546,6 @@ pub fn simulate_chunk<O: ChunkObserver>(
     control: ControlMode,
     obs: &mut O,
 ) -> [LaneOutcome; LANES] {
-    let masses = Masses {
-        inv_ms: gather(cars, |c| 1.0 / c.sprung_mass_kg),
-        inv_mu: gather(cars, |c| 1.0 / c.unsprung_mass_kg),
-        ku: gather(cars, |c| c.tire_stiffness_n_per_m),
-    };
-    let passive = || PassiveLanes {
-        c: gather(cars, |c| c.damping_n_s_per_m),
-    };
-    let sky = || SkyhookLanes {
-        c_sky: gather(cars, |c| c.c_sky_n_s_per_m()),
-        c_min: gather(cars, |c| c.skyhook.c_min_n_s_per_m),
-        c_max: gather(cars, |c| c.skyhook.c_max_n_s_per_m),
-    };
-    let per_stage = control == ControlMode::PerStage;
-    let arch = pulp::Arch::new();
-    macro_rules! go {
-        ($spring:expr, $damper:expr, $alive:expr, $ps:literal) => {{
-            let (spring, damper) = ($spring, $damper);
-            arch.dispatch(Kernel::<_, _, _, $ps> {
-                spring: &spring,
-                damper: &damper,
-                masses: &masses,
-                road,
-                alive: $alive,
-                obs,
-            })
-        }};
-    }
-    match (model.spring, model.damper) {
-        (SpringKind::Linear, damper) => {
-            let lin = LinearLanes {
-                k: gather(cars, |c| c.spring_stiffness_n_per_m),
-            };
-            match damper {
-                DamperKind::Passive => go!(lin, passive(), [true; LANES], false),
-                DamperKind::Skyhook if per_stage => go!(lin, sky(), [true; LANES], true),
-                DamperKind::Skyhook => go!(lin, sky(), [true; LANES], false),
-            }
-        }
-        (SpringKind::Air, damper) => {
-            let (air, ok) = AirLanes::new(cars);
-            match damper {
-                DamperKind::Passive => go!(air, passive(), ok, false),
-                DamperKind::Skyhook if per_stage => go!(air, sky(), ok, true),
-                DamperKind::Skyhook => go!(air, sky(), ok, false),
-            }
-        }
-    }
+    let [outcome] = simulate_chunks_together([cars], model, road, control, [obs]);
+    outcome
 }

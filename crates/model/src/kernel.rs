@@ -24,7 +24,7 @@
 //! the time loop. [`simulate_car_scalar`] is the plain scalar path the chunk kernel is
 //! checked against.
 
-use crate::chunk::{simulate_chunk, ChunkObserver, PerLane, LANES};
+use crate::chunk::{simulate_chunk, simulate_chunks_together, ChunkObserver, PerLane, LANES};
 use crate::{AirSpring, CarParams, ControlMode, DamperKind, ModelKind, RoadProfile, SpringKind};
 
 /// One step point of one car, handed to an [`Observer`].
@@ -309,17 +309,37 @@ impl CarBatch {
     ) -> Vec<(Vec<LaneOutcome>, C)> {
         self.assert_consistent();
         let n = self.len();
-        (0..n.div_ceil(LANES))
-            .map(|chunk| {
-                let start = chunk * LANES;
-                let lanes = LANES.min(n - start);
-                let cars: [CarParams; LANES] =
-                    std::array::from_fn(|i| self.car(start + i.min(lanes - 1)));
-                let mut obs = make_observer(chunk, lanes);
+        let n_chunks = n.div_ceil(LANES);
+        let lanes_of = |chunk: usize| LANES.min(n - chunk * LANES);
+        let cars_of = |chunk: usize| -> [CarParams; LANES] {
+            let (start, lanes) = (chunk * LANES, lanes_of(chunk));
+            std::array::from_fn(|i| self.car(start + i.min(lanes - 1)))
+        };
+        // Measured (benches/throughput.rs): two linear chunks side by side run 1.6x faster
+        // than one; for the air spring, whose step is much longer, pairing is 10 % slower.
+        let together = model.spring == SpringKind::Linear;
+        let mut out = Vec::with_capacity(n_chunks);
+        let mut chunk = 0;
+        while chunk < n_chunks {
+            if together && chunk + 1 < n_chunks {
+                // Two chunks side by side: their dependency chains overlap in the CPU.
+                let (ca, cb) = (cars_of(chunk), cars_of(chunk + 1));
+                let mut oa = make_observer(chunk, lanes_of(chunk));
+                let mut ob = make_observer(chunk + 1, lanes_of(chunk + 1));
+                let [ra, rb] =
+                    simulate_chunks_together([&ca, &cb], model, road, control, [&mut oa, &mut ob]);
+                out.push((ra[..lanes_of(chunk)].to_vec(), oa));
+                out.push((rb[..lanes_of(chunk + 1)].to_vec(), ob));
+                chunk += 2;
+            } else {
+                let cars = cars_of(chunk);
+                let mut obs = make_observer(chunk, lanes_of(chunk));
                 let outcomes = simulate_chunk(&cars, model, road, control, &mut obs);
-                (outcomes[..lanes].to_vec(), obs)
-            })
-            .collect()
+                out.push((outcomes[..lanes_of(chunk)].to_vec(), obs));
+                chunk += 1;
+            }
+        }
+        out
     }
 }
 

@@ -37,7 +37,9 @@ mod params;
 mod road;
 
 pub use air::{effective_area_m2, effective_area_slope_m, AirSpring};
-pub use chunk::{simulate_chunk, ChunkObserver, ChunkSample, Lanes, PerLane, LANES};
+pub use chunk::{
+    simulate_chunk, simulate_chunks_together, ChunkObserver, ChunkSample, Lanes, PerLane, LANES,
+};
 pub use fastmath::{
     exp_small, in_pow_domain, in_pow_domain_ratio, ln_near_one, ln_ratio, pow_near_one, pow_ratio,
     EXP_ARG_MAX, RATIO_MAX, RATIO_MIN,

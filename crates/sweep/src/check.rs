@@ -1,36 +1,32 @@
 //! `sweep check`: what a spec will do, before it runs.
 
 use crate::plan::Plan;
-use quarter_sweep_analysis::LinearQuarterCar;
+use quarter_sweep_analysis::{LinearQuarterCar, MetricChunk, MetricConfig};
 use quarter_sweep_model::{
-    AirSpring, AirSpringParams, CarBatch, CarParams, ControlMode, ModelKind, Observer, Road,
-    Sample, SpringKind, GRAVITY_M_S2,
+    AirSpring, AirSpringParams, CarBatch, CarParams, ControlMode, ModelKind, Road, SpringKind,
+    GRAVITY_M_S2,
 };
 use std::fmt::Write;
 use std::time::Instant;
 
-struct Sink(f64);
-
-impl Observer for Sink {
-    fn observe(&mut self, s: &Sample) {
-        self.0 += s.a_s_m_s2;
-    }
-}
-
-/// Measures single-thread car-steps per second of `model` on this machine (a short run of
-/// 32 cars x 4000 steps).
+/// Measures single-thread car-steps per second of `model` on this machine: a short run of
+/// 64 cars x 4000 steps through the same chunk kernel and accumulators as `sweep run`.
 pub fn estimate_car_steps_per_s(model: ModelKind, control: ControlMode) -> f64 {
     let road = Road::Sine {
         amplitude_m: 0.02,
         frequency_hz: 1.5,
     }
     .profile(1e-3, 4000);
-    let batch = CarBatch::from_cars(&vec![CarParams::default(); 32]);
+    let batch = CarBatch::from_cars(&vec![CarParams::default(); 64]);
+    let config = MetricConfig {
+        warmup_steps: 0,
+        step: None,
+    };
     let started = Instant::now();
-    let lanes = batch.simulate(model, &road, control, |_| Sink(0.0));
+    let lanes = batch.simulate_chunks(model, &road, control, |_, _| MetricChunk::new(&config));
     let elapsed = started.elapsed().as_secs_f64().max(1e-9);
     std::hint::black_box(lanes);
-    32.0 * 4000.0 / elapsed
+    64.0 * 4000.0 / elapsed
 }
 
 /// The text `sweep check` prints.
