@@ -30,8 +30,11 @@ const AE_COEFFS: [f64; 6] = [-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451];
 /// Effective area `A_e(dh)`, m^2 (seed eq. 5).
 #[inline(always)]
 pub fn effective_area_m2(dh_m: f64) -> f64 {
+    // Estrin's scheme: (c5 + c4 x) + x^2 (c3 + c2 x) + x^4 (c1 + c0 x). A shorter
+    // dependency chain than Horner's for the kernel's inner loop.
     let c = AE_COEFFS;
-    ((((c[0] * dh_m + c[1]) * dh_m + c[2]) * dh_m + c[3]) * dh_m + c[4]) * dh_m + c[5]
+    let x2 = dh_m * dh_m;
+    (c[5] + c[4] * dh_m) + x2 * (c[3] + c[2] * dh_m) + (x2 * x2) * (c[1] + c[0] * dh_m)
 }
 
 /// Derivative `dA_e/d(dh)`, m.

@@ -7,22 +7,23 @@
 //! back to `f64::powf`. Accuracy (tested over the whole domain): within 4 ulp of `f64::ln`,
 //! `f64::exp` and `f64::powf`.
 
-/// Lower end of the ratio domain of [`ln_near_one`] and [`pow_near_one`].
-pub const RATIO_MIN: f64 = 0.9;
+/// Lower end of the ratio domain of [`ln_near_one`] and [`pow_near_one`] (the valid stroke
+/// keeps `V0/V` within about 0.93-1.07).
+pub const RATIO_MIN: f64 = 0.92;
 /// Upper end of the ratio domain.
-pub const RATIO_MAX: f64 = 1.1;
-/// |y| bound of [`exp_small`] (n <= 1.67 times |ln 0.9|).
-pub const EXP_ARG_MAX: f64 = 0.2;
+pub const RATIO_MAX: f64 = 1.08;
+/// |y| bound of [`exp_small`] (n <= 1.67 times |ln 0.92| = 0.139).
+pub const EXP_ARG_MAX: f64 = 0.14;
 
-/// `ln(r)` for `r` in `[0.9, 1.1]`: `2 atanh(s)`, `s = (r - 1)/(r + 1)`, series to `s^13`.
+/// `ln(r)` for `r` in `[0.92, 1.08]`: `2 atanh(s)`, `s = (r - 1)/(r + 1)`, series to `s^13`.
 #[inline(always)]
 pub fn ln_near_one(r: f64) -> f64 {
     ln_ratio(r, 1.0)
 }
 
-/// `ln(a / b)` for `a / b` in `[0.9, 1.1]` with a single division:
+/// `ln(a / b)` for `a / b` in `[0.92, 1.08]` with a single division:
 /// `2 atanh(s)`, `s = (a - b) / (a + b)` (`a - b` is exact there, Sterbenz), series
-/// `2 s (1 + s^2/3 + ... + s^12/13)`, truncation below 1e-19 for |s| <= 0.053. The tail
+/// `2 s (1 + s^2/3 + ... + s^12/13)`, truncation below 1e-19 for |s| <= 0.042. The tail
 /// polynomial is evaluated by Estrin's scheme: short dependency chains vectorise better.
 #[inline(always)]
 pub fn ln_ratio(a: f64, b: f64) -> f64 {
@@ -37,11 +38,11 @@ pub fn ln_ratio(a: f64, b: f64) -> f64 {
     two_s + two_s * (u * p)
 }
 
-/// `exp(y)` for `|y| <= 0.2`: Taylor series to `y^13` (truncation below 1e-19), by
+/// `exp(y)` for `|y| <= 0.14`: Taylor series to `y^10` (truncation below 1e-17), by
 /// Estrin's scheme.
 #[inline(always)]
 pub fn exp_small(y: f64) -> f64 {
-    const A: [f64; 14] = [
+    const A: [f64; 11] = [
         1.0,
         1.0,
         1.0 / 2.0,
@@ -53,24 +54,18 @@ pub fn exp_small(y: f64) -> f64 {
         1.0 / 40320.0,
         1.0 / 362880.0,
         1.0 / 3628800.0,
-        1.0 / 39916800.0,
-        1.0 / 479001600.0,
-        1.0 / 6227020800.0,
     ];
     let y2 = y * y;
     let y4 = y2 * y2;
-    let y8 = y4 * y4;
-    // Terms from y^2 on, then 1 + y added last to keep the rounding small.
+    // Terms from y^2 on (y^2 .. y^10 as 1/2 + y/6 + ... + y^8/10!), then 1 + y added last
+    // to keep the rounding small.
     let q1 = A[2] + A[3] * y;
     let q2 = A[4] + A[5] * y;
     let q3 = A[6] + A[7] * y;
     let q4 = A[8] + A[9] * y;
-    let q5 = A[10] + A[11] * y;
-    let q6 = A[12] + A[13] * y;
     let r1 = q1 + q2 * y2;
     let r2 = q3 + q4 * y2;
-    let r3 = q5 + q6 * y2;
-    let tail = (r1 + r2 * y4) + r3 * y8;
+    let tail = (r1 + r2 * y4) + A[10] * (y4 * y4);
     1.0 + (y + y2 * tail)
 }
 
@@ -93,7 +88,7 @@ pub fn in_pow_domain(r: f64) -> bool {
 }
 
 /// Whether `a / b` is inside the domain of [`pow_ratio`], without dividing:
-/// `0.9 b <= a <= 1.1 b` for `b > 0`.
+/// `RATIO_MIN b <= a <= RATIO_MAX b` for `b > 0`.
 #[inline(always)]
 pub fn in_pow_domain_ratio(a: f64, b: f64) -> bool {
     b > 0.0 && a >= RATIO_MIN * b && a <= RATIO_MAX * b

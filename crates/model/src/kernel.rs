@@ -316,7 +316,8 @@ impl CarBatch {
             std::array::from_fn(|i| self.car(start + i.min(lanes - 1)))
         };
         // Measured (benches/throughput.rs): two linear chunks side by side run 1.6x faster
-        // than one; for the air spring, whose step is much longer, pairing is 10 % slower.
+        // than one; for the air spring, whose step is much longer, pairing is 10 % slower
+        // on one thread and no faster on two.
         let together = model.spring == SpringKind::Linear;
         let mut out = Vec::with_capacity(n_chunks);
         let mut chunk = 0;
