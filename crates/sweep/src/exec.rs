@@ -7,7 +7,7 @@ use quarter_sweep_analysis::{
     timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricChunk, MetricConfig, ResultRow,
     ResultsSchema, StepTarget,
 };
-use quarter_sweep_model::{CarBatch, LaneStatus, PerLane, Recorder, Road, Sample};
+use quarter_sweep_model::{CarBatch, LaneStatus, PerLane, Recorder, Road, RoadProfile, Sample};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -82,11 +82,10 @@ struct BatchOutput {
 }
 
 /// Simulates one batch: one road realisation shared by all its cars.
-fn run_batch(plan: &Plan, batch: &Batch) -> BatchOutput {
+fn run_batch(plan: &Plan, batch: &Batch, profile: &RoadProfile) -> BatchOutput {
     let group = &plan.groups[batch.group];
     let case = plan.case(group);
     let sim = &plan.spec.simulation;
-    let profile = case.road.profile(sim.dt_s, sim.n_steps);
     let config = MetricConfig {
         warmup_steps: sim.warmup_steps,
         step: match case.road {
@@ -102,7 +101,7 @@ fn run_batch(plan: &Plan, batch: &Batch) -> BatchOutput {
         .collect();
     let chunks = CarBatch::from_cars(&cars).simulate_chunks(
         group.model,
-        &profile,
+        profile,
         sim.control,
         |_, lanes| {
             let recorders = group.record.then(|| {
@@ -148,6 +147,9 @@ fn run_batch(plan: &Plan, batch: &Batch) -> BatchOutput {
 
 /// Runs per wave: results of a wave are collected, then written in run order.
 const WAVE_RUNS: u64 = 16_384;
+
+/// Road realisations per wave, at most.
+const WAVE_ROADS: usize = 64;
 
 /// Runs the plan and writes `results.parquet` (and `timeseries.parquet`) into
 /// `opts.out_dir`. Files appear only when complete.
@@ -218,15 +220,36 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     while wave_start < batches.len() {
         let mut wave_end = wave_start;
         let mut runs = 0;
+        // Road realisations needed by this wave (runs are ordered by realisation, so they
+        // are contiguous): each is generated once and shared by all its batches, of every
+        // model. Bounded per wave so their memory stays small.
+        let mut cases: Vec<usize> = Vec::new();
         while wave_end < batches.len() && (runs < WAVE_RUNS || wave_end == wave_start) {
+            let case = plan.groups[batches[wave_end].group].case;
+            if cases.last() != Some(&case) {
+                if cases.len() == WAVE_ROADS {
+                    break;
+                }
+                cases.push(case);
+            }
             runs += batches[wave_end].len;
             wave_end += 1;
         }
+        let sim = &plan.spec.simulation;
         let outputs: Vec<BatchOutput> = pool.install(|| {
+            let profiles: Vec<RoadProfile> = cases
+                .par_iter()
+                .map(|&c| plan.spec.road_cases[c].road.profile(sim.dt_s, sim.n_steps))
+                .collect();
             batches[wave_start..wave_end]
                 .par_iter()
                 .map(|b| {
-                    let out = run_batch(plan, b);
+                    let case = plan.groups[b.group].case;
+                    let slot = cases
+                        .iter()
+                        .position(|&c| c == case)
+                        .expect("case of the wave");
+                    let out = run_batch(plan, b, &profiles[slot]);
                     bar.inc(b.len);
                     out
                 })
