@@ -1,8 +1,10 @@
-//! Analysis of quarter-car runs: streaming metric accumulators, Ogata step
-//! characteristics, and linear analysis with faer (modes, frequency response, exact
-//! responses, stationary RMS from the Lyapunov equation).
+//! Analysis of quarter-car runs: streaming metric accumulators (per lane and per 8-lane
+//! chunk), Ogata step characteristics, linear analysis with faer (modes, frequency
+//! response, exact responses, stationary RMS from the Lyapunov equation), and the Parquet
+//! output (results and time-series tables, written atomically).
 //!
-//! The crate knows nothing of YAML: it turns what the kernel observes into numbers.
+//! The crate knows nothing of YAML: it turns what the kernel observes into numbers and
+//! files.
 //!
 //! # Example
 //!
