@@ -90,9 +90,6 @@ pub enum SpecError {
 /// Errors while running a sweep.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The spec is bad.
-    #[error(transparent)]
-    Spec(#[from] SpecError),
     /// Writing output failed.
     #[error(transparent)]
     Output(#[from] quarter_sweep_analysis::OutputError),
@@ -112,13 +109,5 @@ pub enum RunError {
         threads: usize,
         /// The cause.
         message: String,
-    },
-    /// A bad `--shard` value.
-    #[error("--shard {value}: {allowed}")]
-    Shard {
-        /// What was given.
-        value: String,
-        /// What is allowed.
-        allowed: String,
     },
 }
