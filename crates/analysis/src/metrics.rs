@@ -21,7 +21,7 @@
 //!
 //! A metric that does not apply or was never reached is `None`, never NaN.
 
-use quarter_sweep_model::{ChunkObserver, ChunkSample, Lanes, Observer, Sample, LANES};
+use quarter_sweep_model::{ChunkObserver, Lanes, Observer, Sample, Wide, WideSample, LANES};
 
 /// What the accumulator measures.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,11 +197,13 @@ impl MetricChunk {
 
 impl ChunkObserver for MetricChunk {
     #[inline(always)]
-    fn observe_chunk(&mut self, s: &ChunkSample) {
+    fn observe_chunk<W: Wide>(&mut self, w: W, s: &WideSample<W>) {
         if let Some(step) = &mut self.step {
+            let x_s = w.store(s.x_s_m);
+            let alive = w.bools(s.alive);
             for (i, tracker) in step.iter_mut().enumerate() {
-                if s.alive[i] {
-                    tracker.observe(s.t_s, s.x_s_m[i]);
+                if alive[i] {
+                    tracker.observe(s.t_s, x_s[i]);
                 }
             }
         }
@@ -209,14 +211,16 @@ impl ChunkObserver for MetricChunk {
             return;
         }
         self.count += 1;
-        for i in 0..LANES {
-            self.sum_acc2[i] += s.a_s_m_s2[i] * s.a_s_m_s2[i];
-            self.sum_disp2[i] += s.x_s_m[i] * s.x_s_m[i];
-            self.sum_tire2[i] += s.tire_force_n[i] * s.tire_force_n[i];
-            self.sum_travel2[i] += s.travel_m[i] * s.travel_m[i];
-            self.peak_acc[i] = self.peak_acc[i].max(s.a_s_m_s2[i].abs());
-            self.max_travel[i] = self.max_travel[i].max(s.travel_m[i].abs());
-        }
+        // The same operations as MetricAccumulator::observe, lane-wise (no fused
+        // multiply-add, so that both give the same bits).
+        let acc = |sum: &mut Lanes, x: W::V| *sum = w.store(w.add(w.load(sum), w.mul(x, x)));
+        acc(&mut self.sum_acc2, s.a_s_m_s2);
+        acc(&mut self.sum_disp2, s.x_s_m);
+        acc(&mut self.sum_tire2, s.tire_force_n);
+        acc(&mut self.sum_travel2, s.travel_m);
+        let peak = |max: &mut Lanes, x: W::V| *max = w.store(w.max(w.abs(x), w.load(max)));
+        peak(&mut self.peak_acc, s.a_s_m_s2);
+        peak(&mut self.max_travel, s.travel_m);
     }
 }
 

@@ -25,7 +25,7 @@
 use crate::AirSpringParams;
 
 /// Coefficients of seed eq. 5, highest power first.
-const AE_COEFFS: [f64; 6] = [-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451];
+pub(crate) const AE_COEFFS: [f64; 6] = [-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451];
 
 /// Effective area `A_e(dh)`, m^2 (seed eq. 5).
 #[inline(always)]
@@ -34,7 +34,10 @@ pub fn effective_area_m2(dh_m: f64) -> f64 {
     // dependency chain than Horner's for the kernel's inner loop.
     let c = AE_COEFFS;
     let x2 = dh_m * dh_m;
-    (c[5] + c[4] * dh_m) + x2 * (c[3] + c[2] * dh_m) + (x2 * x2) * (c[1] + c[0] * dh_m)
+    let lo = c[4].mul_add(dh_m, c[5]);
+    let mid = c[2].mul_add(dh_m, c[3]);
+    let hi = c[0].mul_add(dh_m, c[1]);
+    (x2 * x2).mul_add(hi, x2.mul_add(mid, lo))
 }
 
 /// Derivative `dA_e/d(dh)`, m.

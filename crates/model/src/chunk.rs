@@ -1,22 +1,21 @@
 //! The SIMD-width chunk kernel: `LANES` cars step together, lanes-outer and time-inner.
 //!
-//! A chunk keeps the state and parameters of its `LANES` cars in `[f64; LANES]` arrays for
-//! the whole time loop and reads only the shared road samples. Every operation is the
-//! same plain IEEE operation in every lane (no branch on a lane's value: the skyhook's
-//! on/off and the health checks are selects and masks), so the compiler vectorises the
-//! lane loops and a car's bits do not depend on its lane, its neighbours or the SIMD
-//! width. The loop runs under `pulp`'s runtime dispatch, so the same binary uses AVX-512
-//! or AVX2 where the CPU has them and plain SSE2 elsewhere.
+//! A chunk keeps the state and parameters of its `LANES` cars in vector registers
+//! ([`Wide`]) for the whole time loop and reads only the shared road samples. Every
+//! operation is the same IEEE operation in every lane (no branch on a lane's value: the
+//! skyhook's on/off and the health checks are selects and masks), so a car's bits do not
+//! depend on its lane, its neighbours or the instruction set. The loop runs under
+//! [`crate::dispatch`], so the same binary uses AVX-512 or AVX2 + FMA where the CPU has
+//! them and portable code elsewhere.
 //!
 //! A lane that fails (non-finite state, or the air spring out of its stroke) is marked
 //! dead at that step point; its arithmetic goes on harmlessly (it cannot reach other
 //! lanes) and nothing is reported for it any more.
 
-use crate::fastmath::{in_pow_domain_ratio, pow_ratio};
+use crate::fastmath::{in_series_domain, BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
 use crate::kernel::{LaneOutcome, LaneStatus};
-use crate::{
-    effective_area_m2, CarParams, ControlMode, DamperKind, ModelKind, RoadProfile, SpringKind,
-};
+use crate::simd::{dispatch, dispatch_on, Backend, Wide, WideOp};
+use crate::{CarParams, ControlMode, DamperKind, ModelKind, RoadProfile, SpringKind};
 
 /// Cars per chunk: one AVX-512 register of f64.
 pub const LANES: usize = 8;
@@ -24,7 +23,7 @@ pub const LANES: usize = 8;
 /// One value per lane.
 pub type Lanes = [f64; LANES];
 
-/// One step point of a chunk, handed to a [`ChunkObserver`].
+/// One step point of a chunk as plain arrays (see [`WideSample::to_arrays`]).
 #[derive(Clone, Copy, Debug)]
 pub struct ChunkSample {
     /// Step index k (t = k dt).
@@ -53,25 +52,78 @@ pub struct ChunkSample {
     pub alive: [bool; LANES],
 }
 
+/// One step point of a chunk in the kernel's registers, handed to a [`ChunkObserver`].
+#[derive(Clone, Copy, Debug)]
+pub struct WideSample<W: Wide> {
+    /// Step index k (t = k dt).
+    pub step: usize,
+    /// Time, s.
+    pub t_s: f64,
+    /// Sprung-mass displacement, m.
+    pub x_s_m: W::V,
+    /// Sprung-mass velocity, m/s.
+    pub v_s_m_s: W::V,
+    /// Unsprung-mass displacement, m.
+    pub x_u_m: W::V,
+    /// Unsprung-mass velocity, m/s.
+    pub v_u_m_s: W::V,
+    /// Sprung-mass acceleration, m/s^2.
+    pub a_s_m_s2: W::V,
+    /// Road height, m (shared).
+    pub z_m: f64,
+    /// Dynamic tire force, N.
+    pub tire_force_n: W::V,
+    /// Suspension travel `x_s - x_u`, m.
+    pub travel_m: W::V,
+    /// Skyhook valve state.
+    pub valve_on: W::M,
+    /// Lanes still healthy (a dead lane's values are meaningless).
+    pub alive: W::M,
+    /// Whether every lane is alive (the common case, to skip per-lane checks).
+    pub all_alive: bool,
+}
+
+impl<W: Wide> WideSample<W> {
+    /// The sample as plain arrays.
+    #[inline(always)]
+    pub fn to_arrays(&self, w: W) -> ChunkSample {
+        ChunkSample {
+            step: self.step,
+            t_s: self.t_s,
+            x_s_m: w.store(self.x_s_m),
+            v_s_m_s: w.store(self.v_s_m_s),
+            x_u_m: w.store(self.x_u_m),
+            v_u_m_s: w.store(self.v_u_m_s),
+            a_s_m_s2: w.store(self.a_s_m_s2),
+            z_m: self.z_m,
+            tire_force_n: w.store(self.tire_force_n),
+            travel_m: w.store(self.travel_m),
+            valve_on: w.bools(self.valve_on),
+            alive: w.bools(self.alive),
+        }
+    }
+}
+
 /// Receives every step point of a chunk, `k = 0..=n_steps`, in order.
 pub trait ChunkObserver {
-    /// Called once per step point.
-    fn observe_chunk(&mut self, sample: &ChunkSample);
+    /// Called once per step point, inside the kernel's time loop: keep it
+    /// `#[inline(always)]` and branch-free per lane for speed.
+    fn observe_chunk<W: Wide>(&mut self, w: W, sample: &WideSample<W>);
 }
 
 impl<A: ChunkObserver, B: ChunkObserver> ChunkObserver for (A, B) {
     #[inline(always)]
-    fn observe_chunk(&mut self, sample: &ChunkSample) {
-        self.0.observe_chunk(sample);
-        self.1.observe_chunk(sample);
+    fn observe_chunk<W: Wide>(&mut self, w: W, sample: &WideSample<W>) {
+        self.0.observe_chunk(w, sample);
+        self.1.observe_chunk(w, sample);
     }
 }
 
 impl<O: ChunkObserver> ChunkObserver for Option<O> {
     #[inline(always)]
-    fn observe_chunk(&mut self, sample: &ChunkSample) {
+    fn observe_chunk<W: Wide>(&mut self, w: W, sample: &WideSample<W>) {
         if let Some(o) = self {
-            o.observe_chunk(sample);
+            o.observe_chunk(w, sample);
         }
     }
 }
@@ -82,7 +134,8 @@ pub struct PerLane<O>(pub Vec<O>);
 
 impl<O: crate::Observer> ChunkObserver for PerLane<O> {
     #[inline]
-    fn observe_chunk(&mut self, s: &ChunkSample) {
+    fn observe_chunk<W: Wide>(&mut self, w: W, s: &WideSample<W>) {
+        let s = s.to_arrays(w);
         for (i, o) in self.0.iter_mut().enumerate() {
             if s.alive[i] {
                 o.observe(&s.lane(i));
@@ -111,218 +164,258 @@ impl ChunkSample {
     }
 }
 
-#[inline(always)]
-fn map<F: Fn(usize) -> f64>(f: F) -> Lanes {
-    let mut out = [0.0; LANES];
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = f(i);
-    }
-    out
-}
-
 fn gather(cars: &[CarParams; LANES], f: impl Fn(&CarParams) -> f64) -> Lanes {
-    map(|i| f(&cars[i]))
+    std::array::from_fn(|i| f(&cars[i]))
 }
 
-trait SpringLanes {
-    fn force_n(&self, travel_m: &Lanes) -> Lanes;
-    fn in_stroke(&self, travel_m: &Lanes) -> [bool; LANES];
+/// A spring law on a chunk's lanes.
+trait SpringLanes<W: Wide> {
+    fn force_n(&self, w: W, travel_m: W::V) -> W::V;
+    fn in_stroke(&self, w: W, travel_m: W::V) -> W::M;
 }
 
-struct LinearLanes {
-    k: Lanes,
+struct LinearLanes<V> {
+    k: V,
 }
 
-impl SpringLanes for LinearLanes {
+impl<W: Wide> SpringLanes<W> for LinearLanes<W::V> {
     #[inline(always)]
-    fn force_n(&self, travel_m: &Lanes) -> Lanes {
-        map(|i| self.k[i] * travel_m[i])
+    fn force_n(&self, w: W, travel_m: W::V) -> W::V {
+        w.mul(self.k, travel_m)
     }
     #[inline(always)]
-    fn in_stroke(&self, _travel_m: &Lanes) -> [bool; LANES] {
-        [true; LANES]
+    fn in_stroke(&self, w: W, _travel_m: W::V) -> W::M {
+        w.mask([true; LANES])
     }
 }
 
-struct AirLanes {
-    p0: Lanes,
-    pa: Lanes,
+/// Constants of an air-spring chunk. `(V0/V)^n = (1 + x)^(-n)` with `x = V/V0 - 1`, by the
+/// per-lane binomial series of [`BinomialSeries`].
+struct AirLanes<W: Wide> {
+    p0: W::V,
+    pa: W::V,
+    inv_v0: W::V,
+    series: [W::V; 16],
+    h0: W::V,
+    reservoir: W::V,
+    static_force: W::V,
+    min_travel: W::V,
+    max_travel: W::V,
+    /// For the `powf` fallback.
     v0: Lanes,
     n: Lanes,
-    h0: Lanes,
-    reservoir: Lanes,
-    static_force: Lanes,
-    min_travel: Lanes,
-    max_travel: Lanes,
 }
 
-impl AirLanes {
+impl<W: Wide> AirLanes<W> {
     /// The lanes' constants, and which lanes have a valid stroke at all (a lane without
     /// one starts dead with `stroke_exceeded`).
-    fn new(cars: &[CarParams; LANES]) -> (Self, [bool; LANES]) {
+    #[inline(always)]
+    fn new(w: W, cars: &[CarParams; LANES]) -> (Self, [bool; LANES]) {
         let mut ok = [true; LANES];
         let mut min_travel = [0.0; LANES];
         let mut max_travel = [0.0; LANES];
+        let mut series = [[0.0; LANES]; 16];
         for i in 0..LANES {
-            match crate::AirSpring::new(cars[i].air).stroke_m() {
+            let spring = crate::AirSpring::new(cars[i].air);
+            match spring.stroke_m() {
                 Some((lo, hi)) => {
                     min_travel[i] = -hi;
                     max_travel[i] = -lo;
                 }
                 None => ok[i] = false,
             }
+            let c = BinomialSeries::new(-cars[i].air.polytropic_n).coeffs;
+            for k in 0..16 {
+                series[k][i] = c[k];
+            }
         }
-        let ae0 = effective_area_m2(0.0);
+        let ae0 = crate::effective_area_m2(0.0);
         let lanes = Self {
-            p0: gather(cars, |c| c.air.p0_pa),
-            pa: gather(cars, |c| c.air.pa_pa),
+            p0: w.load(&gather(cars, |c| c.air.p0_pa)),
+            pa: w.load(&gather(cars, |c| c.air.pa_pa)),
+            inv_v0: w.load(&gather(cars, |c| 1.0 / c.air.v0_m3)),
+            series: series.map(|c| w.load(&c)),
+            h0: w.load(&gather(cars, |c| c.air.h0_m)),
+            reservoir: w.load(&gather(cars, |c| c.air.v0_m3 - ae0 * c.air.h0_m)),
+            static_force: w.load(&gather(cars, |c| (c.air.p0_pa - c.air.pa_pa) * ae0)),
+            min_travel: w.load(&min_travel),
+            max_travel: w.load(&max_travel),
             v0: gather(cars, |c| c.air.v0_m3),
             n: gather(cars, |c| c.air.polytropic_n),
-            h0: gather(cars, |c| c.air.h0_m),
-            reservoir: gather(cars, |c| c.air.v0_m3 - ae0 * c.air.h0_m),
-            static_force: gather(cars, |c| (c.air.p0_pa - c.air.pa_pa) * ae0),
-            min_travel,
-            max_travel,
         };
         (lanes, ok)
     }
+
+    /// `1 + x P(x)` in the same order as [`crate::eval_series`] (same bits as
+    /// [`BinomialSeries::eval`]).
+    #[inline(always)]
+    fn series(&self, w: W, x: W::V) -> W::V {
+        let c = &self.series;
+        let x2 = w.mul(x, x);
+        let x4 = w.mul(x2, x2);
+        let x8 = w.mul(x4, x4);
+        let p = |k: usize| w.fma(c[k + 1], x, c[k]);
+        let q0 = w.fma(p(2), x2, p(0));
+        let q1 = w.fma(p(6), x2, p(4));
+        let q2 = w.fma(p(10), x2, p(8));
+        let q3 = w.fma(p(14), x2, p(12));
+        let r0 = w.fma(q1, x4, q0);
+        let r1 = w.fma(q3, x4, q2);
+        let poly = w.fma(r1, x8, r0);
+        w.fma(x, poly, w.splat(1.0))
+    }
 }
 
-impl SpringLanes for AirLanes {
+/// `A_e(dh)` of seed eq. 5 in the same order as [`crate::effective_area_m2`].
+#[inline(always)]
+fn effective_area<W: Wide>(w: W, dh: W::V) -> W::V {
+    let a = crate::air::AE_COEFFS;
+    let c = [
+        w.splat(a[0]),
+        w.splat(a[1]),
+        w.splat(a[2]),
+        w.splat(a[3]),
+        w.splat(a[4]),
+        w.splat(a[5]),
+    ];
+    let x2 = w.mul(dh, dh);
+    let lo = w.fma(c[4], dh, c[5]);
+    let mid = w.fma(c[2], dh, c[3]);
+    let hi = w.fma(c[0], dh, c[1]);
+    w.fma(w.mul(x2, x2), hi, w.fma(x2, mid, lo))
+}
+
+impl<W: Wide> SpringLanes<W> for AirLanes<W> {
     /// `F_sp = F_air(0) - (P0 (V0/V)^n - Pa) A_e(dh)`, `dh = -travel` (see [`crate::AirSpring`]).
     #[inline(always)]
-    fn force_n(&self, travel_m: &Lanes) -> Lanes {
-        let mut volume = [0.0; LANES];
-        let mut ae = [0.0; LANES];
-        for i in 0..LANES {
-            let dh = -travel_m[i];
-            ae[i] = effective_area_m2(dh);
-            volume[i] = self.reservoir[i] + ae[i] * (self.h0[i] - dh);
-        }
-        // (V0/V)^n with one division; lanes outside the short formula's domain (far outside
-        // the stroke, or a dead lane) take f64::powf.
-        let mut pow = map(|i| pow_ratio(self.v0[i], volume[i], self.n[i]));
-        let mut outside = false;
-        for i in 0..LANES {
-            outside |= !in_pow_domain_ratio(self.v0[i], volume[i]);
-        }
-        if outside {
+    fn force_n(&self, w: W, travel_m: W::V) -> W::V {
+        let dh = w.neg(travel_m);
+        let ae = effective_area(w, dh);
+        let volume = w.fma(ae, w.add(self.h0, travel_m), self.reservoir);
+        let x = w.fma(volume, self.inv_v0, w.splat(-1.0));
+        let mut pow = self.series(w, x);
+        // Lanes outside the series' domain (far outside the stroke, or a dead lane) take
+        // f64::powf; NaN fails both comparisons.
+        let inside = w.and(
+            w.ge(x, w.splat(SERIES_X_MIN)),
+            w.le(x, w.splat(SERIES_X_MAX)),
+        );
+        let outside = w.not(inside);
+        if w.any(outside) {
+            let (xs, vol) = (w.store(x), w.store(volume));
+            let mut p = w.store(pow);
             for i in 0..LANES {
-                if !in_pow_domain_ratio(self.v0[i], volume[i]) {
-                    pow[i] = (self.v0[i] / volume[i]).powf(self.n[i]);
+                if !in_series_domain(xs[i]) {
+                    p[i] = (self.v0[i] / vol[i]).powf(self.n[i]);
                 }
             }
+            pow = w.load(&p);
         }
-        map(|i| self.static_force[i] - (self.p0[i] * pow[i] - self.pa[i]) * ae[i])
+        let gauge = w.fma(self.p0, pow, w.neg(self.pa));
+        w.fma(w.neg(ae), gauge, self.static_force)
     }
     #[inline(always)]
-    fn in_stroke(&self, travel_m: &Lanes) -> [bool; LANES] {
-        let mut ok = [false; LANES];
-        for i in 0..LANES {
-            ok[i] = travel_m[i] >= self.min_travel[i] && travel_m[i] <= self.max_travel[i];
-        }
-        ok
+    fn in_stroke(&self, w: W, travel_m: W::V) -> W::M {
+        w.and(
+            w.ge(travel_m, self.min_travel),
+            w.le(travel_m, self.max_travel),
+        )
     }
 }
 
-trait DamperLanes {
-    fn coefficient(&self, v_s: &Lanes, v_u: &Lanes) -> (Lanes, [bool; LANES]);
+/// A damper law on a chunk's lanes: the coefficient and the valve state.
+trait DamperLanes<W: Wide> {
+    fn coefficient(&self, w: W, v_s: W::V, v_u: W::V) -> (W::V, W::M);
 }
 
-struct PassiveLanes {
-    c: Lanes,
+struct PassiveLanes<V> {
+    c: V,
 }
 
-impl DamperLanes for PassiveLanes {
+impl<W: Wide> DamperLanes<W> for PassiveLanes<W::V> {
     #[inline(always)]
-    fn coefficient(&self, _v_s: &Lanes, _v_u: &Lanes) -> (Lanes, [bool; LANES]) {
-        (self.c, [false; LANES])
+    fn coefficient(&self, w: W, _v_s: W::V, _v_u: W::V) -> (W::V, W::M) {
+        (self.c, w.mask([false; LANES]))
     }
 }
 
-struct SkyhookLanes {
-    c_sky: Lanes,
-    c_min: Lanes,
-    c_max: Lanes,
+struct SkyhookLanes<V> {
+    c_sky: V,
+    c_min: V,
+    c_max: V,
 }
 
-impl DamperLanes for SkyhookLanes {
+impl<W: Wide> DamperLanes<W> for SkyhookLanes<W::V> {
     /// On when `v_s (v_s - v_u) > 0`: `clamp(c_sky v_s / (v_s - v_u), c_min, c_max)`, else
     /// `c_min` (see the kernel module doc for the seed's sign error).
     #[inline(always)]
-    fn coefficient(&self, v_s: &Lanes, v_u: &Lanes) -> (Lanes, [bool; LANES]) {
-        let mut c = [0.0; LANES];
-        let mut on = [false; LANES];
-        for i in 0..LANES {
-            let rel = v_s[i] - v_u[i];
-            on[i] = v_s[i] * rel > 0.0;
-            // Computed in every lane; selected only where the valve is on (rel != 0 there).
-            let commanded = (self.c_sky[i] * v_s[i] / rel)
-                .max(self.c_min[i])
-                .min(self.c_max[i]);
-            c[i] = if on[i] { commanded } else { self.c_min[i] };
-        }
-        (c, on)
+    fn coefficient(&self, w: W, v_s: W::V, v_u: W::V) -> (W::V, W::M) {
+        let rel = w.sub(v_s, v_u);
+        let on = w.gt(w.mul(v_s, rel), w.splat(0.0));
+        // Computed in every lane; selected only where the valve is on (rel != 0 there).
+        let commanded = w.min(
+            w.max(w.div(w.mul(self.c_sky, v_s), rel), self.c_min),
+            self.c_max,
+        );
+        (w.select(on, commanded, self.c_min), on)
     }
 }
 
-struct Masses {
-    inv_ms: Lanes,
-    inv_mu: Lanes,
-    ku: Lanes,
+struct Masses<V> {
+    inv_ms: V,
+    inv_mu: V,
+    ku: V,
 }
 
+/// The state `[x_s, v_s, x_u, v_u]`.
+type State<W> = [<W as Wide>::V; 4];
+
+/// Accelerations `(a_s, a_u)` and the dynamic tire force at state `y`, road height `z`.
 #[inline(always)]
-fn accelerations<S: SpringLanes>(
+fn accelerations<W: Wide, S: SpringLanes<W>>(
+    w: W,
     spring: &S,
-    m: &Masses,
-    c: &Lanes,
-    y: &[Lanes; 4],
+    m: &Masses<W::V>,
+    c: W::V,
+    y: &State<W>,
     z: f64,
-) -> (Lanes, Lanes, Lanes) {
-    let travel = map(|i| y[0][i] - y[2][i]);
-    let f_sp = spring.force_n(&travel);
-    let mut a_s = [0.0; LANES];
-    let mut a_u = [0.0; LANES];
-    let mut f_t = [0.0; LANES];
-    for i in 0..LANES {
-        let f_d = c[i] * (y[1][i] - y[3][i]);
-        f_t[i] = m.ku[i] * (y[2][i] - z);
-        a_s[i] = (-f_sp[i] - f_d) * m.inv_ms[i];
-        a_u[i] = (f_sp[i] + f_d - f_t[i]) * m.inv_mu[i];
-    }
+) -> (W::V, W::V, W::V) {
+    let f_sp = spring.force_n(w, w.sub(y[0], y[2]));
+    // Spring plus damper force on the body, downwards.
+    let f_susp = w.fma(c, w.sub(y[1], y[3]), f_sp);
+    let f_t = w.mul(m.ku, w.sub(y[2], w.splat(z)));
+    let a_s = w.mul(w.neg(f_susp), m.inv_ms);
+    let a_u = w.mul(w.sub(f_susp, f_t), m.inv_mu);
     (a_s, a_u, f_t)
 }
 
+/// `y + h d`, per component.
 #[inline(always)]
-fn stage(y: &[Lanes; 4], h: f64, d: &[Lanes; 4]) -> [Lanes; 4] {
-    let mut out = [[0.0; LANES]; 4];
-    for s in 0..4 {
-        for i in 0..LANES {
-            out[s][i] = y[s][i] + h * d[s][i];
-        }
-    }
-    out
+fn stage<W: Wide>(w: W, y: &State<W>, h: f64, d: &State<W>) -> State<W> {
+    let h = w.splat(h);
+    std::array::from_fn(|s| w.fma(h, d[s], y[s]))
 }
 
 /// One chunk's state in the time loop.
-struct Chunk<'a, S, D, O> {
+struct Chunk<'a, W: Wide, S, D, O> {
     spring: S,
     damper: D,
-    masses: Masses,
+    masses: Masses<W::V>,
     obs: &'a mut O,
-    y: [Lanes; 4],
-    alive: [bool; LANES],
+    y: State<W>,
+    alive: W::M,
+    all_alive: bool,
     outcome: [LaneOutcome; LANES],
     running: bool,
 }
 
-impl<'a, S: SpringLanes, D: DamperLanes, O: ChunkObserver> Chunk<'a, S, D, O> {
+impl<'a, W: Wide, S: SpringLanes<W>, D: DamperLanes<W>, O: ChunkObserver> Chunk<'a, W, S, D, O> {
+    #[inline(always)]
     fn new(
-        spring: S,
+        w: W,
+        (spring, alive): (S, [bool; LANES]),
         damper: D,
-        masses: Masses,
-        alive: [bool; LANES],
+        masses: Masses<W::V>,
         road: &RoadProfile,
         obs: &'a mut O,
     ) -> Self {
@@ -346,8 +439,9 @@ impl<'a, S: SpringLanes, D: DamperLanes, O: ChunkObserver> Chunk<'a, S, D, O> {
             damper,
             masses,
             obs,
-            y: [[z0; LANES], [0.0; LANES], [z0; LANES], [0.0; LANES]],
-            alive,
+            y: [w.splat(z0), w.splat(0.0), w.splat(z0), w.splat(0.0)],
+            alive: w.mask(alive),
+            all_alive: alive.iter().all(|a| *a),
             outcome,
             running: alive.iter().any(|a| *a),
         }
@@ -355,76 +449,73 @@ impl<'a, S: SpringLanes, D: DamperLanes, O: ChunkObserver> Chunk<'a, S, D, O> {
 
     /// Observes step point `k` and, unless it is the last, advances the state to `k + 1`.
     #[inline(always)]
-    fn step<const PER_STAGE: bool>(&mut self, k: usize, n: usize, z: &[f64], dt: f64) {
+    fn step<const PER_STAGE: bool>(&mut self, w: W, k: usize, n: usize, z: &[f64], dt: f64) {
         if !self.running {
             return;
         }
         let (spring, damper, m) = (&self.spring, &self.damper, &self.masses);
-        let half = 0.5 * dt;
-        let sixth = dt / 6.0;
         let y = self.y;
         let z_k = z[2 * k];
-        let (c, valve_on) = damper.coefficient(&y[1], &y[3]);
-        let (as1, au1, f_t) = accelerations(spring, m, &c, &y, z_k);
-        self.obs.observe_chunk(&ChunkSample {
-            step: k,
-            t_s: k as f64 * dt,
-            x_s_m: y[0],
-            v_s_m_s: y[1],
-            x_u_m: y[2],
-            v_u_m_s: y[3],
-            a_s_m_s2: as1,
-            z_m: z_k,
-            tire_force_n: f_t,
-            travel_m: map(|i| y[0][i] - y[2][i]),
-            valve_on,
-            alive: self.alive,
-        });
+        let (c, valve_on) = damper.coefficient(w, y[1], y[3]);
+        let (as1, au1, f_t) = accelerations(w, spring, m, c, &y, z_k);
+        self.obs.observe_chunk(
+            w,
+            &WideSample {
+                step: k,
+                t_s: k as f64 * dt,
+                x_s_m: y[0],
+                v_s_m_s: y[1],
+                x_u_m: y[2],
+                v_u_m_s: y[3],
+                a_s_m_s2: as1,
+                z_m: z_k,
+                tire_force_n: f_t,
+                travel_m: w.sub(y[0], y[2]),
+                valve_on,
+                alive: self.alive,
+                all_alive: self.all_alive,
+            },
+        );
         if k == n {
             return;
         }
-        let coeff = |y: &[Lanes; 4]| {
+        let coeff = |y: &State<W>| {
             if PER_STAGE {
-                damper.coefficient(&y[1], &y[3]).0
+                damper.coefficient(w, y[1], y[3]).0
             } else {
                 c
             }
         };
         let (z_h, z_1) = (z[2 * k + 1], z[2 * k + 2]);
+        // The weighted slope sum d1 + 2 d2 + 2 d3 + d4 is accumulated stage by stage, so
+        // only one set of slopes is live at a time.
         let d1 = [y[1], as1, y[3], au1];
-        let y2 = stage(&y, half, &d1);
-        let (as2, au2, _) = accelerations(spring, m, &coeff(&y2), &y2, z_h);
+        let y2 = stage(w, &y, 0.5 * dt, &d1);
+        let (as2, au2, _) = accelerations(w, spring, m, coeff(&y2), &y2, z_h);
         let d2 = [y2[1], as2, y2[3], au2];
-        let y3 = stage(&y, half, &d2);
-        let (as3, au3, _) = accelerations(spring, m, &coeff(&y3), &y3, z_h);
+        let sum = stage(w, &d1, 2.0, &d2);
+        let y3 = stage(w, &y, 0.5 * dt, &d2);
+        let (as3, au3, _) = accelerations(w, spring, m, coeff(&y3), &y3, z_h);
         let d3 = [y3[1], as3, y3[3], au3];
-        let y4 = stage(&y, dt, &d3);
-        let (as4, au4, _) = accelerations(spring, m, &coeff(&y4), &y4, z_1);
-        let d4 = [y4[1], as4, y4[3], au4];
-        let mut next = y;
-        for s in 0..4 {
-            for i in 0..LANES {
-                next[s][i] += sixth * (d1[s][i] + 2.0 * d2[s][i] + 2.0 * d3[s][i] + d4[s][i]);
-            }
-        }
+        let sum = stage(w, &sum, 2.0, &d3);
+        let y4 = stage(w, &y, dt, &d3);
+        let (as4, au4, _) = accelerations(w, spring, m, coeff(&y4), &y4, z_1);
+        let sum: State<W> = std::array::from_fn(|s| w.add(sum[s], [y4[1], as4, y4[3], au4][s]));
+        let next = stage(w, &y, dt / 6.0, &sum);
         self.y = next;
-        // Health: one vectorisable mask, and a scalar pass only on the rare step where a
-        // lane newly fails.
-        let travel = map(|i| next[0][i] - next[2][i]);
-        let in_stroke = spring.in_stroke(&travel);
-        let mut finite = [false; LANES];
-        let mut newly_failed = false;
-        for i in 0..LANES {
-            finite[i] = next[0][i].is_finite()
-                & next[1][i].is_finite()
-                & next[2][i].is_finite()
-                & next[3][i].is_finite();
-            newly_failed |= self.alive[i] & !(finite[i] & in_stroke[i]);
-        }
-        if newly_failed {
+        // Health: one mask, and a scalar pass only on the rare step where a lane newly
+        // fails.
+        let finite = w.and(
+            w.and(w.is_finite(next[0]), w.is_finite(next[1])),
+            w.and(w.is_finite(next[2]), w.is_finite(next[3])),
+        );
+        let healthy = w.and(finite, spring.in_stroke(w, w.sub(next[0], next[2])));
+        if w.any(w.and(self.alive, w.not(healthy))) {
+            let (alive, finite, healthy) = (w.bools(self.alive), w.bools(finite), w.bools(healthy));
+            let mut still = alive;
             for i in 0..LANES {
-                if self.alive[i] && !(finite[i] && in_stroke[i]) {
-                    self.alive[i] = false;
+                if alive[i] && !healthy[i] {
+                    still[i] = false;
                     let status = if finite[i] {
                         LaneStatus::StrokeExceeded
                     } else {
@@ -436,38 +527,104 @@ impl<'a, S: SpringLanes, D: DamperLanes, O: ChunkObserver> Chunk<'a, S, D, O> {
                     };
                 }
             }
-            self.running = self.alive.iter().any(|a| *a);
+            self.alive = w.mask(still);
+            self.all_alive = false;
+            self.running = still.iter().any(|a| *a);
         }
     }
 }
 
-/// The time loop over `K` chunks as a `pulp` operation: `with_simd` is compiled for each
-/// instruction set and inlines the whole loop, so the lane loops vectorise with that set's
-/// registers. The `K` chunks advance together step by step: their computations are
-/// independent, so the CPU overlaps one chunk's dependency chain with the other's.
-struct Kernel<'c, 'a, S, D, O, const K: usize, const PER_STAGE: bool> {
-    chunks: &'c mut [Chunk<'a, S, D, O>; K],
-    road: &'c RoadProfile,
+/// The time loop over `K` chunks: the `K` chunks advance together step by step; their
+/// computations are independent, so the CPU overlaps one chunk's dependency chain with
+/// the other's.
+#[inline(always)]
+fn time_loop<W: Wide, S, D, O, const K: usize, const PER_STAGE: bool>(
+    w: W,
+    chunks: &mut [Chunk<'_, W, S, D, O>; K],
+    road: &RoadProfile,
+) where
+    S: SpringLanes<W>,
+    D: DamperLanes<W>,
+    O: ChunkObserver,
+{
+    let n = road.n_steps();
+    let z = road.half_step_m();
+    assert_eq!(z.len(), 2 * n + 1, "road profile length");
+    let dt = road.dt_s();
+    for k in 0..=n {
+        for c in chunks.iter_mut() {
+            c.step::<PER_STAGE>(w, k, n, z, dt);
+        }
+        if chunks.iter().all(|c| !c.running) {
+            break;
+        }
+    }
 }
 
-impl<S: SpringLanes, D: DamperLanes, O: ChunkObserver, const K: usize, const PER_STAGE: bool>
-    pulp::WithSimd for Kernel<'_, '_, S, D, O, K, PER_STAGE>
-{
-    type Output = ();
+/// The whole simulation of `K` chunks as a [`WideOp`], compiled once per back end.
+struct Kernel<'c, 'o, O, const K: usize> {
+    cars: [&'c [CarParams; LANES]; K],
+    model: ModelKind,
+    road: &'c RoadProfile,
+    control: ControlMode,
+    obs: [&'o mut O; K],
+}
+
+impl<O: ChunkObserver, const K: usize> WideOp for Kernel<'_, '_, O, K> {
+    type Output = [[LaneOutcome; LANES]; K];
 
     #[inline(always)]
-    fn with_simd<Sd: pulp::Simd>(self, _simd: Sd) {
-        let n = self.road.n_steps();
-        let z = self.road.half_step_m();
-        assert_eq!(z.len(), 2 * n + 1, "road profile length");
-        let dt = self.road.dt_s();
-        for k in 0..=n {
-            for c in self.chunks.iter_mut() {
-                c.step::<PER_STAGE>(k, n, z, dt);
-            }
-            if self.chunks.iter().all(|c| !c.running) {
-                break;
-            }
+    fn run<W: Wide>(self, w: W) -> Self::Output {
+        let Self {
+            cars,
+            model,
+            road,
+            control,
+            obs,
+        } = self;
+        let masses = |cars: &[CarParams; LANES]| Masses {
+            inv_ms: w.load(&gather(cars, |c| 1.0 / c.sprung_mass_kg)),
+            inv_mu: w.load(&gather(cars, |c| 1.0 / c.unsprung_mass_kg)),
+            ku: w.load(&gather(cars, |c| c.tire_stiffness_n_per_m)),
+        };
+        let linear = |cars: &[CarParams; LANES]| {
+            let k = w.load(&gather(cars, |c| c.spring_stiffness_n_per_m));
+            (LinearLanes::<W::V> { k }, [true; LANES])
+        };
+        let air = |cars: &[CarParams; LANES]| AirLanes::new(w, cars);
+        let passive = |cars: &[CarParams; LANES]| PassiveLanes::<W::V> {
+            c: w.load(&gather(cars, |c| c.damping_n_s_per_m)),
+        };
+        let sky = |cars: &[CarParams; LANES]| SkyhookLanes::<W::V> {
+            c_sky: w.load(&gather(cars, |c| c.c_sky_n_s_per_m())),
+            c_min: w.load(&gather(cars, |c| c.skyhook.c_min_n_s_per_m)),
+            c_max: w.load(&gather(cars, |c| c.skyhook.c_max_n_s_per_m)),
+        };
+        let per_stage = control == ControlMode::PerStage;
+        let mut obs = obs.into_iter();
+        macro_rules! go {
+            ($spring:expr, $damper:expr, $ps:literal) => {{
+                let mut chunks: [_; K] = std::array::from_fn(|j| {
+                    Chunk::new(
+                        w,
+                        $spring(cars[j]),
+                        $damper(cars[j]),
+                        masses(cars[j]),
+                        road,
+                        obs.next().expect("one observer per chunk"),
+                    )
+                });
+                time_loop::<W, _, _, _, K, $ps>(w, &mut chunks, road);
+                chunks.map(|c| c.outcome)
+            }};
+        }
+        match (model.spring, model.damper, per_stage) {
+            (SpringKind::Linear, DamperKind::Passive, _) => go!(linear, passive, false),
+            (SpringKind::Linear, DamperKind::Skyhook, true) => go!(linear, sky, true),
+            (SpringKind::Linear, DamperKind::Skyhook, false) => go!(linear, sky, false),
+            (SpringKind::Air, DamperKind::Passive, _) => go!(air, passive, false),
+            (SpringKind::Air, DamperKind::Skyhook, true) => go!(air, sky, true),
+            (SpringKind::Air, DamperKind::Skyhook, false) => go!(air, sky, false),
         }
     }
 }
@@ -482,59 +639,13 @@ pub fn simulate_chunks_together<O: ChunkObserver, const K: usize>(
     control: ControlMode,
     obs: [&mut O; K],
 ) -> [[LaneOutcome; LANES]; K] {
-    let masses = |cars: &[CarParams; LANES]| Masses {
-        inv_ms: gather(cars, |c| 1.0 / c.sprung_mass_kg),
-        inv_mu: gather(cars, |c| 1.0 / c.unsprung_mass_kg),
-        ku: gather(cars, |c| c.tire_stiffness_n_per_m),
-    };
-    let linear = |cars: &[CarParams; LANES]| {
-        (
-            LinearLanes {
-                k: gather(cars, |c| c.spring_stiffness_n_per_m),
-            },
-            [true; LANES],
-        )
-    };
-    let air = |cars: &[CarParams; LANES]| AirLanes::new(cars);
-    let passive = |cars: &[CarParams; LANES]| PassiveLanes {
-        c: gather(cars, |c| c.damping_n_s_per_m),
-    };
-    let sky = |cars: &[CarParams; LANES]| SkyhookLanes {
-        c_sky: gather(cars, |c| c.c_sky_n_s_per_m()),
-        c_min: gather(cars, |c| c.skyhook.c_min_n_s_per_m),
-        c_max: gather(cars, |c| c.skyhook.c_max_n_s_per_m),
-    };
-    let per_stage = control == ControlMode::PerStage;
-    let arch = pulp::Arch::new();
-    let mut obs = obs.into_iter();
-    macro_rules! go {
-        ($spring:expr, $damper:expr, $ps:literal) => {{
-            let mut chunks: [_; K] = std::array::from_fn(|j| {
-                let (spring, alive) = $spring(cars[j]);
-                Chunk::new(
-                    spring,
-                    $damper(cars[j]),
-                    masses(cars[j]),
-                    alive,
-                    road,
-                    obs.next().expect("one observer per chunk"),
-                )
-            });
-            arch.dispatch(Kernel::<_, _, _, K, $ps> {
-                chunks: &mut chunks,
-                road,
-            });
-            chunks.map(|c| c.outcome)
-        }};
-    }
-    match (model.spring, model.damper, per_stage) {
-        (SpringKind::Linear, DamperKind::Passive, _) => go!(linear, passive, false),
-        (SpringKind::Linear, DamperKind::Skyhook, true) => go!(linear, sky, true),
-        (SpringKind::Linear, DamperKind::Skyhook, false) => go!(linear, sky, false),
-        (SpringKind::Air, DamperKind::Passive, _) => go!(air, passive, false),
-        (SpringKind::Air, DamperKind::Skyhook, true) => go!(air, sky, true),
-        (SpringKind::Air, DamperKind::Skyhook, false) => go!(air, sky, false),
-    }
+    dispatch(Kernel {
+        cars,
+        model,
+        road,
+        control,
+        obs,
+    })
 }
 
 /// Simulates one chunk of exactly [`LANES`] cars (pad a short chunk with copies). Lane
@@ -548,4 +659,24 @@ pub fn simulate_chunk<O: ChunkObserver>(
 ) -> [LaneOutcome; LANES] {
     let [outcome] = simulate_chunks_together([cars], model, road, control, [obs]);
     outcome
+}
+
+/// [`simulate_chunk`] on a chosen back end; `None` if this CPU cannot run it. For tests
+/// and benchmarks: every back end gives the same bits.
+pub fn simulate_chunk_on<O: ChunkObserver>(
+    backend: Backend,
+    cars: &[CarParams; LANES],
+    model: ModelKind,
+    road: &RoadProfile,
+    control: ControlMode,
+    obs: &mut O,
+) -> Option<[LaneOutcome; LANES]> {
+    let kernel = Kernel {
+        cars: [cars],
+        model,
+        road,
+        control,
+        obs: [obs],
+    };
+    dispatch_on(backend, kernel).ok().map(|[outcome]| outcome)
 }

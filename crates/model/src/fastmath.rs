@@ -1,95 +1,90 @@
-//! Short, accurate `ln`, `exp` and `powf` for the air spring's `(V0/V)^n`.
+//! A short, accurate power `(1 + x)^e` for the air spring's `(V0/V)^n`.
 //!
-//! Inside the valid stroke `V0/V` stays within about 0.93-1.07, so the power needs only a
-//! logarithm near 1 and an exponential of a small argument. Both are polynomials of plain
-//! `+ - * /` (no table, no branch), so the compiler vectorises them across lanes and every
-//! lane gets the same bits whatever the SIMD width. Outside the domain the caller falls
-//! back to `f64::powf`. Accuracy (tested over the whole domain): within 4 ulp of `f64::ln`,
-//! `f64::exp` and `f64::powf`.
+//! Inside the valid stroke `V/V0` stays within about 0.93-1.07, so the power is needed only
+//! near 1. There the binomial series `sum_k C(e, k) x^k` converges fast, and its
+//! coefficients depend only on the exponent, which is a per-car constant: they are
+//! computed once per car ([`BinomialSeries::new`]) and the power costs one polynomial of
+//! fused multiply-adds, with no division, table or branch. The compiler vectorises it
+//! across lanes, and `f64::mul_add` is a single correctly rounded operation on every
+//! instruction set, so every lane gets the same bits whatever the SIMD width. Outside the
+//! domain the caller falls back to `f64::powf`.
+//!
+//! Accuracy (tested over the whole domain for exponents in `[-1.67, 1.67]`): within 4 ulp
+//! of `f64::powf`.
+//!
+//! ```
+//! use quarter_sweep_model::BinomialSeries;
+//!
+//! let cube_root = BinomialSeries::new(1.0 / 3.0);
+//! let r: f64 = 1.05;
+//! assert!((cube_root.eval(r - 1.0) - r.powf(1.0 / 3.0)).abs() < 1e-15);
+//! ```
 
-/// Lower end of the ratio domain of [`ln_near_one`] and [`pow_near_one`] (the valid stroke
-/// keeps `V0/V` within about 0.93-1.07).
-pub const RATIO_MIN: f64 = 0.92;
-/// Upper end of the ratio domain.
-pub const RATIO_MAX: f64 = 1.08;
-/// |y| bound of [`exp_small`] (n <= 1.67 times |ln 0.92| = 0.139).
-pub const EXP_ARG_MAX: f64 = 0.14;
+/// Lower end of `x` in `(1 + x)^e` (`V/V0 >= 0.925`, that is `V0/V <= 1.081`).
+pub const SERIES_X_MIN: f64 = -0.075;
+/// Upper end of `x` (`V/V0 <= 1.0875`, that is `V0/V >= 0.9195`).
+pub const SERIES_X_MAX: f64 = 0.0875;
+/// Largest |exponent| the series is accurate for (the polytropic index is at most 1.67).
+pub const SERIES_EXPONENT_MAX: f64 = 1.67;
+/// Terms after the leading 1: the truncation error of the degree-16 series at
+/// |x| = 0.0875 and |e| = 1.67 is below 1e-17 (`|C(e, 17)| x^17 < 8 * 0.0875^17`).
+const TERMS: usize = 16;
 
-/// `ln(r)` for `r` in `[0.92, 1.08]`: `2 atanh(s)`, `s = (r - 1)/(r + 1)`, series to `s^13`.
-#[inline(always)]
-pub fn ln_near_one(r: f64) -> f64 {
-    ln_ratio(r, 1.0)
+/// `(1 + x)^e` for one exponent `e`, as `1 + x P(x)` with the binomial coefficients
+/// `C(e, 1) .. C(e, 16)` in `P`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BinomialSeries {
+    /// `C(e, k + 1)`, k = 0..16.
+    pub coeffs: [f64; TERMS],
 }
 
-/// `ln(a / b)` for `a / b` in `[0.92, 1.08]` with a single division:
-/// `2 atanh(s)`, `s = (a - b) / (a + b)` (`a - b` is exact there, Sterbenz), series
-/// `2 s (1 + s^2/3 + ... + s^12/13)`, truncation below 1e-19 for |s| <= 0.042. The tail
-/// polynomial is evaluated by Estrin's scheme: short dependency chains vectorise better.
-#[inline(always)]
-pub fn ln_ratio(a: f64, b: f64) -> f64 {
-    let s = (a - b) / (a + b);
-    let u = s * s;
-    let u2 = u * u;
-    let e0 = 1.0 / 3.0 + (1.0 / 5.0) * u;
-    let e1 = 1.0 / 7.0 + (1.0 / 9.0) * u;
-    let e2 = 1.0 / 11.0 + (1.0 / 13.0) * u;
-    let p = (e0 + e1 * u2) + e2 * (u2 * u2);
-    let two_s = 2.0 * s;
-    two_s + two_s * (u * p)
+impl BinomialSeries {
+    /// The series of `(1 + x)^exponent`; accurate for `|exponent| <= 1.67`.
+    pub fn new(exponent: f64) -> Self {
+        let mut coeffs = [0.0; TERMS];
+        let mut c = 1.0;
+        for (k, out) in coeffs.iter_mut().enumerate() {
+            // C(e, k+1) = C(e, k) (e - k) / (k + 1)
+            c = c * (exponent - k as f64) / (k + 1) as f64;
+            *out = c;
+        }
+        Self { coeffs }
+    }
+
+    /// `(1 + x)^e` for `x` in `[SERIES_X_MIN, SERIES_X_MAX]`.
+    #[inline(always)]
+    pub fn eval(&self, x: f64) -> f64 {
+        eval_series(x, |k| self.coeffs[k])
+    }
 }
 
-/// `exp(y)` for `|y| <= 0.14`: Taylor series to `y^10` (truncation below 1e-17), by
-/// Estrin's scheme.
+/// `1 + x P(x)`, `P(x) = sum_k c(k) x^k` (k = 0..16), by Estrin's scheme: its dependency
+/// chain is four levels deep instead of Horner's sixteen, which matters because the
+/// kernel's stages are latency-bound. `c` lets the kernel read per-lane coefficients.
 #[inline(always)]
-pub fn exp_small(y: f64) -> f64 {
-    const A: [f64; 11] = [
-        1.0,
-        1.0,
-        1.0 / 2.0,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40320.0,
-        1.0 / 362880.0,
-        1.0 / 3628800.0,
-    ];
-    let y2 = y * y;
-    let y4 = y2 * y2;
-    // Terms from y^2 on (y^2 .. y^10 as 1/2 + y/6 + ... + y^8/10!), then 1 + y added last
-    // to keep the rounding small.
-    let q1 = A[2] + A[3] * y;
-    let q2 = A[4] + A[5] * y;
-    let q3 = A[6] + A[7] * y;
-    let q4 = A[8] + A[9] * y;
-    let r1 = q1 + q2 * y2;
-    let r2 = q3 + q4 * y2;
-    let tail = (r1 + r2 * y4) + A[10] * (y4 * y4);
-    1.0 + (y + y2 * tail)
+pub fn eval_series(x: f64, c: impl Fn(usize) -> f64) -> f64 {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p = |k: usize| c(k + 1).mul_add(x, c(k));
+    let q0 = p(2).mul_add(x2, p(0));
+    let q1 = p(6).mul_add(x2, p(4));
+    let q2 = p(10).mul_add(x2, p(8));
+    let q3 = p(14).mul_add(x2, p(12));
+    let r0 = q1.mul_add(x4, q0);
+    let r1 = q3.mul_add(x4, q2);
+    let poly = r1.mul_add(x8, r0);
+    x.mul_add(poly, 1.0)
 }
 
-/// `r^n` for `r` in `[RATIO_MIN, RATIO_MAX]` and `n` in `[1, 1.67]`; use `f64::powf` outside.
-#[inline(always)]
-pub fn pow_near_one(r: f64, n: f64) -> f64 {
-    exp_small(n * ln_near_one(r))
+/// `r^e` for `r - 1` in `[SERIES_X_MIN, SERIES_X_MAX]` and `|e| <= 1.67`; use `f64::powf`
+/// outside. Builds the series on each call: the kernel keeps one per car instead.
+pub fn pow_near_one(r: f64, exponent: f64) -> f64 {
+    BinomialSeries::new(exponent).eval(r - 1.0)
 }
 
-/// `(a / b)^n` for `a / b` in `[RATIO_MIN, RATIO_MAX]` and `n` in `[1, 1.67]`.
+/// Whether `x` is inside the series' domain (false for NaN).
 #[inline(always)]
-pub fn pow_ratio(a: f64, b: f64, n: f64) -> f64 {
-    exp_small(n * ln_ratio(a, b))
-}
-
-/// Whether `r` is inside the domain of [`pow_near_one`].
-#[inline(always)]
-pub fn in_pow_domain(r: f64) -> bool {
-    (RATIO_MIN..=RATIO_MAX).contains(&r)
-}
-
-/// Whether `a / b` is inside the domain of [`pow_ratio`], without dividing:
-/// `RATIO_MIN b <= a <= RATIO_MAX b` for `b > 0`.
-#[inline(always)]
-pub fn in_pow_domain_ratio(a: f64, b: f64) -> bool {
-    b > 0.0 && a >= RATIO_MIN * b && a <= RATIO_MAX * b
+pub fn in_series_domain(x: f64) -> bool {
+    (SERIES_X_MIN..=SERIES_X_MAX).contains(&x)
 }

@@ -315,9 +315,10 @@ impl CarBatch {
             let (start, lanes) = (chunk * LANES, lanes_of(chunk));
             std::array::from_fn(|i| self.car(start + i.min(lanes - 1)))
         };
-        // Measured (benches/throughput.rs): two linear chunks side by side run 1.6x faster
-        // than one; for the air spring, whose step is much longer, pairing is 10 % slower
-        // on one thread and no faster on two.
+        // Measured (sweep run, sweeps/bench): two linear chunks side by side run faster
+        // than one (their short dependency chains overlap); for the air spring, whose
+        // step keeps more values live, pairing is 3 % slower (2.88e8 vs 2.95e8 car-steps/s
+        // on 2 threads).
         let together = model.spring == SpringKind::Linear;
         let mut out = Vec::with_capacity(n_chunks);
         let mut chunk = 0;
@@ -356,7 +357,8 @@ pub fn simulate_car<O: Observer>(
     struct First<'a, O>(&'a mut O);
     impl<O: Observer> ChunkObserver for First<'_, O> {
         #[inline]
-        fn observe_chunk(&mut self, s: &crate::ChunkSample) {
+        fn observe_chunk<W: crate::Wide>(&mut self, w: W, s: &crate::WideSample<W>) {
+            let s = s.to_arrays(w);
             if s.alive[0] {
                 self.0.observe(&s.lane(0));
             }

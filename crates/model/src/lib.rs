@@ -35,14 +35,16 @@ mod fastmath;
 mod kernel;
 mod params;
 mod road;
+mod simd;
 
 pub use air::{effective_area_m2, effective_area_slope_m, AirSpring};
 pub use chunk::{
-    simulate_chunk, simulate_chunks_together, ChunkObserver, ChunkSample, Lanes, PerLane, LANES,
+    simulate_chunk, simulate_chunk_on, simulate_chunks_together, ChunkObserver, ChunkSample, Lanes,
+    PerLane, WideSample, LANES,
 };
 pub use fastmath::{
-    exp_small, in_pow_domain, in_pow_domain_ratio, ln_near_one, ln_ratio, pow_near_one, pow_ratio,
-    EXP_ARG_MAX, RATIO_MAX, RATIO_MIN,
+    eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX, SERIES_X_MAX,
+    SERIES_X_MIN,
 };
 pub use kernel::{
     simulate_car, simulate_car_scalar, CarBatch, LaneOutcome, LaneStatus, Observer, Recorder,
@@ -55,3 +57,4 @@ pub use params::{
 pub use road::{
     Cutoff, Iso8608, Road, RoadClass, RoadProfile, ISO8608_N0_CYCLES_PER_M, SEED_CUTOFF_HZ,
 };
+pub use simd::{dispatch, dispatch_on, Backend, Portable, Wide, WideOp};

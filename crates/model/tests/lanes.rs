@@ -134,3 +134,44 @@ fn non_finite_state_is_diverged() {
     );
     assert_eq!(lanes[0].0.status, LaneStatus::Diverged);
 }
+
+/// Every SIMD back end this CPU runs gives the same bits as the portable one, for every
+/// model and both control modes, on a random road (whose air-spring volume ratio also
+/// visits the `powf` fallback for the softest cars) and a large step that kills lanes.
+#[test]
+fn every_backend_gives_the_portable_bits() {
+    use quarter_sweep_model::{simulate_chunk_on, Backend, PerLane, LANES};
+    let roads = [
+        random_road(4000),
+        Road::Step {
+            amplitude_m: 0.2,
+            t0_s: 0.0,
+        }
+        .profile(1e-3, 2000),
+    ];
+    let mut compared = 0;
+    for road in &roads {
+        for model in ModelKind::ALL {
+            for control in [ControlMode::PerStep, ControlMode::PerStage] {
+                let cars: [CarParams; LANES] = std::array::from_fn(varied_car);
+                let run = |backend| {
+                    let mut obs = PerLane(vec![Fingerprint::default(); LANES]);
+                    simulate_chunk_on(backend, &cars, model, road, control, &mut obs)
+                        .map(|outcomes| (outcomes, obs.0))
+                };
+                let portable = run(Backend::Portable).expect("portable always runs");
+                for backend in [Backend::Avx512, Backend::Avx2Fma] {
+                    if let Some(got) = run(backend) {
+                        assert_eq!(got, portable, "{backend:?} {model:?} {control:?}");
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("compared {compared} back-end runs with the portable one");
+    // Every x86-64 CPU this project is tested on has at least AVX2 + FMA.
+    if cfg!(target_arch = "x86_64") && Backend::Avx2Fma.available() {
+        assert!(compared >= 2 * 4 * 2);
+    }
+}
