@@ -4,10 +4,11 @@
 # ///
 """The performance workload in numpy, batched over cars, beside `sweep run`.
 
-    python scripts/bench_numpy.py --sweep target/release/sweep [--threads 2] [--models ...]
+    python scripts/bench_numpy.py --sweep target/release/sweep [--threads 2] [--repeat 5] [--models ...]
 
 For each model it runs `sweep run sweeps/bench/<model>.yaml` (4096 cars, 10,000 steps of
-1 ms on a sine road) and times the whole process, then simulates the same cars with the
+1 ms on a sine road) `--repeat` times and reports the median whole-process rate (and the
+range), then simulates the same cars with the
 same physics in numpy (classic RK4, per-step skyhook control, same metric window), checks
 that the RMS figures agree, and prints car-steps per second of both and their ratio.
 
@@ -128,24 +129,30 @@ def main() -> int:
     ap.add_argument("--threads", default="0", help="threads for sweep (0 = all cores)")
     ap.add_argument("--models", nargs="*", default=MODELS)
     ap.add_argument("--numpy-cars", type=int, default=4096, help="cars for the numpy run (a prefix of the grid)")
+    ap.add_argument("--repeat", type=int, default=5, help="sweep runs per model; the median is reported")
     args = ap.parse_args()
-    print(f"{'model':<16}{'sweep car-steps/s':>20}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
+    print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
     for model in args.models:
         spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
-        with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
-            subprocess.run([args.sweep, "run", str(spec), "--out", tmp, "--threads", args.threads, "--quiet"], check=True)
-            wall = time.perf_counter() - t0
-            df = pl.read_parquet(os.path.join(tmp, "results.parquet"))
+        walls = []
+        for _ in range(max(1, args.repeat)):
+            with tempfile.TemporaryDirectory() as tmp:
+                out = os.path.join(tmp, "out")
+                t0 = time.perf_counter()
+                subprocess.run([args.sweep, "run", str(spec), "--out", out, "--threads", args.threads, "--quiet"], check=True)
+                walls.append(time.perf_counter() - t0)
+                df = pl.read_parquet(os.path.join(out, "results.parquet"))
         n_steps, dt, warm = 10_000, 1e-3, 1000
-        ours = df.height * n_steps / wall
+        rates = sorted(df.height * n_steps / w for w in walls)
+        ours = rates[len(rates) // 2]
+        spread = f"({rates[0]:.2e}-{rates[-1]:.2e})"
         sub = df.head(args.numpy_cars)
         t0 = time.perf_counter()
         theirs = simulate(model, params_from_results(sub), n_steps, dt, warm, 0.02, 1.5)
         np_wall = time.perf_counter() - t0
         worst = compare(sub, theirs, 1e-9)
         numpy_rate = sub.height * n_steps / np_wall
-        print(f"{model:<16}{ours:>20.3e}{numpy_rate:>20.3e}{ours / numpy_rate:>8.1f}{worst:>14.1e}")
+        print(f"{model:<16}{ours:>20.3e}{spread:>22}{numpy_rate:>20.3e}{ours / numpy_rate:>8.1f}{worst:>14.1e}")
     return 0
 
 
