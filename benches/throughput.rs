@@ -32,6 +32,7 @@ fn batches() -> Vec<CarBatch> {
 
 fn run(batches: &[CarBatch], model: ModelKind, road: &RoadProfile) -> f64 {
     let config = MetricConfig {
+        dt_s: 1e-3,
         warmup_steps: 0,
         step: None,
     };

@@ -1,5 +1,5 @@
 //! Analysis of quarter-car runs: streaming metric accumulators (per lane and per 8-lane
-//! chunk), Ogata step characteristics, linear analysis with faer (modes, frequency
+//! chunk), Ogata step characteristics, ISO 2631-1 Wk comfort, linear analysis with faer (modes, frequency
 //! response, exact responses, stationary RMS from the Lyapunov equation), and the Parquet
 //! output (results and time-series tables, written atomically).
 //!
@@ -15,6 +15,7 @@
 //! let car = CarParams::default();
 //! let road = Road::Step { amplitude_m: 0.05, t0_s: 0.0 }.profile(1e-3, 10_000);
 //! let config = MetricConfig {
+//!     dt_s: 1e-3,
 //!     warmup_steps: 0,
 //!     step: Some(StepTarget { t0_s: 0.0, final_value_m: 0.05 }),
 //! };
@@ -31,10 +32,12 @@
 //! ```
 #![deny(missing_docs)]
 
+mod comfort;
 mod linear;
 mod metrics;
 mod output;
 
+pub use comfort::{comfort_class, wk_magnitude, Biquad, WkFilter, COMFORT_CLASSES};
 pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
 pub use metrics::{
     MetricAccumulator, MetricChunk, MetricConfig, Metrics, StepCharacteristics, StepTarget,

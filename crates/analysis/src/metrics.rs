@@ -21,11 +21,14 @@
 //!
 //! A metric that does not apply or was never reached is `None`, never NaN.
 
+use crate::WkFilter;
 use quarter_sweep_model::{ChunkObserver, Lanes, Observer, Sample, Wide, WideSample, LANES};
 
 /// What the accumulator measures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MetricConfig {
+    /// Step, s (for the Wk weighting and the vibration dose value).
+    pub dt_s: f64,
     /// First step index that counts for RMS and peak metrics.
     pub warmup_steps: usize,
     /// Step input to characterise, for step roads.
@@ -56,6 +59,10 @@ pub struct Metrics {
     pub rms_travel_m: f64,
     /// Max |suspension travel|, m.
     pub max_travel_m: f64,
+    /// RMS of the ISO 2631-1 Wk-weighted sprung-mass acceleration, m/s^2.
+    pub rms_acc_wk_m_s2: f64,
+    /// Vibration dose value of the Wk-weighted acceleration, m/s^1.75.
+    pub vdv_m_s1_75: f64,
     /// Step characteristics, for step roads.
     pub step: Option<StepCharacteristics>,
 }
@@ -81,6 +88,11 @@ pub struct StepCharacteristics {
 #[derive(Clone, Debug)]
 pub struct MetricAccumulator {
     warmup_steps: usize,
+    dt_s: f64,
+    wk: WkFilter,
+    wk_state: [[f64; 2]; 4],
+    sum_wk2: f64,
+    sum_wk4: f64,
     count: u64,
     sum_acc2: f64,
     sum_disp2: f64,
@@ -96,6 +108,11 @@ impl MetricAccumulator {
     pub fn new(config: &MetricConfig) -> Self {
         Self {
             warmup_steps: config.warmup_steps,
+            dt_s: config.dt_s,
+            wk: WkFilter::new(config.dt_s),
+            wk_state: [[0.0; 2]; 4],
+            sum_wk2: 0.0,
+            sum_wk4: 0.0,
             count: 0,
             sum_acc2: 0.0,
             sum_disp2: 0.0,
@@ -120,6 +137,8 @@ impl MetricAccumulator {
             peak_acc_m_s2: self.peak_acc,
             rms_travel_m: (self.sum_travel2 / n).sqrt(),
             max_travel_m: self.max_travel,
+            rms_acc_wk_m_s2: (self.sum_wk2 / n).sqrt(),
+            vdv_m_s1_75: (self.sum_wk4 * self.dt_s).sqrt().sqrt(),
             step: self.step.as_ref().map(StepTracker::finish),
         })
     }
@@ -131,10 +150,15 @@ impl Observer for MetricAccumulator {
         if let Some(step) = &mut self.step {
             step.observe(s.t_s, s.x_s_m);
         }
+        // The weighting runs from t = 0 so that its transient is over by the window.
+        let a_w = self.wk.step(s.a_s_m_s2, &mut self.wk_state);
         if s.step < self.warmup_steps {
             return;
         }
         self.count += 1;
+        let a_w2 = a_w * a_w;
+        self.sum_wk2 += a_w2;
+        self.sum_wk4 += a_w2 * a_w2;
         self.sum_acc2 += s.a_s_m_s2 * s.a_s_m_s2;
         self.sum_disp2 += s.x_s_m * s.x_s_m;
         self.sum_tire2 += s.tire_force_n * s.tire_force_n;
@@ -151,6 +175,12 @@ impl Observer for MetricAccumulator {
 #[derive(Clone, Debug)]
 pub struct MetricChunk {
     warmup_steps: usize,
+    dt_s: f64,
+    wk: WkFilter,
+    /// Per section, the two states of every lane.
+    wk_state: [[Lanes; 2]; 4],
+    sum_wk2: Lanes,
+    sum_wk4: Lanes,
     count: u64,
     sum_acc2: Lanes,
     sum_disp2: Lanes,
@@ -166,6 +196,11 @@ impl MetricChunk {
     pub fn new(config: &MetricConfig) -> Self {
         Self {
             warmup_steps: config.warmup_steps,
+            dt_s: config.dt_s,
+            wk: WkFilter::new(config.dt_s),
+            wk_state: [[[0.0; LANES]; 2]; 4],
+            sum_wk2: [0.0; LANES],
+            sum_wk4: [0.0; LANES],
             count: 0,
             sum_acc2: [0.0; LANES],
             sum_disp2: [0.0; LANES],
@@ -190,6 +225,8 @@ impl MetricChunk {
             peak_acc_m_s2: self.peak_acc[i],
             rms_travel_m: (self.sum_travel2[i] / n).sqrt(),
             max_travel_m: self.max_travel[i],
+            rms_acc_wk_m_s2: (self.sum_wk2[i] / n).sqrt(),
+            vdv_m_s1_75: (self.sum_wk4[i] * self.dt_s).sqrt().sqrt(),
             step: self.step.as_ref().map(|s| s[i].finish()),
         })
     }
@@ -207,10 +244,24 @@ impl ChunkObserver for MetricChunk {
                 }
             }
         }
+        // Wk: Biquad::step lane-wise, the same operations in the same order.
+        let mut a_w = s.a_s_m_s2;
+        for (q, st) in self.wk.sections.iter().zip(self.wk_state.iter_mut()) {
+            let [s1, s2] = [w.load(&st[0]), w.load(&st[1])];
+            let y = w.fma(w.splat(q.b[0]), a_w, s1);
+            let n1 = w.fma(w.splat(-q.a[0]), y, s2);
+            st[0] = w.store(w.fma(w.splat(q.b[1]), a_w, n1));
+            let fb2 = w.mul(w.splat(-q.a[1]), y);
+            st[1] = w.store(w.fma(w.splat(q.b[2]), a_w, fb2));
+            a_w = y;
+        }
         if s.step < self.warmup_steps {
             return;
         }
         self.count += 1;
+        let a_w2 = w.mul(a_w, a_w);
+        self.sum_wk2 = w.store(w.add(w.load(&self.sum_wk2), a_w2));
+        self.sum_wk4 = w.store(w.add(w.load(&self.sum_wk4), w.mul(a_w2, a_w2)));
         // The same operations as MetricAccumulator::observe, lane-wise (no fused
         // multiply-add, so that both give the same bits).
         let acc = |sum: &mut Lanes, x: W::V| *sum = w.store(w.add(w.load(sum), w.mul(x, x)));

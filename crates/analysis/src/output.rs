@@ -4,7 +4,8 @@
 //! Results columns (DESIGN.md section 3): `run_id` (u64), `model`, `spring`, `damper`,
 //! `road`, `road_class` (dictionary-encoded strings), `speed_mps`, `replicate`, one f64
 //! column per swept parameter under its spec key, `status`, then the metrics (f64, null
-//! when the run's status is not `ok` or the metric does not apply).
+//! when the run's status is not `ok` or the metric does not apply), ending with the
+//! ISO 2631-1 columns `rms_acc_wk_m_s2`, `vdv_m_s1_75` and `comfort_class` (a string).
 //!
 //! A file is written to a temporary path outside the dataset directory, fsynced and then
 //! renamed into place, so a reader never sees a partial file.
@@ -94,7 +95,7 @@ pub struct ResultsSchema {
     pub param_columns: Vec<String>,
 }
 
-const METRIC_COLUMNS: [&str; 12] = [
+const METRIC_COLUMNS: [&str; 14] = [
     "rms_acc_m_s2",
     "rms_disp_m",
     "rms_tire_force_n",
@@ -107,6 +108,8 @@ const METRIC_COLUMNS: [&str; 12] = [
     "peak_time_s",
     "overshoot_pct",
     "settling_time_s",
+    "rms_acc_wk_m_s2",
+    "vdv_m_s1_75",
 ];
 
 fn dict() -> DataType {
@@ -137,6 +140,7 @@ impl ResultsSchema {
                 .iter()
                 .map(|c| Field::new(*c, DataType::Float64, true)),
         );
+        fields.push(Field::new("comfort_class", dict(), true));
         Arc::new(Schema::new(fields))
     }
 
@@ -148,7 +152,7 @@ impl ResultsSchema {
         let n = rows.len();
         let mut run_id = UInt64Builder::with_capacity(n);
         let mut strings: Vec<StringDictionaryBuilder<Int32Type>> =
-            (0..6).map(|_| StringDictionaryBuilder::new()).collect();
+            (0..7).map(|_| StringDictionaryBuilder::new()).collect();
         let mut speed = Float64Builder::with_capacity(n);
         let mut replicate = UInt32Builder::with_capacity(n);
         let mut params: Vec<Float64Builder> = self
@@ -174,6 +178,11 @@ impl ResultsSchema {
             for (b, v) in params.iter_mut().zip(&row.params) {
                 b.append_option(*v);
             }
+            strings[6].append_option(
+                row.metrics
+                    .as_ref()
+                    .map(|m| crate::comfort_class(m.rms_acc_wk_m_s2)),
+            );
             let values = metric_values(row.metrics.as_ref());
             for (b, v) in metrics.iter_mut().zip(values) {
                 b.append_option(v);
@@ -187,14 +196,15 @@ impl ResultsSchema {
         columns.push(Arc::new(speed.finish()));
         columns.push(Arc::new(replicate.finish()));
         columns.extend(params.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
-        columns.extend(strings);
+        columns.extend(strings.by_ref().take(1));
         columns.extend(metrics.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+        columns.extend(strings);
         RecordBatch::try_new(self.arrow_schema(), columns)
     }
 }
 
-fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 12] {
-    let Some(m) = m else { return [None; 12] };
+fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 14] {
+    let Some(m) = m else { return [None; 14] };
     let s = m.step.unwrap_or_default();
     [
         Some(m.rms_acc_m_s2),
@@ -209,6 +219,8 @@ fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 12] {
         s.peak_time_s,
         s.overshoot_pct,
         s.settling_time_s,
+        Some(m.rms_acc_wk_m_s2),
+        Some(m.vdv_m_s1_75),
     ]
 }
 

@@ -80,6 +80,7 @@ fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
     for (road, step) in roads() {
         let profile = road.profile(1e-3, 10_000);
         let config = MetricConfig {
+            dt_s: 1e-3,
             warmup_steps: 1000,
             step,
         };
@@ -126,6 +127,7 @@ fn chunk_accumulator_equals_per_lane_accumulator_bit_for_bit() {
     for (road, step) in roads() {
         let profile = road.profile(1e-3, 3000);
         let config = MetricConfig {
+            dt_s: 1e-3,
             warmup_steps: 500,
             step,
         };

@@ -174,6 +174,7 @@ fn random_road_rms_matches_lyapunov() {
     let dt = 1e-3;
     let n = 300_000; // 300 s per replicate
     let config = MetricConfig {
+        dt_s: 1e-3,
         warmup_steps: 5_000,
         step: None,
     };
@@ -287,6 +288,7 @@ fn step_characteristics_match_exact_solution() {
         }
         .profile(1e-3, 10_000);
         let config = MetricConfig {
+            dt_s: 1e-3,
             warmup_steps: 0,
             step: Some(StepTarget {
                 t0_s: 0.0,

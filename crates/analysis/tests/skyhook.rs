@@ -8,6 +8,7 @@ use quarter_sweep_model::{
 
 fn rms_acc(car: &CarParams, model: ModelKind, control: ControlMode) -> f64 {
     let config = MetricConfig {
+        dt_s: 1e-3,
         warmup_steps: 2_000,
         step: None,
     };

@@ -19,6 +19,7 @@ pub fn estimate_car_steps_per_s(model: ModelKind, control: ControlMode) -> f64 {
     .profile(1e-3, 4000);
     let batch = CarBatch::from_cars(&vec![CarParams::default(); 64]);
     let config = MetricConfig {
+        dt_s: 1e-3,
         warmup_steps: 0,
         step: None,
     };

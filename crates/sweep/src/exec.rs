@@ -87,6 +87,7 @@ fn run_batch(plan: &Plan, batch: &Batch, profile: &RoadProfile) -> BatchOutput {
     let case = plan.case(group);
     let sim = &plan.spec.simulation;
     let config = MetricConfig {
+        dt_s: sim.dt_s,
         warmup_steps: sim.warmup_steps,
         step: match case.road {
             Road::Step { amplitude_m, t0_s } => Some(StepTarget {
