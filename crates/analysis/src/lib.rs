@@ -40,7 +40,8 @@ mod output;
 pub use comfort::{comfort_class, wk_magnitude, Biquad, WkFilter, COMFORT_CLASSES};
 pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
 pub use metrics::{
-    MetricAccumulator, MetricChunk, MetricConfig, Metrics, StepCharacteristics, StepTarget,
+    MetricAccumulator, MetricChunk, MetricConfig, MetricRegs, Metrics, StepCharacteristics,
+    StepTarget,
 };
 pub use output::{
     temp_path_for, timeseries_batch, timeseries_schema, writer_properties, AtomicParquetWriter,

@@ -158,11 +158,11 @@ impl Observer for MetricAccumulator {
         self.count += 1;
         let a_w2 = a_w * a_w;
         self.sum_wk2 += a_w2;
-        self.sum_wk4 += a_w2 * a_w2;
-        self.sum_acc2 += s.a_s_m_s2 * s.a_s_m_s2;
-        self.sum_disp2 += s.x_s_m * s.x_s_m;
-        self.sum_tire2 += s.tire_force_n * s.tire_force_n;
-        self.sum_travel2 += s.travel_m * s.travel_m;
+        self.sum_wk4 = a_w2.mul_add(a_w2, self.sum_wk4);
+        self.sum_acc2 = s.a_s_m_s2.mul_add(s.a_s_m_s2, self.sum_acc2);
+        self.sum_disp2 = s.x_s_m.mul_add(s.x_s_m, self.sum_disp2);
+        self.sum_tire2 = s.tire_force_n.mul_add(s.tire_force_n, self.sum_tire2);
+        self.sum_travel2 = s.travel_m.mul_add(s.travel_m, self.sum_travel2);
         self.peak_acc = self.peak_acc.max(s.a_s_m_s2.abs());
         self.max_travel = self.max_travel.max(s.travel_m.abs());
     }
@@ -232,9 +232,53 @@ impl MetricChunk {
     }
 }
 
+/// The per-step state of a [`MetricChunk`] in the kernel's registers.
+#[derive(Clone, Copy, Debug)]
+pub struct MetricRegs<W: Wide> {
+    /// `sum_acc2, sum_disp2, sum_tire2, sum_travel2, peak_acc, max_travel, sum_wk2,
+    /// sum_wk4`.
+    sums: [W::V; 8],
+    /// The Wk biquads' states.
+    wk: [[W::V; 2]; 4],
+}
+
 impl ChunkObserver for MetricChunk {
+    type Regs<W: Wide> = MetricRegs<W>;
+
     #[inline(always)]
-    fn observe_chunk<W: Wide>(&mut self, w: W, s: &WideSample<W>) {
+    fn load<W: Wide>(&mut self, w: W) -> MetricRegs<W> {
+        MetricRegs {
+            sums: [
+                &self.sum_acc2,
+                &self.sum_disp2,
+                &self.sum_tire2,
+                &self.sum_travel2,
+                &self.peak_acc,
+                &self.max_travel,
+                &self.sum_wk2,
+                &self.sum_wk4,
+            ]
+            .map(|a| w.load(a)),
+            wk: self.wk_state.map(|st| st.map(|v| w.load(&v))),
+        }
+    }
+
+    #[inline(always)]
+    fn store<W: Wide>(&mut self, w: W, regs: MetricRegs<W>) {
+        let [a, d, t, tr, pa, mt, w2, w4] = regs.sums.map(|v| w.store(v));
+        self.sum_acc2 = a;
+        self.sum_disp2 = d;
+        self.sum_tire2 = t;
+        self.sum_travel2 = tr;
+        self.peak_acc = pa;
+        self.max_travel = mt;
+        self.sum_wk2 = w2;
+        self.sum_wk4 = w4;
+        self.wk_state = regs.wk.map(|st| st.map(|v| w.store(v)));
+    }
+
+    #[inline(always)]
+    fn observe_chunk<W: Wide>(&mut self, w: W, r: &mut MetricRegs<W>, s: &WideSample<W>) {
         if let Some(step) = &mut self.step {
             let x_s = w.store(s.x_s_m);
             let alive = w.bools(s.alive);
@@ -246,32 +290,32 @@ impl ChunkObserver for MetricChunk {
         }
         // Wk: Biquad::step lane-wise, the same operations in the same order.
         let mut a_w = s.a_s_m_s2;
-        for (q, st) in self.wk.sections.iter().zip(self.wk_state.iter_mut()) {
-            let [s1, s2] = [w.load(&st[0]), w.load(&st[1])];
-            let y = w.fma(w.splat(q.b[0]), a_w, s1);
-            let n1 = w.fma(w.splat(-q.a[0]), y, s2);
-            st[0] = w.store(w.fma(w.splat(q.b[1]), a_w, n1));
+        for (q, st) in self.wk.sections.iter().zip(r.wk.iter_mut()) {
+            let y = w.fma(w.splat(q.b[0]), a_w, st[0]);
+            let n1 = w.fma(w.splat(-q.a[0]), y, st[1]);
+            st[0] = w.fma(w.splat(q.b[1]), a_w, n1);
             let fb2 = w.mul(w.splat(-q.a[1]), y);
-            st[1] = w.store(w.fma(w.splat(q.b[2]), a_w, fb2));
+            st[1] = w.fma(w.splat(q.b[2]), a_w, fb2);
             a_w = y;
         }
         if s.step < self.warmup_steps {
             return;
         }
         self.count += 1;
+        // The same operations as MetricAccumulator::observe, lane-wise.
+        let sq = |sum: W::V, x: W::V| w.fma(x, x, sum);
+        let [acc2, disp2, tire2, travel2, peak, max_travel, wk2, wk4] = r.sums;
         let a_w2 = w.mul(a_w, a_w);
-        self.sum_wk2 = w.store(w.add(w.load(&self.sum_wk2), a_w2));
-        self.sum_wk4 = w.store(w.add(w.load(&self.sum_wk4), w.mul(a_w2, a_w2)));
-        // The same operations as MetricAccumulator::observe, lane-wise (no fused
-        // multiply-add, so that both give the same bits).
-        let acc = |sum: &mut Lanes, x: W::V| *sum = w.store(w.add(w.load(sum), w.mul(x, x)));
-        acc(&mut self.sum_acc2, s.a_s_m_s2);
-        acc(&mut self.sum_disp2, s.x_s_m);
-        acc(&mut self.sum_tire2, s.tire_force_n);
-        acc(&mut self.sum_travel2, s.travel_m);
-        let peak = |max: &mut Lanes, x: W::V| *max = w.store(w.max(w.abs(x), w.load(max)));
-        peak(&mut self.peak_acc, s.a_s_m_s2);
-        peak(&mut self.max_travel, s.travel_m);
+        r.sums = [
+            sq(acc2, s.a_s_m_s2),
+            sq(disp2, s.x_s_m),
+            sq(tire2, s.tire_force_n),
+            sq(travel2, s.travel_m),
+            w.max(w.abs(s.a_s_m_s2), peak),
+            w.max(w.abs(s.travel_m), max_travel),
+            w.add(wk2, a_w2),
+            w.fma(a_w2, a_w2, wk4),
+        ];
     }
 }
 

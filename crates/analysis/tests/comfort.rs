@@ -43,7 +43,10 @@ fn digital_weighting_matches_iso_table_3_within_2_percent() {
         assert!(rel < 0.02, "{f} Hz: |Wk| {got:.4} vs table {want:.3}");
         worst = worst.max(rel);
     }
-    eprintln!("worst relative deviation from Table 3: {:.2} %", 100.0 * worst);
+    eprintln!(
+        "worst relative deviation from Table 3: {:.2} %",
+        100.0 * worst
+    );
 }
 
 #[test]
@@ -148,6 +151,9 @@ fn weighted_rms_matches_the_frequency_domain_integral() {
     }
     let got = (sum_sq / replicates as f64).sqrt();
     let rel = (got / want - 1.0).abs();
-    eprintln!("weighted RMS: simulated {got:.4} m/s^2, frequency domain {want:.4} m/s^2 ({:.1} %)", 100.0 * rel);
+    eprintln!(
+        "weighted RMS: simulated {got:.4} m/s^2, frequency domain {want:.4} m/s^2 ({:.1} %)",
+        100.0 * rel
+    );
     assert!(rel < 0.05, "simulated {got} vs frequency domain {want}");
 }

@@ -61,6 +61,8 @@ fn values(m: &Metrics) -> Vec<f64> {
         m.peak_acc_m_s2,
         m.rms_travel_m,
         m.max_travel_m,
+        m.rms_acc_wk_m_s2,
+        m.vdv_m_s1_75,
     ];
     v.extend(
         [
@@ -100,11 +102,18 @@ fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
                         values(&slow.finish().unwrap()),
                     );
                     assert_eq!(fa.len(), fb.len());
-                    for (x, y) in fa.iter().zip(&fb) {
+                    for (idx, (x, y)) in fa.iter().zip(&fb).enumerate() {
+                        // The Wk-weighted RMS and VDV (indices 6, 7): the weighting runs
+                        // from t = 0, so on a step road its state carries the step's
+                        // initial acceleration spike (tens of m/s^2, 0.4 Hz high-pass
+                        // memory) into a window where the signal itself is mm/s^2; their
+                        // absolute error is that of the spike's. Measured: 1.5e-12
+                        // (air_skyhook, 5 cm step); held to 1e-11.
+                        let tol = if idx == 6 || idx == 7 { 1e-11 } else { 1e-12 };
                         let rel = ((x - y) / y).abs();
                         assert!(
-                            rel <= 1e-12,
-                            "{model} {control:?} {road:?}: {x} vs scalar {y} (rel {rel:e})"
+                            rel <= tol,
+                            "{model} {control:?} {road:?} metric {idx}: {x} vs scalar {y} (rel {rel:e})"
                         );
                     }
                 }

@@ -110,17 +110,17 @@ fn results_round_trip_through_memory() {
     assert!(zeta.is_null(0) && zeta.value(1) == 0.4);
     // The comfort label follows rms_acc_wk_m_s2 (0.4 m/s^2: a little uncomfortable).
     let comfort = arrow_cast_strings(b.column_by_name("comfort_class").unwrap());
-    assert_eq!(comfort, vec![Some("a little uncomfortable".to_string()), None]);
+    assert_eq!(
+        comfort,
+        vec![Some("a little uncomfortable".to_string()), None]
+    );
 }
 
 fn arrow_cast_strings(a: &arrow_array::ArrayRef) -> Vec<Option<String>> {
     let dict = a.as_dictionary::<arrow_array::types::Int32Type>();
     let values = dict.values().as_string::<i32>();
     (0..dict.len())
-        .map(|i| {
-            dict.key(i)
-                .map(|k| values.value(k).to_string())
-        })
+        .map(|i| dict.key(i).map(|k| values.value(k).to_string()))
         .collect()
 }
 

@@ -105,25 +105,57 @@ impl<W: Wide> WideSample<W> {
 }
 
 /// Receives every step point of a chunk, `k = 0..=n_steps`, in order.
+///
+/// What changes at every step (sums, filter states) can live in [`Self::Regs`], which the
+/// kernel keeps beside its own state for the whole time loop, where the compiler can hold
+/// it in registers: [`Self::load`] gives it at the start, [`Self::store`] takes it back at
+/// the end. Observers without such state use `()`.
 pub trait ChunkObserver {
+    /// The per-step state kept in the kernel's time loop.
+    type Regs<W: Wide>: Copy;
+    /// The state at the start of the time loop.
+    fn load<W: Wide>(&mut self, w: W) -> Self::Regs<W>;
     /// Called once per step point, inside the kernel's time loop: keep it
     /// `#[inline(always)]` and branch-free per lane for speed.
-    fn observe_chunk<W: Wide>(&mut self, w: W, sample: &WideSample<W>);
+    fn observe_chunk<W: Wide>(&mut self, w: W, regs: &mut Self::Regs<W>, sample: &WideSample<W>);
+    /// Takes the state back at the end of the time loop.
+    fn store<W: Wide>(&mut self, w: W, regs: Self::Regs<W>);
 }
 
 impl<A: ChunkObserver, B: ChunkObserver> ChunkObserver for (A, B) {
+    type Regs<W: Wide> = (A::Regs<W>, B::Regs<W>);
     #[inline(always)]
-    fn observe_chunk<W: Wide>(&mut self, w: W, sample: &WideSample<W>) {
-        self.0.observe_chunk(w, sample);
-        self.1.observe_chunk(w, sample);
+    fn load<W: Wide>(&mut self, w: W) -> Self::Regs<W> {
+        (self.0.load(w), self.1.load(w))
+    }
+    #[inline(always)]
+    fn observe_chunk<W: Wide>(&mut self, w: W, regs: &mut Self::Regs<W>, sample: &WideSample<W>) {
+        self.0.observe_chunk(w, &mut regs.0, sample);
+        self.1.observe_chunk(w, &mut regs.1, sample);
+    }
+    #[inline(always)]
+    fn store<W: Wide>(&mut self, w: W, regs: Self::Regs<W>) {
+        self.0.store(w, regs.0);
+        self.1.store(w, regs.1);
     }
 }
 
 impl<O: ChunkObserver> ChunkObserver for Option<O> {
+    type Regs<W: Wide> = Option<O::Regs<W>>;
     #[inline(always)]
-    fn observe_chunk<W: Wide>(&mut self, w: W, sample: &WideSample<W>) {
-        if let Some(o) = self {
-            o.observe_chunk(w, sample);
+    fn load<W: Wide>(&mut self, w: W) -> Self::Regs<W> {
+        self.as_mut().map(|o| o.load(w))
+    }
+    #[inline(always)]
+    fn observe_chunk<W: Wide>(&mut self, w: W, regs: &mut Self::Regs<W>, sample: &WideSample<W>) {
+        if let (Some(o), Some(r)) = (self.as_mut(), regs.as_mut()) {
+            o.observe_chunk(w, r, sample);
+        }
+    }
+    #[inline(always)]
+    fn store<W: Wide>(&mut self, w: W, regs: Self::Regs<W>) {
+        if let (Some(o), Some(r)) = (self.as_mut(), regs) {
+            o.store(w, r);
         }
     }
 }
@@ -133,8 +165,11 @@ impl<O: ChunkObserver> ChunkObserver for Option<O> {
 pub struct PerLane<O>(pub Vec<O>);
 
 impl<O: crate::Observer> ChunkObserver for PerLane<O> {
+    type Regs<W: Wide> = ();
+    #[inline(always)]
+    fn load<W: Wide>(&mut self, _w: W) {}
     #[inline]
-    fn observe_chunk<W: Wide>(&mut self, w: W, s: &WideSample<W>) {
+    fn observe_chunk<W: Wide>(&mut self, w: W, _regs: &mut (), s: &WideSample<W>) {
         let s = s.to_arrays(w);
         for (i, o) in self.0.iter_mut().enumerate() {
             if s.alive[i] {
@@ -142,6 +177,8 @@ impl<O: crate::Observer> ChunkObserver for PerLane<O> {
             }
         }
     }
+    #[inline(always)]
+    fn store<W: Wide>(&mut self, _w: W, _regs: ()) {}
 }
 
 impl ChunkSample {
@@ -397,11 +434,12 @@ fn stage<W: Wide>(w: W, y: &State<W>, h: f64, d: &State<W>) -> State<W> {
 }
 
 /// One chunk's state in the time loop.
-struct Chunk<'a, W: Wide, S, D, O> {
+struct Chunk<'a, W: Wide, S, D, O: ChunkObserver> {
     spring: S,
     damper: D,
     masses: Masses<W::V>,
     obs: &'a mut O,
+    regs: O::Regs<W>,
     y: State<W>,
     alive: W::M,
     all_alive: bool,
@@ -434,11 +472,13 @@ impl<'a, W: Wide, S: SpringLanes<W>, D: DamperLanes<W>, O: ChunkObserver> Chunk<
                 }
             }
         });
+        let regs = obs.load(w);
         Self {
             spring,
             damper,
             masses,
             obs,
+            regs,
             y: [w.splat(z0), w.splat(0.0), w.splat(z0), w.splat(0.0)],
             alive: w.mask(alive),
             all_alive: alive.iter().all(|a| *a),
@@ -460,6 +500,7 @@ impl<'a, W: Wide, S: SpringLanes<W>, D: DamperLanes<W>, O: ChunkObserver> Chunk<
         let (as1, au1, f_t) = accelerations(w, spring, m, c, &y, z_k);
         self.obs.observe_chunk(
             w,
+            &mut self.regs,
             &WideSample {
                 step: k,
                 t_s: k as f64 * dt,
@@ -558,6 +599,9 @@ fn time_loop<W: Wide, S, D, O, const K: usize, const PER_STAGE: bool>(
         if chunks.iter().all(|c| !c.running) {
             break;
         }
+    }
+    for c in chunks.iter_mut() {
+        c.obs.store(w, c.regs);
     }
 }
 

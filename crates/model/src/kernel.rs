@@ -356,8 +356,11 @@ pub fn simulate_car<O: Observer>(
 ) -> LaneOutcome {
     struct First<'a, O>(&'a mut O);
     impl<O: Observer> ChunkObserver for First<'_, O> {
+        type Regs<W: crate::Wide> = ();
+        fn load<W: crate::Wide>(&mut self, _w: W) {}
+        fn store<W: crate::Wide>(&mut self, _w: W, _regs: ()) {}
         #[inline]
-        fn observe_chunk<W: crate::Wide>(&mut self, w: W, s: &crate::WideSample<W>) {
+        fn observe_chunk<W: crate::Wide>(&mut self, w: W, _: &mut (), s: &crate::WideSample<W>) {
             let s = s.to_arrays(w);
             if s.alive[0] {
                 self.0.observe(&s.lane(0));
@@ -367,8 +370,10 @@ pub fn simulate_car<O: Observer>(
     simulate_chunk(&[*car; LANES], model, road, control, &mut First(obs))[0]
 }
 
-/// The plain scalar path: one car, `f64::powf` and `f64::clamp`, no chunking. It is the
-/// reference the chunk kernel is tested against (agreement within 1e-12 relative).
+/// The plain scalar path: one car, `f64::powf` and `f64::clamp`, no chunking, no SIMD. It
+/// is the reference the chunk kernel is tested against (agreement within 1e-12 relative).
+/// It performs RK4 with the kernel's fused multiply-adds, so that the two differ only in
+/// what is under test: the vector code, the binomial-series power and the skyhook clamp.
 pub fn simulate_car_scalar<O: Observer>(
     car: &CarParams,
     model: ModelKind,
@@ -515,19 +520,19 @@ fn accelerations<S: SpringLaw>(
     [xs, vs, xu, vu]: [f64; 4],
     z: f64,
 ) -> (f64, f64, f64) {
-    let f_sp = spring.force_n(xs - xu);
-    let f_d = c * (vs - vu);
+    // The kernel's contraction: spring plus damper force in one fused multiply-add.
+    let f_susp = c.mul_add(vs - vu, spring.force_n(xs - xu));
     let f_t = ku * (xu - z);
-    ((-f_sp - f_d) * inv_ms, (f_sp + f_d - f_t) * inv_mu, f_t)
+    (-f_susp * inv_ms, (f_susp - f_t) * inv_mu, f_t)
 }
 
 #[inline(always)]
 fn axpy(y: [f64; 4], h: f64, d: [f64; 4]) -> [f64; 4] {
     [
-        y[0] + h * d[0],
-        y[1] + h * d[1],
-        y[2] + h * d[2],
-        y[3] + h * d[3],
+        h.mul_add(d[0], y[0]),
+        h.mul_add(d[1], y[1]),
+        h.mul_add(d[2], y[2]),
+        h.mul_add(d[3], y[3]),
     ]
 }
 
@@ -588,8 +593,10 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         let y4 = axpy(y, dt, d3);
         let (as4, au4, _) = accelerations(&spring, inv_ms, inv_mu, ku, stage_c(&y4), y4, z_1);
         let d4 = [y4[1], as4, y4[3], au4];
+        // d1 + 2 d2 + 2 d3 + d4 in the kernel's order and contraction.
         for i in 0..4 {
-            y[i] += sixth * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]);
+            let sum = 2.0f64.mul_add(d3[i], 2.0f64.mul_add(d2[i], d1[i])) + d4[i];
+            y[i] = sixth.mul_add(sum, y[i]);
         }
         let status = if !y.iter().all(|v| v.is_finite()) {
             LaneStatus::Diverged
