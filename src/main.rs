@@ -1,11 +1,13 @@
 //! `sweep`: massively parallel parameter sweeps of quarter-car suspension models.
 //!
 //! Stages: clap parses the arguments, [`quarter_sweep::Spec`] checks the YAML,
-//! [`quarter_sweep::Plan`] expands it, [`quarter_sweep::run`] simulates and writes Parquet.
+//! [`quarter_sweep::Plan`] expands it, [`quarter_sweep::run`] simulates and writes Parquet;
+//! `plot` and `report` read a results directory with [`quarter_sweep_report`].
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use quarter_sweep::{check_report, Plan, RunOptions, Spec, DEFAULT_BATCH_SIZE};
+use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
@@ -14,7 +16,7 @@ use std::path::PathBuf;
     name = "sweep",
     version,
     about = "Massively parallel parameter sweeps of quarter-car suspension models",
-    after_help = "Examples:\n  sweep check sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/paper.yaml --out out/paper --threads 2"
+    after_help = "Examples:\n  sweep check sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/paper.yaml --out out/paper --threads 2\n  sweep report out/paper"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -42,6 +44,55 @@ enum Command {
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Draw a figure from a results directory, as PNG or SVG (by the file name).
+    #[command(
+        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       rms_acc against rms_tire_force, non-dominated runs highlighted and\n               written to <figure>.csv\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --out pareto.png"
+    )]
+    Plot {
+        /// The results directory (what `sweep run --out` wrote).
+        dir: PathBuf,
+        /// heatmap, line, timeseries, improvement or pareto.
+        #[arg(value_parser = ["heatmap", "line", "timeseries", "improvement", "pareto"])]
+        kind: String,
+        /// The metric (heatmap, line; repeatable for improvement).
+        #[arg(long, value_name = "COLUMN")]
+        metric: Vec<String>,
+        /// Horizontal axis (heatmap, line).
+        #[arg(long, value_name = "COLUMN")]
+        x: Option<String>,
+        /// Vertical axis (heatmap).
+        #[arg(long, value_name = "COLUMN")]
+        y: Option<String>,
+        /// One line per value of this column (line).
+        #[arg(long, value_name = "COLUMN", default_value = "model")]
+        by: String,
+        /// Road kind of the time series (timeseries) [default: the first recorded].
+        #[arg(long)]
+        road: Option<String>,
+        /// Baseline model (improvement).
+        #[arg(long, default_value = "linear_passive")]
+        baseline: String,
+        /// Keep only rows where COLUMN equals VALUE (repeatable).
+        #[arg(long, value_name = "COLUMN=VALUE")]
+        filter: Vec<String>,
+        /// The figure file, .png or .svg [default: DIR/figures/KIND.png].
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// Width in pixels.
+        #[arg(long, default_value_t = 900)]
+        width: u32,
+        /// Height in pixels.
+        #[arg(long, default_value_t = 650)]
+        height: u32,
+    },
+    /// Write DIR/report.md with the seed study's tables and figures (DIR/figures/).
+    #[command(
+        after_help = "Example:\n  sweep run sweeps/paper.yaml --out out/paper && sweep report out/paper"
+    )]
+    Report {
+        /// The results directory.
+        dir: PathBuf,
     },
     /// Validate a spec; print the grid size, a time estimate and air-spring sanity figures.
     #[command(after_help = "Example:\n  sweep check sweeps/pressure_vs_zeta.yaml")]
@@ -82,6 +133,88 @@ fn main() {
 fn run(cli: Cli) -> anyhow::Result<()> {
     let mut stdout = std::io::stdout().lock();
     match cli.command {
+        Command::Plot {
+            dir,
+            kind,
+            metric,
+            x,
+            y,
+            by,
+            road,
+            baseline,
+            filter,
+            out,
+            width,
+            height,
+        } => {
+            let results = Results::load(&dir)?;
+            let need = |v: Option<String>, flag: &str| {
+                v.with_context(|| format!("`sweep plot {kind}` needs --{flag} COLUMN"))
+            };
+            let one_metric = || -> anyhow::Result<String> {
+                match metric.as_slice() {
+                    [m] => Ok(m.clone()),
+                    [] => anyhow::bail!("`sweep plot {kind}` needs --metric COLUMN"),
+                    _ => anyhow::bail!("`sweep plot {kind}` takes one --metric"),
+                }
+            };
+            let plot_kind = match kind.as_str() {
+                "heatmap" => PlotKind::Heatmap {
+                    metric: one_metric()?,
+                    x: need(x, "x")?,
+                    y: need(y, "y")?,
+                },
+                "line" => PlotKind::Line {
+                    metric: one_metric()?,
+                    x: need(x, "x")?,
+                    by,
+                },
+                "timeseries" => PlotKind::Timeseries { road },
+                "improvement" => PlotKind::Improvement {
+                    baseline,
+                    metrics: if metric.is_empty() {
+                        ["rms_acc_m_s2", "rms_disp_m", "rms_tire_force_n"]
+                            .map(String::from)
+                            .to_vec()
+                    } else {
+                        metric
+                    },
+                },
+                _ => PlotKind::Pareto,
+            };
+            let filters = filter
+                .iter()
+                .map(|f| {
+                    f.split_once('=')
+                        .map(|(k, v)| (k.to_string(), v.to_string()))
+                        .with_context(|| format!("--filter {f}: expected COLUMN=VALUE"))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let out = out.unwrap_or_else(|| dir.join("figures").join(format!("{kind}.png")));
+            let written = plot(
+                &results,
+                &PlotRequest {
+                    kind: plot_kind,
+                    filters,
+                    out,
+                    size: (width, height),
+                },
+            )?;
+            for w in written {
+                writeln!(stdout, "wrote {}", w.display())?;
+            }
+        }
+        Command::Report { dir } => {
+            let results = Results::load(&dir)?;
+            let summary = write_report(&results)?;
+            writeln!(
+                stdout,
+                "wrote {} and {} figure file(s) in {}",
+                summary.report.display(),
+                summary.figures.len(),
+                dir.join("figures").display()
+            )?;
+        }
         Command::Check { spec, threads } => {
             let spec = Spec::load(&spec)?;
             let plan = Plan::new(spec);

@@ -5,3 +5,4 @@ mod util;
 mod bad_input;
 mod determinism;
 mod end_to_end;
+mod plots;

@@ -1,0 +1,379 @@
+//! A results directory read into memory: every `results*.parquet` as one table, plus the
+//! optional `timeseries.parquet` and the spec from the footer.
+
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float64Type, Int32Type, UInt32Type, UInt64Type};
+use arrow_array::{Array, ArrayRef, RecordBatch};
+use arrow_schema::DataType;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use crate::ReportError;
+
+/// One column: numbers (integers become f64) or strings; `None` is null.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Column {
+    /// A numeric column.
+    Num(Vec<Option<f64>>),
+    /// A string column.
+    Str(Vec<Option<String>>),
+}
+
+impl Column {
+    fn len(&self) -> usize {
+        match self {
+            Column::Num(v) => v.len(),
+            Column::Str(v) => v.len(),
+        }
+    }
+
+    /// The value at `row` as text (empty for null).
+    pub fn text(&self, row: usize) -> String {
+        match self {
+            Column::Num(v) => v[row].map(|x| format!("{x}")).unwrap_or_default(),
+            Column::Str(v) => v[row].clone().unwrap_or_default(),
+        }
+    }
+}
+
+/// A table of equally long named columns, in file order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    /// Column names, in order.
+    pub names: Vec<String>,
+    /// The columns by name.
+    pub columns: BTreeMap<String, Column>,
+    /// Rows.
+    pub rows: usize,
+}
+
+impl Table {
+    /// The numeric column `name`, or an error listing the numeric columns there are.
+    pub fn num(&self, name: &str) -> Result<&[Option<f64>], ReportError> {
+        match self.columns.get(name) {
+            Some(Column::Num(v)) => Ok(v),
+            _ => Err(ReportError::MissingColumn {
+                name: name.to_string(),
+                kind: "numeric",
+                available: self.names_of(|c| matches!(c, Column::Num(_))),
+            }),
+        }
+    }
+
+    /// The string column `name`, or an error listing the string columns there are.
+    pub fn str(&self, name: &str) -> Result<&[Option<String>], ReportError> {
+        match self.columns.get(name) {
+            Some(Column::Str(v)) => Ok(v),
+            _ => Err(ReportError::MissingColumn {
+                name: name.to_string(),
+                kind: "string",
+                available: self.names_of(|c| matches!(c, Column::Str(_))),
+            }),
+        }
+    }
+
+    fn names_of(&self, f: impl Fn(&Column) -> bool) -> Vec<String> {
+        self.names
+            .iter()
+            .filter(|n| f(&self.columns[n.as_str()]))
+            .cloned()
+            .collect()
+    }
+
+    /// Appends a record batch; its columns must match the table's (names and kinds).
+    fn push(&mut self, batch: &RecordBatch, file: &Path) -> Result<(), ReportError> {
+        let schema = batch.schema();
+        if self.rows == 0 && self.names.is_empty() {
+            self.names = schema.fields().iter().map(|f| f.name().clone()).collect();
+        }
+        for (field, array) in schema.fields().iter().zip(batch.columns()) {
+            let col = convert(array).ok_or_else(|| ReportError::Unsupported {
+                file: file.to_path_buf(),
+                column: field.name().clone(),
+                data_type: format!("{}", field.data_type()),
+            })?;
+            let entry = self
+                .columns
+                .entry(field.name().clone())
+                .or_insert_with(|| match col {
+                    Column::Num(_) => Column::Num(Vec::new()),
+                    Column::Str(_) => Column::Str(Vec::new()),
+                });
+            match (entry, col) {
+                (Column::Num(a), Column::Num(b)) => a.extend(b),
+                (Column::Str(a), Column::Str(b)) => a.extend(b),
+                _ => {
+                    return Err(ReportError::Inconsistent {
+                        file: file.to_path_buf(),
+                        column: field.name().clone(),
+                    })
+                }
+            }
+        }
+        self.rows += batch.num_rows();
+        if let Some((name, _)) = self.columns.iter().find(|(_, c)| c.len() != self.rows) {
+            return Err(ReportError::Inconsistent {
+                file: file.to_path_buf(),
+                column: name.clone(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Indices of the rows where every `(column, value)` filter holds: a numeric column
+    /// matches within 1e-9 relative, a string column exactly.
+    pub fn select(&self, filters: &[(String, String)]) -> Result<Vec<usize>, ReportError> {
+        let mut keep: Vec<usize> = (0..self.rows).collect();
+        for (name, value) in filters {
+            let col = self
+                .columns
+                .get(name)
+                .ok_or_else(|| ReportError::MissingColumn {
+                    name: name.clone(),
+                    kind: "filter",
+                    available: self.names.clone(),
+                })?;
+            match col {
+                Column::Num(v) => {
+                    let want: f64 = value.parse().map_err(|_| ReportError::BadFilter {
+                        filter: format!("{name}={value}"),
+                        why: "the column is numeric".into(),
+                    })?;
+                    keep.retain(|&r| {
+                        v[r].is_some_and(|x| (x - want).abs() <= 1e-9 * want.abs().max(1e-300))
+                    });
+                }
+                Column::Str(v) => keep.retain(|&r| v[r].as_deref() == Some(value.as_str())),
+            }
+        }
+        Ok(keep)
+    }
+
+    /// Distinct values of a numeric column over `rows`, sorted.
+    pub fn distinct_num(&self, name: &str, rows: &[usize]) -> Result<Vec<f64>, ReportError> {
+        let v = self.num(name)?;
+        let mut out: Vec<f64> = rows.iter().filter_map(|&r| v[r]).collect();
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        Ok(out)
+    }
+
+    /// Distinct values of a string column over `rows`, in first-seen order.
+    pub fn distinct_str(&self, name: &str, rows: &[usize]) -> Result<Vec<String>, ReportError> {
+        let v = self.str(name)?;
+        let mut out: Vec<String> = Vec::new();
+        for &r in rows {
+            if let Some(s) = &v[r] {
+                if !out.contains(s) {
+                    out.push(s.clone());
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn convert(a: &ArrayRef) -> Option<Column> {
+    let num = |it: Vec<Option<f64>>| Some(Column::Num(it));
+    match a.data_type() {
+        DataType::Float64 => num(a.as_primitive::<Float64Type>().iter().collect()),
+        DataType::UInt64 => num(a
+            .as_primitive::<UInt64Type>()
+            .iter()
+            .map(|v| v.map(|x| x as f64))
+            .collect()),
+        DataType::UInt32 => num(a
+            .as_primitive::<UInt32Type>()
+            .iter()
+            .map(|v| v.map(f64::from))
+            .collect()),
+        DataType::Boolean => num(a
+            .as_boolean()
+            .iter()
+            .map(|v| v.map(|b| if b { 1.0 } else { 0.0 }))
+            .collect()),
+        DataType::Utf8 => Some(Column::Str(
+            a.as_string::<i32>()
+                .iter()
+                .map(|v| v.map(str::to_string))
+                .collect(),
+        )),
+        DataType::Dictionary(k, v) if **k == DataType::Int32 && **v == DataType::Utf8 => {
+            let d = a.as_dictionary::<Int32Type>();
+            let values = d.values().as_string::<i32>();
+            Some(Column::Str(
+                (0..d.len())
+                    .map(|i| d.key(i).map(|k| values.value(k).to_string()))
+                    .collect(),
+            ))
+        }
+        _ => None,
+    }
+}
+
+/// A results directory in memory.
+#[derive(Clone, Debug)]
+pub struct Results {
+    /// The directory.
+    pub dir: PathBuf,
+    /// All `results*.parquet` files as one table.
+    pub table: Table,
+    /// `timeseries.parquet`, if the sweep recorded any.
+    pub timeseries: Option<Table>,
+    /// The spec text from the footer (`quarter_sweep.spec`).
+    pub spec: Option<String>,
+    /// The footer's `quarter_sweep.version`.
+    pub version: Option<String>,
+}
+
+fn read_table(path: &Path) -> Result<(Table, Vec<(String, String)>), ReportError> {
+    let pq = |source| ReportError::Parquet {
+        file: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(|source| ReportError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
+    let meta: Vec<(String, String)> = builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .map(|kv| {
+            kv.iter()
+                .map(|e| (e.key.clone(), e.value.clone().unwrap_or_default()))
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut table = Table::default();
+    for batch in builder.build().map_err(pq)? {
+        let batch = batch.map_err(|e| pq(e.into()))?;
+        table.push(&batch, path)?;
+    }
+    if table.names.is_empty() {
+        // No batches: keep the schema's names for error messages.
+        let file = File::open(path).map_err(|source| ReportError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let b = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
+        table.names = b
+            .schema()
+            .fields()
+            .iter()
+            .map(|f| f.name().clone())
+            .collect();
+    }
+    Ok((table, meta))
+}
+
+impl Results {
+    /// Reads `dir`: every `results*.parquet` (sorted by name, e.g. shards) as one table.
+    pub fn load(dir: &Path) -> Result<Self, ReportError> {
+        let entries = std::fs::read_dir(dir).map_err(|source| ReportError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let mut files: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("results") && n.ends_with(".parquet"))
+            })
+            .collect();
+        files.sort();
+        if files.is_empty() {
+            return Err(ReportError::NoResults {
+                dir: dir.to_path_buf(),
+            });
+        }
+        let mut table = Table::default();
+        let (mut spec, mut version) = (None, None);
+        for f in &files {
+            let (t, meta) = read_table(f)?;
+            for (k, v) in meta {
+                match k.as_str() {
+                    "quarter_sweep.spec" => spec = Some(v),
+                    "quarter_sweep.version" => version = Some(v),
+                    _ => {}
+                }
+            }
+            if table.names.is_empty() {
+                table = t;
+            } else {
+                if t.names != table.names {
+                    return Err(ReportError::Inconsistent {
+                        file: f.clone(),
+                        column: "(schema differs from the first results file)".into(),
+                    });
+                }
+                for (name, col) in t.columns {
+                    match (table.columns.get_mut(&name), col) {
+                        (Some(Column::Num(a)), Column::Num(b)) => a.extend(b),
+                        (Some(Column::Str(a)), Column::Str(b)) => a.extend(b),
+                        _ => {
+                            return Err(ReportError::Inconsistent {
+                                file: f.clone(),
+                                column: name,
+                            })
+                        }
+                    }
+                }
+                table.rows += t.rows;
+            }
+        }
+        let ts_path = dir.join("timeseries.parquet");
+        let timeseries = if ts_path.exists() {
+            Some(read_table(&ts_path)?.0)
+        } else {
+            None
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            table,
+            timeseries,
+            spec,
+            version,
+        })
+    }
+
+    /// The results columns that hold swept parameters: the numeric columns between
+    /// `replicate` and `status`, and `speed_mps`, that take more than one value among the
+    /// runs of one road kind (so that the road keys of a study of several roads, say the
+    /// step's and the sine's `amplitude_m`, do not count).
+    pub fn swept_axes(&self) -> Vec<String> {
+        let t = &self.table;
+        let start = t
+            .names
+            .iter()
+            .position(|n| n == "replicate")
+            .map_or(0, |i| i + 1);
+        let end = t
+            .names
+            .iter()
+            .position(|n| n == "status")
+            .unwrap_or(t.names.len());
+        let roads = t.str("road").ok();
+        let mut by_road: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+        for r in 0..t.rows {
+            let key = roads.and_then(|v| v[r].clone()).unwrap_or_default();
+            by_road.entry(key).or_default().push(r);
+        }
+        let mut axes: Vec<String> = Vec::new();
+        let candidates =
+            std::iter::once("speed_mps").chain(t.names[start..end].iter().map(String::as_str));
+        for name in candidates {
+            let swept = by_road
+                .values()
+                .any(|rows| t.distinct_num(name, rows).is_ok_and(|v| v.len() > 1));
+            if swept && !axes.iter().any(|a| a == name) {
+                axes.push(name.to_string());
+            }
+        }
+        axes
+    }
+}

@@ -1,0 +1,131 @@
+//! Pictures and the reproduction report of a quarter-sweep results directory.
+//!
+//! [`Results::load`] reads every `results*.parquet` of a directory as one table (shards
+//! included) plus the optional `timeseries.parquet`; [`plot`] draws one of five figure
+//! kinds to PNG or SVG with plotters and an embedded DejaVu font (no system font library);
+//! [`write_report`] writes `DIR/report.md` with its tables and `DIR/figures/`.
+//!
+//! Every number in a figure or the report is read from the Parquet files; where several
+//! runs share a point (replicates of a random road), their mean is shown and said so.
+//!
+//! ```no_run
+//! use quarter_sweep_report::{plot, PlotKind, PlotRequest, Results};
+//! use std::path::Path;
+//!
+//! let results = Results::load(Path::new("out/pressure_vs_zeta"))?;
+//! plot(&results, &PlotRequest {
+//!     kind: PlotKind::Heatmap {
+//!         metric: "rms_acc_m_s2".into(),
+//!         x: "p0_pa".into(),
+//!         y: "zeta_sky".into(),
+//!     },
+//!     filters: vec![("model".into(), "air_skyhook".into())],
+//!     out: "heatmap.png".into(),
+//!     size: (900, 650),
+//! })?;
+//! # Ok::<(), quarter_sweep_report::ReportError>(())
+//! ```
+#![deny(missing_docs)]
+
+mod data;
+mod plot;
+mod report;
+
+pub use data::{Column, Results, Table};
+pub use plot::{label, pareto_front, plot, road_label, PlotKind, PlotRequest};
+pub use report::{write_report, ReportSummary, REPORT_METRICS};
+
+use std::path::PathBuf;
+
+/// Errors of loading, plotting and reporting.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A file-system operation failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A Parquet file could not be read.
+    #[error("reading {file}: {source}")]
+    Parquet {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        #[source]
+        source: parquet::errors::ParquetError,
+    },
+    /// The directory holds no results file.
+    #[error("{dir} holds no results*.parquet (run `sweep run SPEC --out {dir}` first)")]
+    NoResults {
+        /// The directory.
+        dir: PathBuf,
+    },
+    /// A column type the reader does not know.
+    #[error("{file}: column {column} has unsupported type {data_type}")]
+    Unsupported {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+        /// Its Arrow type.
+        data_type: String,
+    },
+    /// Files or batches disagree on a column.
+    #[error("{file}: column {column} does not match the other results files")]
+    Inconsistent {
+        /// The file.
+        file: PathBuf,
+        /// The column.
+        column: String,
+    },
+    /// A column the plot needs is not there.
+    #[error("no {kind} column {name:?}; available: {}", available.join(", "))]
+    MissingColumn {
+        /// The column asked for.
+        name: String,
+        /// What kind of column was needed.
+        kind: &'static str,
+        /// The columns there are.
+        available: Vec<String>,
+    },
+    /// An axis that was not swept.
+    #[error("{axis:?} was not swept in this sweep; swept axes: {}", if available.is_empty() { "none".to_string() } else { available.join(", ") })]
+    NotSwept {
+        /// The axis asked for.
+        axis: String,
+        /// The swept axes.
+        available: Vec<String>,
+    },
+    /// A filter that cannot apply.
+    #[error("filter {filter}: {why}")]
+    BadFilter {
+        /// The filter as given.
+        filter: String,
+        /// Why.
+        why: String,
+    },
+    /// Nothing to draw.
+    #[error("nothing to draw: {what}")]
+    NoData {
+        /// What was missing.
+        what: String,
+    },
+    /// An output file name without `.png` or `.svg`.
+    #[error("{file}: the figure's file name must end in .png or .svg")]
+    BadOutput {
+        /// The file.
+        file: PathBuf,
+    },
+    /// plotters failed.
+    #[error("drawing {file}: {why}")]
+    Draw {
+        /// The file.
+        file: PathBuf,
+        /// plotters' error.
+        why: String,
+    },
+}

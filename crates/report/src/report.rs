@@ -1,0 +1,413 @@
+//! `DIR/report.md`: the seed study's tables and figures, from a results directory.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use crate::data::{Results, Table};
+use crate::plot::{label, plot, road_label, PlotKind, PlotRequest};
+use crate::ReportError;
+
+/// The RMS and comfort metrics of the report's per-road table, in column order.
+pub const REPORT_METRICS: [&str; 7] = [
+    "rms_acc_m_s2",
+    "rms_disp_m",
+    "rms_tire_force_n",
+    "peak_acc_m_s2",
+    "rms_travel_m",
+    "rms_acc_wk_m_s2",
+    "vdv_m_s1_75",
+];
+
+/// Step characteristics, in the seed's Section 7 order plus the 10-90 % rise and the
+/// settling time.
+const STEP_METRICS: [&str; 6] = [
+    "delay_time_s",
+    "rise_time_s",
+    "rise_time_10_90_s",
+    "peak_time_s",
+    "overshoot_pct",
+    "settling_time_s",
+];
+
+/// Metrics compared against the baseline.
+const IMPROVEMENT_METRICS: [&str; 5] = [
+    "rms_acc_m_s2",
+    "rms_disp_m",
+    "rms_tire_force_n",
+    "peak_acc_m_s2",
+    "rms_acc_wk_m_s2",
+];
+
+/// The baseline of the improvement tables (the seed's).
+const BASELINE: &str = "linear_passive";
+
+/// What [`write_report`] wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReportSummary {
+    /// `DIR/report.md`.
+    pub report: PathBuf,
+    /// Figures (and tables) under `DIR/figures/`.
+    pub figures: Vec<PathBuf>,
+}
+
+/// Four significant digits, plain notation where readable.
+pub(crate) fn sig(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if (-3..5).contains(&mag) {
+        let decimals = (3 - mag).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+fn cell(x: Option<f64>) -> String {
+    x.map(sig).unwrap_or_else(|| "-".into())
+}
+
+fn mean(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+struct Groups {
+    /// Road labels in first-seen order.
+    roads: Vec<String>,
+    /// Models in first-seen order.
+    models: Vec<String>,
+    /// `(road, model)` -> ok rows.
+    ok: BTreeMap<(String, String), Vec<usize>>,
+}
+
+fn groups(t: &Table) -> Result<Groups, ReportError> {
+    let models = t.str("model")?;
+    let status = t.str("status")?;
+    let mut g = Groups {
+        roads: Vec::new(),
+        models: Vec::new(),
+        ok: BTreeMap::new(),
+    };
+    for r in 0..t.rows {
+        let road = road_label(t, r)?;
+        let model = models[r].clone().unwrap_or_default();
+        if !g.roads.contains(&road) {
+            g.roads.push(road.clone());
+        }
+        if !g.models.contains(&model) {
+            g.models.push(model.clone());
+        }
+        let entry = g.ok.entry((road, model)).or_default();
+        if status[r].as_deref() == Some("ok") {
+            entry.push(r);
+        }
+    }
+    Ok(g)
+}
+
+fn mean_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
+    let v = t.num(metric)?;
+    Ok(mean(&rows.iter().filter_map(|&r| v[r]).collect::<Vec<_>>()))
+}
+
+/// Writes `DIR/report.md` and its figures under `DIR/figures/`.
+pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
+    let t = &results.table;
+    let g = groups(t)?;
+    let fig_dir = results.dir.join("figures");
+    let mut figures = Vec::new();
+    let mut md = String::new();
+    let name = results
+        .spec
+        .as_deref()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("name:").map(|n| n.trim().to_string()))
+        })
+        .unwrap_or_else(|| results.dir.display().to_string());
+    let _ = writeln!(md, "# Sweep report: {name}\n");
+    let _ = writeln!(
+        md,
+        "Written by `sweep report` (quarter-sweep {}) from `{}`: {} runs. Every number \
+         below is read from the Parquet files; where several runs share a cell (random-road \
+         replicates), the cell is their mean and `n` says how many.\n",
+        results.version.as_deref().unwrap_or("?"),
+        results.dir.display(),
+        t.rows
+    );
+
+    // Run status.
+    let status = t.str("status")?;
+    let mut statuses: Vec<String> = Vec::new();
+    for s in status.iter().flatten() {
+        if !statuses.contains(s) {
+            statuses.push(s.clone());
+        }
+    }
+    let _ = writeln!(md, "## Runs\n");
+    let _ = writeln!(md, "| model | {} |", statuses.join(" | "));
+    let _ = writeln!(md, "|---|{}", "---|".repeat(statuses.len()));
+    let models_col = t.str("model")?;
+    for model in &g.models {
+        let counts: Vec<String> = statuses
+            .iter()
+            .map(|s| {
+                (0..t.rows)
+                    .filter(|&r| {
+                        models_col[r].as_deref() == Some(model) && status[r].as_deref() == Some(s)
+                    })
+                    .count()
+                    .to_string()
+            })
+            .collect();
+        let _ = writeln!(md, "| {model} | {} |", counts.join(" | "));
+    }
+    let _ = writeln!(md);
+
+    // Step characteristics (seed Section 7).
+    let step_roads: Vec<&String> = g.roads.iter().filter(|r| r.as_str() == "step").collect();
+    if !step_roads.is_empty() {
+        let _ = writeln!(md, "## Step response (seed Section 7)\n");
+        let _ = writeln!(
+            md,
+            "Ogata's characteristics of `x_s` on the step road, times from the step.\n"
+        );
+        let heads: Vec<String> = STEP_METRICS.iter().map(|m| label(m)).collect();
+        let _ = writeln!(md, "| model | n | {} |", heads.join(" | "));
+        let _ = writeln!(md, "|---|---|{}", "---|".repeat(heads.len()));
+        for model in &g.models {
+            let rows = &g.ok[&("step".to_string(), model.clone())];
+            let cells: Result<Vec<String>, ReportError> = STEP_METRICS
+                .iter()
+                .map(|m| Ok(cell(mean_of(t, rows, m)?)))
+                .collect();
+            let _ = writeln!(md, "| {model} | {} | {} |", rows.len(), cells?.join(" | "));
+        }
+        let _ = writeln!(md);
+    }
+
+    // RMS per model and road.
+    let _ = writeln!(md, "## RMS and comfort per road and model\n");
+    let heads: Vec<String> = REPORT_METRICS.iter().map(|m| label(m)).collect();
+    let _ = writeln!(
+        md,
+        "| road | model | n | {} | comfort (ISO 2631-1) |",
+        heads.join(" | ")
+    );
+    let _ = writeln!(md, "|---|---|---|{}---|", "---|".repeat(heads.len()));
+    let comfort = t.str("comfort_class").ok();
+    for road in &g.roads {
+        for model in &g.models {
+            let Some(rows) = g.ok.get(&(road.clone(), model.clone())) else {
+                continue;
+            };
+            let cells: Result<Vec<String>, ReportError> = REPORT_METRICS
+                .iter()
+                .map(|m| Ok(cell(mean_of(t, rows, m)?)))
+                .collect();
+            // The most frequent label among the runs.
+            let label_of = comfort.map(|c| {
+                let mut counts: Vec<(String, usize)> = Vec::new();
+                for &r in rows {
+                    if let Some(l) = &c[r] {
+                        match counts.iter_mut().find(|(k, _)| k == l) {
+                            Some((_, n)) => *n += 1,
+                            None => counts.push((l.clone(), 1)),
+                        }
+                    }
+                }
+                counts
+                    .into_iter()
+                    .max_by_key(|(_, n)| *n)
+                    .map(|(l, _)| l)
+                    .unwrap_or_else(|| "-".into())
+            });
+            let _ = writeln!(
+                md,
+                "| {road} | {model} | {} | {} | {} |",
+                rows.len(),
+                cells?.join(" | "),
+                label_of.unwrap_or_else(|| "-".into())
+            );
+        }
+    }
+    let _ = writeln!(md);
+
+    // Improvements relative to the baseline.
+    if g.models.iter().any(|m| m == BASELINE) {
+        let _ = writeln!(md, "## Improvement relative to {BASELINE}\n");
+        let _ = writeln!(
+            md,
+            "`100 (baseline - model) / baseline` on the means above: positive is a reduction.\n"
+        );
+        let heads: Vec<String> = IMPROVEMENT_METRICS.iter().map(|m| label(m)).collect();
+        let _ = writeln!(md, "| road | model | {} |", heads.join(" | "));
+        let _ = writeln!(md, "|---|---|{}", "---|".repeat(heads.len()));
+        for road in &g.roads {
+            let base_rows = g.ok.get(&(road.clone(), BASELINE.to_string()));
+            for model in g.models.iter().filter(|m| m.as_str() != BASELINE) {
+                let Some(rows) = g.ok.get(&(road.clone(), model.clone())) else {
+                    continue;
+                };
+                let cells: Result<Vec<String>, ReportError> = IMPROVEMENT_METRICS
+                    .iter()
+                    .map(|m| {
+                        let base = match base_rows {
+                            Some(b) => mean_of(t, b, m)?,
+                            None => None,
+                        };
+                        let v = mean_of(t, rows, m)?;
+                        Ok(match (base, v) {
+                            (Some(b), Some(v)) if b != 0.0 => {
+                                format!("{:+.1} %", 100.0 * (b - v) / b)
+                            }
+                            _ => "-".into(),
+                        })
+                    })
+                    .collect();
+                let _ = writeln!(md, "| {road} | {model} | {} |", cells?.join(" | "));
+            }
+        }
+        let _ = writeln!(md);
+    }
+
+    // Figures.
+    let _ = writeln!(md, "## Figures\n");
+    let mut draw = |md: &mut String,
+                    kind: PlotKind,
+                    file: &str,
+                    filters: Vec<(String, String)>,
+                    caption: String|
+     -> Result<(), ReportError> {
+        let out = fig_dir.join(file);
+        let size = match kind {
+            PlotKind::Timeseries { .. } => (1000, 900),
+            PlotKind::Improvement { .. } => (1200, 520),
+            _ => (900, 650),
+        };
+        let written = plot(
+            results,
+            &PlotRequest {
+                kind,
+                filters,
+                out,
+                size,
+            },
+        )?;
+        let _ = writeln!(md, "![{caption}](figures/{file})\n\n*{caption}*\n");
+        figures.extend(written);
+        Ok(())
+    };
+    if let Some(ts) = &results.timeseries {
+        let ids = t.num("run_id")?;
+        let roads_col = t.str("road")?;
+        let recorded: std::collections::BTreeSet<u64> = ts
+            .num("run_id")?
+            .iter()
+            .flatten()
+            .map(|v| *v as u64)
+            .collect();
+        let mut kinds: Vec<String> = Vec::new();
+        for r in 0..t.rows {
+            if ids[r].is_some_and(|id| recorded.contains(&(id as u64))) {
+                if let Some(k) = &roads_col[r] {
+                    if !kinds.contains(k) {
+                        kinds.push(k.clone());
+                    }
+                }
+            }
+        }
+        for k in kinds {
+            draw(
+                &mut md,
+                PlotKind::Timeseries {
+                    road: Some(k.clone()),
+                },
+                &format!("timeseries_{k}.png"),
+                vec![],
+                format!("Time histories on the {k} road: x_s, a_s and dynamic tire force of the recorded runs"),
+            )?;
+        }
+    }
+    if g.models.iter().any(|m| m == BASELINE) && g.models.len() > 1 {
+        draw(
+            &mut md,
+            PlotKind::Improvement {
+                baseline: BASELINE.into(),
+                metrics: vec![
+                    "rms_acc_m_s2".into(),
+                    "rms_disp_m".into(),
+                    "rms_tire_force_n".into(),
+                ],
+            },
+            "improvement.png",
+            vec![],
+            format!("RMS reduction relative to {BASELINE}, per road"),
+        )?;
+    }
+    let axes = results.swept_axes();
+    if axes.len() >= 2 {
+        for model in &g.models {
+            let f = vec![("model".to_string(), model.clone())];
+            let rows = t.select(&f)?;
+            let has = |a: &str| t.num(a).map(|v| rows.iter().any(|&r| v[r].is_some()));
+            if has(&axes[0])? && has(&axes[1])? {
+                draw(
+                    &mut md,
+                    PlotKind::Heatmap {
+                        metric: "rms_acc_m_s2".into(),
+                        x: axes[0].clone(),
+                        y: axes[1].clone(),
+                    },
+                    &format!("heatmap_{model}.png"),
+                    f,
+                    format!(
+                        "RMS body acceleration of {model} over {} x {}",
+                        axes[0], axes[1]
+                    ),
+                )?;
+            }
+        }
+    } else if axes.len() == 1 {
+        draw(
+            &mut md,
+            PlotKind::Line {
+                metric: "rms_acc_m_s2".into(),
+                x: axes[0].clone(),
+                by: "model".into(),
+            },
+            "line.png",
+            vec![],
+            format!("RMS body acceleration against {}", axes[0]),
+        )?;
+    }
+    if g.ok.values().map(Vec::len).sum::<usize>() >= 2 {
+        draw(
+            &mut md,
+            PlotKind::Pareto,
+            "pareto.png",
+            vec![],
+            "Comfort (RMS body acceleration) against road holding (RMS dynamic tire force); the non-dominated runs are listed in figures/pareto.csv".into(),
+        )?;
+    }
+
+    if let Some(spec) = &results.spec {
+        let _ = writeln!(md, "## Spec\n\n```yaml\n{}\n```", spec.trim_end());
+    }
+    let path = results.dir.join("report.md");
+    let tmp = results.dir.join(".report.md.partial");
+    std::fs::write(&tmp, md).map_err(|source| ReportError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    std::fs::rename(&tmp, &path).map_err(|source| ReportError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    Ok(ReportSummary {
+        report: path,
+        figures,
+    })
+}

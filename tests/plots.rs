@@ -1,0 +1,309 @@
+//! `sweep plot` and `sweep report` on a real sweep's output.
+
+use crate::util::{read_parquet, run_ok, sweep, Scratch};
+use arrow_array::cast::AsArray;
+use arrow_array::types::Float64Type;
+use arrow_array::Array;
+use std::path::{Path, PathBuf};
+
+/// The smoke sweep (every model and road kind, swept p0 and zeta, one recorded run).
+fn smoke(scratch: &Scratch) -> PathBuf {
+    let out = scratch.path().join("out");
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/smoke.yaml");
+    run_ok(&spec, &out, &["--threads", "2"]);
+    out
+}
+
+fn plot_ok(dir: &Path, kind: &str, args: &[&str], file: &Path) {
+    let mut all = vec![
+        "plot".to_string(),
+        dir.display().to_string(),
+        kind.to_string(),
+    ];
+    all.extend(args.iter().map(|s| s.to_string()));
+    all.extend(["--out".into(), file.display().to_string()]);
+    all.extend([
+        "--width".into(),
+        "640".into(),
+        "--height".into(),
+        "480".into(),
+    ]);
+    let o = sweep(&all);
+    assert!(
+        o.status.success(),
+        "sweep {all:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    (be(&bytes[16..20]), be(&bytes[20..24]))
+}
+
+const KINDS: [(&str, &[&str]); 5] = [
+    (
+        "heatmap",
+        &[
+            "--metric",
+            "rms_acc_m_s2",
+            "--x",
+            "p0_pa",
+            "--y",
+            "zeta_sky",
+            "--filter",
+            "model=air_skyhook",
+        ],
+    ),
+    (
+        "line",
+        &[
+            "--metric",
+            "rms_tire_force_n",
+            "--x",
+            "zeta_sky",
+            "--by",
+            "model",
+        ],
+    ),
+    ("timeseries", &["--road", "step"]),
+    (
+        "improvement",
+        &["--metric", "rms_acc_m_s2", "--metric", "rms_tire_force_n"],
+    ),
+    ("pareto", &[]),
+];
+
+#[test]
+fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
+    let scratch = Scratch::new();
+    let out = smoke(&scratch);
+    for (kind, args) in KINDS {
+        let png = scratch.path().join(format!("{kind}.png"));
+        plot_ok(&out, kind, args, &png);
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(png_size(&bytes), (640, 480), "{kind}");
+        // Not blank: a drawn figure compresses to well over a white canvas.
+        assert!(bytes.len() > 8_000, "{kind}: {} bytes", bytes.len());
+
+        let svg = scratch.path().join(format!("{kind}.svg"));
+        plot_ok(&out, kind, args, &svg);
+        let text = std::fs::read_to_string(&svg).unwrap();
+        let doc = roxmltree::Document::parse(&text)
+            .unwrap_or_else(|e| panic!("{kind}: invalid SVG: {e}"));
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "svg");
+        assert_eq!(root.attribute("width"), Some("640"));
+        assert!(
+            root.descendants()
+                .filter(|n| n.has_tag_name("text"))
+                .count()
+                > 5,
+            "{kind}: axis labels and titles are text"
+        );
+    }
+    // The Pareto plot writes its non-dominated set beside the figure.
+    let csv = std::fs::read_to_string(scratch.path().join("pareto.csv")).unwrap();
+    assert!(csv.starts_with("run_id,model,road,p0_pa,zeta_sky,rms_acc_m_s2,rms_tire_force_n"));
+    assert!(csv.lines().count() >= 2);
+    // Nothing left behind but the figures, their table and the output directory.
+    for e in std::fs::read_dir(scratch.path()).unwrap() {
+        let name = e.unwrap().file_name().into_string().unwrap();
+        assert!(!name.contains("partial"), "leftover {name}");
+    }
+}
+
+#[test]
+fn bad_plot_requests_name_what_is_available() {
+    let scratch = Scratch::new();
+    let out = smoke(&scratch);
+    let run = |args: &[&str]| {
+        let mut all = vec!["plot".to_string(), out.display().to_string()];
+        all.extend(args.iter().map(|s| s.to_string()));
+        all.extend([
+            "--out".into(),
+            scratch.path().join("x.png").display().to_string(),
+        ]);
+        let o = sweep(&all);
+        assert!(!o.status.success(), "{args:?} should fail");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let e = run(&[
+        "heatmap", "--metric", "rms_acc", "--x", "p0_pa", "--y", "zeta_sky",
+    ]);
+    assert!(
+        e.contains("no numeric column \"rms_acc\"") && e.contains("rms_acc_m_s2"),
+        "{e}"
+    );
+    let e = run(&[
+        "heatmap",
+        "--metric",
+        "rms_acc_m_s2",
+        "--x",
+        "p0_pa",
+        "--y",
+        "damping_n_s_per_m",
+    ]);
+    assert!(e.contains("swept axes: p0_pa, zeta_sky"), "{e}");
+    let e = run(&[
+        "line",
+        "--metric",
+        "rms_acc_m_s2",
+        "--x",
+        "zeta_sky",
+        "--by",
+        "colour",
+    ]);
+    assert!(
+        e.contains("no string column \"colour\"") && e.contains("model"),
+        "{e}"
+    );
+    let e = run(&["heatmap", "--x", "p0_pa", "--y", "zeta_sky"]);
+    assert!(e.contains("--metric"), "{e}");
+    let empty = scratch.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let o = sweep(["plot", empty.to_str().unwrap(), "pareto"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("holds no results*.parquet"));
+}
+
+/// Parses a Markdown table that follows the heading `## {heading}`.
+fn table(md: &str, heading: &str) -> Vec<Vec<String>> {
+    let start = md.find(&format!("## {heading}")).expect("heading");
+    md[start..]
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .skip(2)
+        .map(|l| {
+            l.trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_string())
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn report_tables_equal_the_parquet_values() {
+    let scratch = Scratch::new();
+    let out = smoke(&scratch);
+    let o = sweep(["report", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+
+    // Means straight from the Parquet file, per (road label, model), over ok runs.
+    let (batches, _) = read_parquet(&out.join("results.parquet"));
+    let b = crate::util::concat(&batches);
+    let strings = |name: &str| -> Vec<Option<String>> {
+        let a = arrow_cast(b.column_by_name(name).unwrap());
+        a
+    };
+    let (road, class, model, status) = (
+        strings("road"),
+        strings("road_class"),
+        strings("model"),
+        strings("status"),
+    );
+    let mean = |road_label: &str, m: &str, metric: &str| -> Option<f64> {
+        let v = b
+            .column_by_name(metric)
+            .unwrap()
+            .as_primitive::<Float64Type>();
+        let xs: Vec<f64> = (0..b.num_rows())
+            .filter(|&r| {
+                let label = match &class[r] {
+                    Some(c) => format!("{} {c}", road[r].as_deref().unwrap()),
+                    None => road[r].clone().unwrap(),
+                };
+                label == road_label
+                    && model[r].as_deref() == Some(m)
+                    && status[r].as_deref() == Some("ok")
+            })
+            .filter(|&r| !v.is_null(r))
+            .map(|r| v.value(r))
+            .collect();
+        (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+    };
+    let close = |cell: &str, want: Option<f64>, what: &str| match want {
+        None => assert_eq!(cell, "-", "{what}"),
+        Some(w) => {
+            let got: f64 = cell.parse().unwrap_or_else(|_| panic!("{what}: {cell:?}"));
+            // Four significant digits.
+            assert!(
+                (got - w).abs() <= 6e-4 * w.abs(),
+                "{what}: report {got} vs Parquet {w}"
+            );
+        }
+    };
+
+    let rms = table(&md, "RMS and comfort per road and model");
+    assert_eq!(rms.len(), 4 * 4, "4 roads x 4 models");
+    for row in &rms {
+        for (k, metric) in quarter_sweep_report::REPORT_METRICS.iter().enumerate() {
+            close(
+                &row[3 + k],
+                mean(&row[0], &row[1], metric),
+                &format!("{} {} {metric}", row[0], row[1]),
+            );
+        }
+    }
+    let step = table(&md, "Step response");
+    assert_eq!(step.len(), 4);
+    let step_metrics = [
+        "delay_time_s",
+        "rise_time_s",
+        "rise_time_10_90_s",
+        "peak_time_s",
+        "overshoot_pct",
+        "settling_time_s",
+    ];
+    for row in &step {
+        for (k, metric) in step_metrics.iter().enumerate() {
+            close(
+                &row[2 + k],
+                mean("step", &row[0], metric),
+                &format!("step {} {metric}", row[0]),
+            );
+        }
+    }
+    // Improvements: 100 (base - model) / base on the same means, one decimal.
+    let imp = table(&md, "Improvement relative to linear_passive");
+    assert_eq!(imp.len(), 4 * 3);
+    for row in &imp {
+        let (b0, v) = (
+            mean(&row[0], "linear_passive", "rms_acc_m_s2").unwrap(),
+            mean(&row[0], &row[1], "rms_acc_m_s2").unwrap(),
+        );
+        let want = 100.0 * (b0 - v) / b0;
+        let got: f64 = row[2].trim_end_matches(" %").parse().unwrap();
+        assert!((got - want).abs() <= 0.051, "{row:?}: {got} vs {want}");
+    }
+    // Figures it links exist; the spec is included.
+    for line in md.lines().filter(|l| l.starts_with("![")) {
+        let file = line.split("](").nth(1).unwrap().trim_end_matches(')');
+        let meta = std::fs::metadata(out.join(file)).unwrap_or_else(|_| panic!("{file}"));
+        assert!(meta.len() > 8_000, "{file}");
+    }
+    assert!(
+        md.contains("timeseries_step.png")
+            && md.contains("improvement.png")
+            && md.contains("pareto.png")
+    );
+    assert!(md.contains("```yaml\n# Tiny sweep for CI"));
+    // The directory still reads as the sweep: no new Parquet file.
+    assert_eq!(
+        crate::util::parquet_files(&out),
+        ["results.parquet", "timeseries.parquet"]
+    );
+}
+
+fn arrow_cast(a: &arrow_array::ArrayRef) -> Vec<Option<String>> {
+    let d = a.as_dictionary::<arrow_array::types::Int32Type>();
+    let values = d.values().as_string::<i32>();
+    (0..d.len())
+        .map(|i| d.key(i).map(|k| values.value(k).to_string()))
+        .collect()
+}
