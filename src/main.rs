@@ -6,7 +6,7 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use quarter_sweep::{check_report, Plan, RunOptions, Spec, DEFAULT_BATCH_SIZE};
+use quarter_sweep::{check_report, Plan, RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE};
 use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -27,7 +27,7 @@ struct Cli {
 enum Command {
     /// Simulate every run of a spec and write DIR/results.parquet.
     #[command(
-        after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR/timeseries.parquet. Files appear only when complete."
+        after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n  sweep run sweeps/paper.yaml --out out/paper --shard 2/3\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR/timeseries.parquet. Files appear only when complete."
     )]
     Run {
         /// The YAML spec.
@@ -41,6 +41,11 @@ enum Command {
         /// Cars per batch (results are identical for any value).
         #[arg(long, value_name = "N", default_value_t = DEFAULT_BATCH_SIZE, hide = true)]
         batch_size: u64,
+        /// Run only part K of N of the plan (consecutive runs of about 1/N of the
+        /// cost), writing DIR/results-shard-K-of-N.parquet; the N shards together are the
+        /// whole sweep, read as one table from DIR.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<Shard>,
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
@@ -225,6 +230,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out,
             threads,
             batch_size,
+            shard,
             quiet,
         } => {
             let spec = Spec::load(&spec)?;
@@ -235,6 +241,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 threads,
                 batch_size,
                 progress: !quiet && std::io::stderr().is_terminal(),
+                shard,
             };
             let summary = quarter_sweep::run(&plan, &opts)
                 .with_context(|| format!("running {}", plan.spec.file))?;

@@ -1,7 +1,9 @@
-//! The same spec gives bit-identical results whatever the thread count or batch size.
+//! The same spec gives bit-identical results whatever the thread count, batch size or
+//! sharding.
 
 use crate::end_to_end::SMALL;
-use crate::util::{concat, read_parquet, run_ok, Scratch};
+use crate::util::{concat, parquet_files, read_parquet, run_ok, sweep, Scratch};
+use std::path::Path;
 
 #[test]
 fn threads_and_batch_sizes_give_identical_results() {
@@ -21,5 +23,74 @@ fn threads_and_batch_sizes_give_identical_results() {
             got_series, series,
             "time series, threads {threads}, batch size {batch}"
         );
+    }
+}
+
+/// `--shard K/N` for K = 1..N, into one directory: the shards read back in order are the
+/// full run, bit for bit, for N = 1, 3 and 7; each shard is written under its own name and
+/// they split the cost about evenly.
+#[test]
+fn shards_together_equal_the_full_run() {
+    let scratch = Scratch::new();
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/smoke.yaml");
+    let full_dir = scratch.path().join("full");
+    run_ok(&spec, &full_dir, &[]);
+    let (full, _) = read_parquet(&full_dir.join("results.parquet"));
+    let full = concat(&full);
+    for n in [1u64, 3, 7] {
+        let dir = scratch.path().join(format!("n{n}"));
+        for k in 1..=n {
+            run_ok(
+                &spec,
+                &dir,
+                &["--shard", &format!("{k}/{n}"), "--threads", "2"],
+            );
+        }
+        let mut files = parquet_files(&dir);
+        files.retain(|f| f.starts_with("results"));
+        files.sort();
+        let want: Vec<String> = (1..=n)
+            .map(|k| format!("results-shard-{k}-of-{n}.parquet"))
+            .collect();
+        let mut sorted_want = want.clone();
+        sorted_want.sort();
+        assert_eq!(files, sorted_want, "N = {n}");
+        let mut batches = Vec::new();
+        let mut sizes = Vec::new();
+        for f in &want {
+            let (b, kv) = read_parquet(&dir.join(f));
+            sizes.push(b.iter().map(|b| b.num_rows()).sum::<usize>());
+            batches.extend(b);
+            assert!(
+                kv.contains_key("quarter_sweep.spec"),
+                "{f} carries the spec"
+            );
+        }
+        let union = concat(&batches);
+        assert_eq!(union.num_rows(), full.num_rows(), "N = {n}");
+        assert_eq!(union, full, "N = {n}: the shards in order are the full run");
+        // The smoke plan is 45 runs; no shard is empty or holds more than twice its share.
+        assert!(
+            sizes.iter().all(|&s| s >= 1 && s as u64 <= 2 * 45 / n + 2),
+            "N = {n}: {sizes:?}"
+        );
+    }
+}
+
+#[test]
+fn bad_shards_are_refused() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/smoke.yaml");
+    for bad in ["0/3", "4/3", "3", "a/b", "1/0"] {
+        let o = sweep([
+            "run",
+            spec.to_str().unwrap(),
+            "--shard",
+            bad,
+            "--out",
+            "/nonexistent/x",
+        ]);
+        assert!(!o.status.success(), "{bad}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains("expected K/N with 1 <= K <= N"), "{bad}: {e}");
     }
 }

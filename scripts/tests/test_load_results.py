@@ -99,3 +99,20 @@ def test_missing_column_error_lists_available(result_dir):
 def test_command_line_runs(result_dir):
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "load_results.py"), str(result_dir)], check=True, capture_output=True, text=True).stdout
     assert "30 runs" in out and "improvement relative to linear_passive" in out
+
+
+def test_shards_read_as_one_table_from_the_directory(result_dir, tmp_path):
+    """`--shard K/N` into one directory: Polars reads results*.parquet as the whole sweep."""
+    spec = tmp_path / "py.yaml"
+    spec.write_text(SPEC)
+    out = tmp_path / "sharded"
+    for k in (1, 2, 3):
+        subprocess.run(
+            [sweep_binary(), "run", str(spec), "--out", str(out), "--quiet", "--shard", f"{k}/3"],
+            check=True,
+        )
+    sharded = pl.read_parquet(str(out / "results*.parquet")).sort("run_id")
+    full = pl.read_parquet(str(result_dir / "results.parquet"))
+    assert sharded.height == full.height == 30
+    assert sharded.equals(full)
+    assert load_results.load(str(out)).sort("run_id").equals(load_results.load(str(result_dir)))

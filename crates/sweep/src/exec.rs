@@ -29,6 +29,42 @@ pub struct RunOptions {
     pub batch_size: u64,
     /// Show a progress bar (it also hides itself when stderr is not a terminal).
     pub progress: bool,
+    /// Run only this part of the plan.
+    pub shard: Option<Shard>,
+}
+
+/// Part `k` of `n` of a plan (`k` from 1, as in `--shard K/N`): consecutive runs of about
+/// `1/n` of the estimated cost ([`Plan::shard_runs`]), written to
+/// `results-shard-K-of-N.parquet`. The `n` shards' rows together are the whole sweep.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// Which part, 1..=n.
+    pub k: u64,
+    /// How many parts.
+    pub n: u64,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("{s:?}: expected K/N with 1 <= K <= N, e.g. 2/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (u64, u64) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if n == 0 || k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Self { k, n })
+    }
+}
+
+impl Shard {
+    /// `-shard-K-of-N`, the file-name suffix.
+    pub fn suffix(&self) -> String {
+        format!("-shard-{}-of-{}", self.k, self.n)
+    }
 }
 
 /// What a finished sweep did.
@@ -187,10 +223,16 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let schema = ResultsSchema {
         param_columns: plan.param_columns.clone(),
     };
-    let results_path = opts.out_dir.join("results.parquet");
+    let suffix = opts.shard.map(|s| s.suffix()).unwrap_or_default();
+    let run_range = match opts.shard {
+        Some(s) => plan.shard_runs(s.k - 1, s.n),
+        None => 0..plan.total_runs(),
+    };
+    let results_path = opts.out_dir.join(format!("results{suffix}.parquet"));
     let mut results = AtomicParquetWriter::create(&results_path, schema.arrow_schema(), &metadata)?;
-    let any_record = plan.groups.iter().any(|g| g.record);
-    let ts_path = opts.out_dir.join("timeseries.parquet");
+    let batches = plan.batches_in(run_range.clone(), opts.batch_size);
+    let any_record = batches.iter().any(|b| plan.groups[b.group].record);
+    let ts_path = opts.out_dir.join(format!("timeseries{suffix}.parquet"));
     let mut series_writer = if any_record {
         Some(AtomicParquetWriter::create(
             &ts_path,
@@ -201,7 +243,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         None
     };
 
-    let total = plan.total_runs();
+    let total = run_range.end - run_range.start;
     let bar = if opts.progress {
         ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
     } else {
@@ -215,7 +257,6 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     );
 
     let started = Instant::now();
-    let batches = plan.batches(opts.batch_size);
     let mut counts = [0u64; 3];
     let mut wave_start = 0;
     while wave_start < batches.len() {
@@ -294,7 +335,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             ("diverged", counts[2]),
         ],
         wall_s: started.elapsed().as_secs_f64(),
-        car_steps: plan.total_car_steps(),
+        car_steps: u128::from(total) * plan.spec.simulation.n_steps as u128,
         threads,
         results_path: results_path.clone(),
         timeseries_path: series_writer.as_ref().map(|_| ts_path.clone()),

@@ -148,12 +148,20 @@ impl Plan {
 
     /// Splits every group into batches of at most `batch_size` runs, in run order.
     pub fn batches(&self, batch_size: u64) -> Vec<Batch> {
+        self.batches_in(0..self.total_runs(), batch_size)
+    }
+
+    /// The batches of the runs whose `run_id` is in `runs`, in run order.
+    pub fn batches_in(&self, runs: std::ops::Range<u64>, batch_size: u64) -> Vec<Batch> {
         let size = batch_size.max(1);
         let mut out = Vec::new();
         for (g, group) in self.groups.iter().enumerate() {
-            let mut start = 0;
-            while start < group.runs {
-                let len = size.min(group.runs - start);
+            let lo = runs.start.max(group.first_run_id) - group.first_run_id;
+            let hi = runs.end.min(group.first_run_id + group.runs);
+            let hi = hi.saturating_sub(group.first_run_id);
+            let mut start = lo;
+            while start < hi {
+                let len = size.min(hi - start);
                 out.push(Batch {
                     group: g,
                     start,
@@ -163,6 +171,49 @@ impl Plan {
             }
         }
         out
+    }
+
+    /// Relative cost of one run step of a group: measured kernel throughput (README,
+    /// Performance) puts an air-spring car at about 3x a linear one.
+    fn step_cost(group: &Group) -> u128 {
+        match group.model.spring {
+            quarter_sweep_model::SpringKind::Linear => 1,
+            quarter_sweep_model::SpringKind::Air => 3,
+        }
+    }
+
+    /// The `run_id`s of shard `k` of `n` (0-based `k`): consecutive runs whose estimated
+    /// cost is as close as possible to `1/n` of the whole; the `n` ranges partition the
+    /// plan and depend only on the spec and `n`.
+    pub fn shard_runs(&self, k: u64, n: u64) -> std::ops::Range<u64> {
+        assert!(n >= 1 && k < n, "shard {k} of {n}");
+        let total: u128 = self
+            .groups
+            .iter()
+            .map(|g| u128::from(g.runs) * Self::step_cost(g))
+            .sum();
+        // First run whose cost before it reaches `target`.
+        let boundary = |target: u128| -> u64 {
+            let mut before = 0u128;
+            for g in &self.groups {
+                let c = Self::step_cost(g);
+                let group_cost = u128::from(g.runs) * c;
+                if before + group_cost >= target {
+                    let inside = (target - before).div_ceil(c);
+                    return g.first_run_id + inside as u64;
+                }
+                before += group_cost;
+            }
+            self.total_runs()
+        };
+        let at = |i: u64| {
+            if i == n {
+                self.total_runs()
+            } else {
+                boundary(total * u128::from(i) / u128::from(n))
+            }
+        };
+        at(k)..at(k + 1)
     }
 
     /// The car of run `index` within `group` (mixed-radix decoding, last axis fastest).

@@ -195,3 +195,41 @@ fn grid_values_reach_both_ends() {
     assert_eq!(axis.values[10], 0.9e6);
     assert_eq!(axis.values[1], 0.4e6 + 1.0 * (0.9e6 - 0.4e6) / 10.0);
 }
+
+/// Shards partition the runs into consecutive ranges whose estimated cost (air-spring
+/// runs weigh 3, linear 1) is within one run of 1/N of the total.
+#[test]
+fn shards_partition_the_plan_by_cost() {
+    let p = plan(
+        "models: [linear_passive, air_skyhook]\nair_spring: {p0_pa: {start: 0.5e6, stop: 0.9e6, steps: 9}}\nskyhook: {zeta_sky: [0.2, 0.4, 0.6]}\nroads:\n  - sine: {amplitude_m: [0.01, 0.02]}\n",
+    );
+    let total = p.total_runs();
+    let cost_of = |r: u64| -> u64 {
+        let g = p
+            .groups
+            .iter()
+            .find(|g| (g.first_run_id..g.first_run_id + g.runs).contains(&r))
+            .unwrap();
+        if g.model == ModelKind::AIR_SKYHOOK {
+            3
+        } else {
+            1
+        }
+    };
+    let total_cost: u64 = (0..total).map(cost_of).sum();
+    for n in 1..=12u64 {
+        let mut next = 0;
+        for k in 0..n {
+            let r = p.shard_runs(k, n);
+            assert_eq!(r.start, next, "N = {n}: consecutive");
+            next = r.end;
+            let cost: u64 = r.clone().map(cost_of).sum();
+            let share = total_cost as f64 / n as f64;
+            assert!(
+                (cost as f64 - share).abs() <= 3.0,
+                "N = {n} shard {k}: {cost} vs {share}"
+            );
+        }
+        assert_eq!(next, total, "N = {n}: covers every run");
+    }
+}
