@@ -30,6 +30,10 @@ pub fn estimate_car_steps_per_s(model: ModelKind, control: ControlMode) -> f64 {
     64.0 * 4000.0 / elapsed
 }
 
+/// `sweep check` warns above this much time series (uncompressed: run_id, 8 f64 columns
+/// and a bool per step point, 81 bytes).
+pub const RECORD_WARN_BYTES: f64 = 1e9;
+
 /// The text `sweep check` prints.
 pub fn check_report(plan: &Plan, threads: usize) -> String {
     let spec = &plan.spec;
@@ -99,6 +103,14 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             "record: {recorded} runs get a time series (about {:.1} MB before compression)",
             bytes / 1e6
         );
+        if bytes > RECORD_WARN_BYTES {
+            let _ = writeln!(
+                s,
+                "warning: the record filters would write {:.1} GB of time series (more than \
+                 1 GB); narrow them (model, road, replicate) or shorten the runs",
+                bytes / 1e9
+            );
+        }
     }
 
     let mut seconds = 0.0;

@@ -233,3 +233,19 @@ fn shards_partition_the_plan_by_cost() {
         assert_eq!(next, total, "N = {n}: covers every run");
     }
 }
+
+#[test]
+fn check_warns_before_recording_more_than_a_gigabyte() {
+    // 2 x 100 air_skyhook runs of 60 s at 1 ms, all recorded: 200 x 60,001 x 81 B = 0.97 GB.
+    let small = "simulation: {duration_s: 60}\nmodels: [air_skyhook]\nskyhook: {zeta_sky: {start: 0.1, stop: 1.0, steps: 100}}\nroads:\n  - step: {amplitude_m: [0.01, 0.02]}\nrecord: [{model: air_skyhook}]\n";
+    let text = quarter_sweep::check_report(&plan(small), 2);
+    assert!(text.contains("record: 200 runs"), "{text}");
+    assert!(!text.contains("warning: the record filters"), "{text}");
+    // Three amplitudes: 1.46 GB.
+    let big = small.replace("[0.01, 0.02]", "[0.01, 0.02, 0.03]");
+    let text = quarter_sweep::check_report(&plan(&big), 2);
+    assert!(
+        text.contains("warning: the record filters would write 1.5 GB"),
+        "{text}"
+    );
+}
