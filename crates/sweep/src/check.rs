@@ -30,6 +30,10 @@ pub fn estimate_car_steps_per_s(model: ModelKind, control: ControlMode) -> f64 {
     64.0 * 4000.0 / elapsed
 }
 
+/// Peak suspension compression per metre of step amplitude that `sweep check` assumes
+/// (measured on the seed car: 1.17 air_passive, 1.65 air_skyhook).
+const PEAK_COMPRESSION_PER_AMPLITUDE: f64 = 1.7;
+
 /// `sweep check` warns above this much time series (uncompressed: run_id, 8 f64 columns
 /// and a bool per step point, 81 bytes).
 pub const RECORD_WARN_BYTES: f64 = 1e9;
@@ -207,6 +211,41 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
         if combos.len() > shown {
             let _ = writeln!(s, "  ... and {} more combinations", combos.len() - shown);
+        }
+        // A step or bump lifts the wheel before the body follows and the wheel overshoots:
+        // measured peak compression on the seed car's step (warm-up 0) is 1.17x the
+        // amplitude for air_passive and 1.65x for air_skyhook (c_min = 0, the wheel hop
+        // undamped while the valve is off). Warn where 1.7x an amplitude exceeds the
+        // compression stroke of some air spring in the grid.
+        let min_compression = combos
+            .iter()
+            .filter_map(|(air, _)| AirSpring::new(*air).stroke_m().map(|(_, hi)| hi))
+            .fold(f64::INFINITY, f64::min);
+        let mut worst: Vec<(String, f64)> = Vec::new();
+        for case in &spec.road_cases {
+            let lift = match case.road {
+                Road::Step { amplitude_m, .. } => Some(("step amplitude_m", amplitude_m.abs())),
+                Road::Bump { height_m, .. } => Some(("bump height_m", height_m.abs())),
+                Road::Sine { amplitude_m, .. } => Some(("sine amplitude_m", amplitude_m.abs())),
+                _ => None,
+            };
+            if let Some((key, a)) = lift {
+                if PEAK_COMPRESSION_PER_AMPLITUDE * a > min_compression
+                    && !worst.iter().any(|(k, v)| k == key && *v >= a)
+                {
+                    worst.retain(|(k, _)| k != key);
+                    worst.push((key.to_string(), a));
+                }
+            }
+        }
+        for (key, a) in worst {
+            let _ = writeln!(
+                s,
+                "warning: {key} up to {a} m: the suspension compresses up to about \
+                 {PEAK_COMPRESSION_PER_AMPLITUDE}x that, beyond the smallest compression stroke \
+                 in the grid ({min_compression:.4} m); air-spring runs on it are likely to \
+                 leave the stroke (status stroke_exceeded, metrics null)"
+            );
         }
     }
     s

@@ -249,3 +249,31 @@ fn check_warns_before_recording_more_than_a_gigabyte() {
         "{text}"
     );
 }
+
+#[test]
+fn check_warns_when_a_step_exceeds_the_air_spring_stroke() {
+    // The seed air spring compresses by 0.0911 m at most (sweep check's table); a 6 cm step
+    // already leaves it for air_skyhook (measured), a 5 cm one does not.
+    let text = quarter_sweep::check_report(
+        &plan("models: [air_passive]\nroads:\n  - step: {amplitude_m: [0.05, 0.12]}\n  - sine: {amplitude_m: 0.02}\n"),
+        1,
+    );
+    assert!(
+        text.contains("warning: step amplitude_m up to 0.12 m"),
+        "{text}"
+    );
+    assert!(!text.contains("warning: sine"), "{text}");
+    let text = quarter_sweep::check_report(
+        &plan("models: [air_passive]\nroads:\n  - step: {amplitude_m: 0.05}\n"),
+        1,
+    );
+    assert!(!text.contains("warning"), "{text}");
+    let text = quarter_sweep::check_report(
+        &plan("models: [air_skyhook]\nroads:\n  - bump: {height_m: 0.06}\n"),
+        1,
+    );
+    assert!(
+        text.contains("warning: bump height_m up to 0.06 m"),
+        "{text}"
+    );
+}
