@@ -307,3 +307,25 @@ fn arrow_cast(a: &arrow_array::ArrayRef) -> Vec<Option<String>> {
         .map(|i| d.key(i).map(|k| values.value(k).to_string()))
         .collect()
 }
+
+#[test]
+fn report_reads_a_sharded_directory_as_the_whole_sweep() {
+    let scratch = Scratch::new();
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/smoke.yaml");
+    let full = scratch.path().join("full");
+    let sharded = scratch.path().join("sharded");
+    run_ok(&spec, &full, &[]);
+    for k in 1..=3 {
+        run_ok(&spec, &sharded, &["--shard", &format!("{k}/3")]);
+    }
+    for d in [&full, &sharded] {
+        let o = sweep(["report", d.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let read = |d: &Path| std::fs::read_to_string(d.join("report.md")).unwrap();
+    let (a, b) = (read(&full), read(&sharded));
+    // Same tables and figures; only the directory named in the header differs.
+    let body = |s: &str| s.lines().skip(3).collect::<Vec<_>>().join("\n");
+    assert_eq!(body(&a), body(&b));
+    assert!(sharded.join("figures/timeseries_step.png").exists());
+}

@@ -220,7 +220,8 @@ pub struct Results {
     pub dir: PathBuf,
     /// All `results*.parquet` files as one table.
     pub table: Table,
-    /// `timeseries.parquet`, if the sweep recorded any.
+    /// `timeseries.parquet` (or all `timeseries-shard-*.parquet`), if the sweep recorded
+    /// any.
     pub timeseries: Option<Table>,
     /// The spec text from the footer (`quarter_sweep.spec`).
     pub spec: Option<String>,
@@ -326,12 +327,42 @@ impl Results {
                 table.rows += t.rows;
             }
         }
-        let ts_path = dir.join("timeseries.parquet");
-        let timeseries = if ts_path.exists() {
-            Some(read_table(&ts_path)?.0)
-        } else {
-            None
-        };
+        // timeseries.parquet, or the timeseries-shard-K-of-N.parquet of sharded runs.
+        let mut ts_files: Vec<PathBuf> = std::fs::read_dir(dir)
+            .map_err(|source| ReportError::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("timeseries") && n.ends_with(".parquet"))
+            })
+            .collect();
+        ts_files.sort();
+        let mut timeseries: Option<Table> = None;
+        for f in &ts_files {
+            let (t, _) = read_table(f)?;
+            match timeseries.as_mut() {
+                None => timeseries = Some(t),
+                Some(acc) => {
+                    for (name, col) in t.columns {
+                        match (acc.columns.get_mut(&name), col) {
+                            (Some(Column::Num(a)), Column::Num(b)) => a.extend(b),
+                            (Some(Column::Str(a)), Column::Str(b)) => a.extend(b),
+                            _ => {
+                                return Err(ReportError::Inconsistent {
+                                    file: f.clone(),
+                                    column: name,
+                                })
+                            }
+                        }
+                    }
+                    acc.rows += t.rows;
+                }
+            }
+        }
         Ok(Self {
             dir: dir.to_path_buf(),
             table,
