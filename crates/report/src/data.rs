@@ -122,6 +122,34 @@ impl Table {
         Ok(())
     }
 
+    /// Appends the rows of `other` (read from `file`), whose columns must be the same.
+    fn append(&mut self, other: Table, file: &Path) -> Result<(), ReportError> {
+        if self.names.is_empty() {
+            *self = other;
+            return Ok(());
+        }
+        if other.names != self.names {
+            return Err(ReportError::Inconsistent {
+                file: file.to_path_buf(),
+                column: "(schema differs from the first file)".into(),
+            });
+        }
+        for (name, col) in other.columns {
+            match (self.columns.get_mut(&name), col) {
+                (Some(Column::Num(a)), Column::Num(b)) => a.extend(b),
+                (Some(Column::Str(a)), Column::Str(b)) => a.extend(b),
+                _ => {
+                    return Err(ReportError::Inconsistent {
+                        file: file.to_path_buf(),
+                        column: name,
+                    })
+                }
+            }
+        }
+        self.rows += other.rows;
+        Ok(())
+    }
+
     /// Indices of the rows where every `(column, value)` filter holds: a numeric column
     /// matches within 1e-9 relative, a string column exactly.
     pub fn select(&self, filters: &[(String, String)]) -> Result<Vec<usize>, ReportError> {
@@ -271,22 +299,29 @@ fn read_table(path: &Path) -> Result<(Table, Vec<(String, String)>), ReportError
     Ok((table, meta))
 }
 
+/// The `prefix*.parquet` files of `dir`, sorted by name.
+fn parquet_files(dir: &Path, prefix: &str) -> Result<Vec<PathBuf>, ReportError> {
+    let entries = std::fs::read_dir(dir).map_err(|source| ReportError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with(prefix) && n.ends_with(".parquet"))
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
 impl Results {
-    /// Reads `dir`: every `results*.parquet` (sorted by name, e.g. shards) as one table.
+    /// Reads `dir`: every `results*.parquet` (sorted by name, e.g. shards) as one table,
+    /// and every `timeseries*.parquet` (`timeseries.parquet`, or the shards') as another.
     pub fn load(dir: &Path) -> Result<Self, ReportError> {
-        let entries = std::fs::read_dir(dir).map_err(|source| ReportError::Io {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-        let mut files: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with("results") && n.ends_with(".parquet"))
-            })
-            .collect();
-        files.sort();
+        let files = parquet_files(dir, "results")?;
         if files.is_empty() {
             return Err(ReportError::NoResults {
                 dir: dir.to_path_buf(),
@@ -303,65 +338,12 @@ impl Results {
                     _ => {}
                 }
             }
-            if table.names.is_empty() {
-                table = t;
-            } else {
-                if t.names != table.names {
-                    return Err(ReportError::Inconsistent {
-                        file: f.clone(),
-                        column: "(schema differs from the first results file)".into(),
-                    });
-                }
-                for (name, col) in t.columns {
-                    match (table.columns.get_mut(&name), col) {
-                        (Some(Column::Num(a)), Column::Num(b)) => a.extend(b),
-                        (Some(Column::Str(a)), Column::Str(b)) => a.extend(b),
-                        _ => {
-                            return Err(ReportError::Inconsistent {
-                                file: f.clone(),
-                                column: name,
-                            })
-                        }
-                    }
-                }
-                table.rows += t.rows;
-            }
+            table.append(t, f)?;
         }
-        // timeseries.parquet, or the timeseries-shard-K-of-N.parquet of sharded runs.
-        let mut ts_files: Vec<PathBuf> = std::fs::read_dir(dir)
-            .map_err(|source| ReportError::Io {
-                path: dir.to_path_buf(),
-                source,
-            })?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with("timeseries") && n.ends_with(".parquet"))
-            })
-            .collect();
-        ts_files.sort();
         let mut timeseries: Option<Table> = None;
-        for f in &ts_files {
+        for f in &parquet_files(dir, "timeseries")? {
             let (t, _) = read_table(f)?;
-            match timeseries.as_mut() {
-                None => timeseries = Some(t),
-                Some(acc) => {
-                    for (name, col) in t.columns {
-                        match (acc.columns.get_mut(&name), col) {
-                            (Some(Column::Num(a)), Column::Num(b)) => a.extend(b),
-                            (Some(Column::Str(a)), Column::Str(b)) => a.extend(b),
-                            _ => {
-                                return Err(ReportError::Inconsistent {
-                                    file: f.clone(),
-                                    column: name,
-                                })
-                            }
-                        }
-                    }
-                    acc.rows += t.rows;
-                }
-            }
+            timeseries.get_or_insert_with(Table::default).append(t, f)?;
         }
         Ok(Self {
             dir: dir.to_path_buf(),

@@ -212,7 +212,7 @@ enum Figure {
         title: String,
         x_label: String,
         y_label: String,
-        series: Vec<(String, Vec<(f64, f64)>)>,
+        series: Lines,
     },
     Timeseries {
         title: String,
@@ -603,20 +603,7 @@ impl Figure {
                     .label_style(("sans-serif", 15))
                     .draw()
                     .map_err(err)?;
-                for (i, (name, pts)) in series.iter().enumerate() {
-                    let c = colour(i);
-                    chart
-                        .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-                        .map_err(err)?
-                        .label(name)
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                        });
-                    chart
-                        .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
-                        .map_err(err)?;
-                }
-                legend(&mut chart)
+                draw_lines(&mut chart, series, true)
             }
             Figure::Timeseries { title, panels } => {
                 let (top, rest) = root.split_vertically(40);
@@ -640,17 +627,7 @@ impl Figure {
                         .label_style(("sans-serif", 14))
                         .draw()
                         .map_err(err)?;
-                    for (i, (name, pts)) in lines.iter().enumerate() {
-                        let c = colour(i);
-                        chart
-                            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-                            .map_err(err)?
-                            .label(name)
-                            .legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                            });
-                    }
-                    legend(&mut chart)?;
+                    draw_lines(&mut chart, lines, false)?;
                 }
                 Ok(())
             }
@@ -767,6 +744,33 @@ impl Figure {
             }
         }
     }
+}
+
+/// One coloured, labelled line per entry (with point markers if `markers`), then the
+/// legend.
+fn draw_lines<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    lines: &Lines,
+    markers: bool,
+) -> DrawResult<()> {
+    for (i, (name, pts)) in lines.iter().enumerate() {
+        let c = colour(i);
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(err)?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        if markers {
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                .map_err(err)?;
+        }
+    }
+    legend(chart)
 }
 
 fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
