@@ -6,10 +6,15 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use quarter_sweep::{check_report, Plan, RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE};
+use quarter_sweep::{
+    check_report, Plan, RunError, RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE,
+    DEFAULT_CHECKPOINT_RUNS,
+};
 use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -27,7 +32,7 @@ struct Cli {
 enum Command {
     /// Simulate every run of a spec and write DIR/results.parquet.
     #[command(
-        after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n  sweep run sweeps/paper.yaml --out out/paper --shard 2/3\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR/timeseries.parquet. Files appear only when complete."
+        after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n  sweep run sweeps/paper.yaml --out out/paper --shard 2/3\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR/timeseries.parquet. Files appear only when complete.\n\nProgress is sealed as the sweep goes in a hidden checkpoint beside DIR\n(PARENT/.NAME.sweep-partial, outside DIR so readers never see it). After a crash,\nkill or Ctrl-C, the same command with --resume simulates only the missing runs."
     )]
     Run {
         /// The YAML spec.
@@ -46,6 +51,17 @@ enum Command {
         /// whole sweep, read as one table from DIR.
         #[arg(long, value_name = "K/N")]
         shard: Option<Shard>,
+        /// Finish the unfinished sweep saved for DIR (after a crash, kill or Ctrl-C):
+        /// only the missing runs are simulated, and the results equal an uninterrupted
+        /// run's. Refused if DIR was started with another spec. With nothing saved it runs
+        /// the whole sweep; with the results already complete it does nothing.
+        #[arg(long)]
+        resume: bool,
+        /// Seal progress after every RUNS finished runs (and at least every ~2e9
+        /// car-steps) in the checkpoint beside DIR.
+        #[arg(long, value_name = "RUNS", default_value_t = DEFAULT_CHECKPOINT_RUNS,
+              value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
+        checkpoint_every: u64,
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
@@ -231,21 +247,70 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             threads,
             batch_size,
             shard,
+            resume,
+            checkpoint_every,
             quiet,
         } => {
-            let spec = Spec::load(&spec)?;
+            let spec_path = spec;
+            let spec = Spec::load(&spec_path)?;
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
             let plan = Plan::new(spec);
+            // Ctrl-C (and SIGTERM, as a scheduler sends before pre-empting) stops after
+            // the batches in flight; a second one exits at once. Sealed work is safe
+            // either way: it is only ever renamed into place complete.
+            let cancel = Arc::new(AtomicBool::new(false));
+            let flag = cancel.clone();
+            ctrlc::set_handler(move || {
+                if flag.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+                eprintln!("\nStopping: saving the finished runs (Ctrl-C again to quit now)");
+            })
+            .context("installing the Ctrl-C handler")?;
             let opts = RunOptions {
                 out_dir: out_dir.clone(),
                 threads,
                 batch_size,
                 progress: !quiet && std::io::stderr().is_terminal(),
                 shard,
+                resume,
+                checkpoint_runs: checkpoint_every,
+                cancel: Some(cancel),
             };
-            let summary = quarter_sweep::run(&plan, &opts)
-                .with_context(|| format!("running {}", plan.spec.file))?;
+            let summary = match quarter_sweep::run(&plan, &opts) {
+                Err(e @ RunError::Interrupted { .. }) => {
+                    let shard = shard
+                        .map(|s| format!(" --shard {}/{}", s.k, s.n))
+                        .unwrap_or_default();
+                    eprintln!(
+                        "{e}.\nTo finish the sweep, run:\n  sweep run {} --out {}{shard} --resume",
+                        spec_path.display(),
+                        out_dir.display()
+                    );
+                    std::process::exit(130);
+                }
+                r => r.with_context(|| format!("running {}", plan.spec.file))?,
+            };
+            if summary.already_complete {
+                if !quiet {
+                    writeln!(
+                        stdout,
+                        "{} is already complete for this spec: nothing to do",
+                        summary.results_path.display()
+                    )?;
+                }
+                return Ok(());
+            }
             if !quiet {
+                if summary.resumed_runs > 0 {
+                    writeln!(
+                        stdout,
+                        "resumed: {} of {} runs were saved, {} simulated now",
+                        summary.resumed_runs,
+                        summary.runs,
+                        summary.runs - summary.resumed_runs
+                    )?;
+                }
                 let flagged: Vec<String> = summary
                     .status_counts
                     .iter()

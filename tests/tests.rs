@@ -6,3 +6,4 @@ mod bad_input;
 mod determinism;
 mod end_to_end;
 mod plots;
+mod resume;

@@ -44,6 +44,6 @@ pub use metrics::{
     StepTarget,
 };
 pub use output::{
-    temp_path_for, timeseries_batch, timeseries_schema, writer_properties, AtomicParquetWriter,
-    OutputError, ResultRow, ResultsSchema, ROW_GROUP_ROWS,
+    footer_metadata, temp_path_for, timeseries_batch, timeseries_schema, writer_properties,
+    AtomicParquetWriter, OutputError, ResultRow, ResultsSchema, ROW_GROUP_ROWS,
 };

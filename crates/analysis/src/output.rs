@@ -16,11 +16,13 @@ use arrow_array::builder::{
 use arrow_array::types::Int32Type;
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use quarter_sweep_model::{LaneStatus, ModelKind, Sample};
+use std::collections::HashMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -47,6 +49,15 @@ pub enum OutputError {
     /// The Parquet writer failed.
     #[error("writing Parquet {path}: {source}")]
     Parquet {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: parquet::errors::ParquetError,
+    },
+    /// Reading a Parquet file failed.
+    #[error("reading Parquet {path}: {source}")]
+    Read {
         /// The file.
         path: PathBuf,
         /// The cause.
@@ -272,6 +283,30 @@ pub fn timeseries_batch(
     RecordBatch::try_new(timeseries_schema(), columns)
 }
 
+/// The footer key-value metadata of a Parquet file.
+pub fn footer_metadata(path: &Path) -> Result<HashMap<String, String>, OutputError> {
+    let file = File::open(path).map_err(|source| OutputError::Io {
+        op: "opening",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new(file).map_err(|source| OutputError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    Ok(builder
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .map(|kv| {
+            kv.iter()
+                .map(|kv| (kv.key.clone(), kv.value.clone().unwrap_or_default()))
+                .collect()
+        })
+        .unwrap_or_default())
+}
+
 /// Writer properties shared by every file: zstd, bounded row groups, footer metadata.
 pub fn writer_properties(metadata: &[(String, String)]) -> WriterProperties {
     WriterProperties::builder()
@@ -313,13 +348,24 @@ pub fn temp_path_for(final_path: &Path) -> PathBuf {
 }
 
 impl AtomicParquetWriter {
-    /// Opens the temporary file.
+    /// Opens the temporary file, [`temp_path_for`] `final_path`.
     pub fn create(
         final_path: &Path,
         schema: SchemaRef,
         metadata: &[(String, String)],
     ) -> Result<Self, OutputError> {
-        let temp_path = temp_path_for(final_path);
+        Self::create_at(&temp_path_for(final_path), final_path, schema, metadata)
+    }
+
+    /// Opens `temp_path` (on the file system of `final_path`, never inside a dataset
+    /// directory) to be renamed to `final_path` by [`Self::finish`].
+    pub fn create_at(
+        temp_path: &Path,
+        final_path: &Path,
+        schema: SchemaRef,
+        metadata: &[(String, String)],
+    ) -> Result<Self, OutputError> {
+        let temp_path = temp_path.to_path_buf();
         let file = File::create(&temp_path).map_err(|source| OutputError::Io {
             op: "creating",
             path: temp_path.clone(),
@@ -344,6 +390,35 @@ impl AtomicParquetWriter {
             path: self.temp_path.clone(),
             source,
         })
+    }
+
+    /// Changes where [`Self::finish`] publishes the file (same file system).
+    pub fn set_final_path(&mut self, final_path: &Path) {
+        self.final_path = final_path.to_path_buf();
+    }
+
+    /// Copies every record batch of the Parquet file at `path` (same schema) into this
+    /// writer, one batch at a time; returns the rows copied.
+    pub fn copy_from(&mut self, path: &Path) -> Result<u64, OutputError> {
+        let read_err = |source| OutputError::Read {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = File::open(path).map_err(|source| OutputError::Io {
+            op: "opening",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+            .and_then(|b| b.build())
+            .map_err(read_err)?;
+        let mut rows = 0;
+        for batch in reader {
+            let batch = batch.map_err(|e| read_err(e.into()))?;
+            rows += batch.num_rows() as u64;
+            self.write(&batch)?;
+        }
+        Ok(rows)
     }
 
     /// Adds footer metadata known only at the end (a run summary).

@@ -110,4 +110,59 @@ pub enum RunError {
         /// The cause.
         message: String,
     },
+    /// A checkpoint file operation failed.
+    #[error("{op} {path}: {source}")]
+    Checkpoint {
+        /// What was attempted.
+        op: &'static str,
+        /// The path.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A checkpoint directory is not one this tool wrote.
+    #[error("{path} is not a usable sweep checkpoint: {message}; remove it to start over")]
+    BadCheckpoint {
+        /// The checkpoint directory.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// `--resume` with another spec, version or shard than the checkpoint's.
+    #[error("cannot resume: the unfinished sweep in {checkpoint} was started with {what}. Run this spec with another --out, or remove {checkpoint} to start over")]
+    SpecMismatch {
+        /// The checkpoint directory.
+        checkpoint: PathBuf,
+        /// What differs.
+        what: String,
+    },
+    /// `--resume` into a directory whose finished results come from another spec.
+    #[error("cannot resume: {results} holds the finished results of a different spec ({what}). Run this spec with another --out, or without --resume to overwrite it")]
+    FinishedMismatch {
+        /// The finished results file.
+        results: PathBuf,
+        /// What differs.
+        what: String,
+    },
+    /// A checkpoint holds saved runs and `--resume` was not given.
+    #[error("{checkpoint} holds an unfinished sweep for this output directory ({done} of {total} runs saved). Finish it with --resume, or remove that directory to start over")]
+    Unfinished {
+        /// The checkpoint directory.
+        checkpoint: PathBuf,
+        /// Runs saved.
+        done: u64,
+        /// Runs in this process's part of the plan.
+        total: u64,
+    },
+    /// Stopped by a signal (Ctrl-C); the saved runs are kept.
+    #[error("interrupted: {done} of {total} runs are saved in {checkpoint}")]
+    Interrupted {
+        /// The checkpoint directory.
+        checkpoint: PathBuf,
+        /// Runs saved.
+        done: u64,
+        /// Runs in this process's part of the plan.
+        total: u64,
+    },
 }

@@ -18,7 +18,7 @@
 //! // p0_pa multiplies only the air spring: 1 linear run + 2 air runs.
 //! assert_eq!(plan.total_runs(), 3);
 //! let out = std::env::temp_dir().join(format!("qs-doc-{}", std::process::id()));
-//! let opts = RunOptions { out_dir: out.clone(), threads: 1, batch_size: 64, progress: false, shard: None };
+//! let opts = RunOptions { threads: 1, ..RunOptions::new(&out) };
 //! let summary = quarter_sweep::run(&plan, &opts).unwrap();
 //! assert_eq!(summary.status_counts[0], ("ok", 3));
 //! assert!(out.join("results.parquet").exists());
@@ -30,6 +30,7 @@
 #![allow(clippy::result_large_err)]
 
 mod check;
+pub mod checkpoint;
 mod error;
 mod exec;
 mod param;
@@ -38,7 +39,10 @@ mod spec;
 
 pub use check::{check_report, estimate_car_steps_per_s, RECORD_WARN_BYTES};
 pub use error::{Loc, RunError, SpecError};
-pub use exec::{run, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE, TOOL_VERSION};
+pub use exec::{
+    run, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS, TOOL_VERSION,
+    WAVE_CAR_STEPS,
+};
 pub use param::Param;
 pub use plan::{Batch, Group, Plan};
 pub use spec::{

@@ -1,0 +1,293 @@
+//! Crash-safe progress: finished runs sealed in a checkpoint directory beside the output
+//! directory, and resuming from it.
+//!
+//! While `sweep run` works, each finished wave of runs is written as a Parquet *part*
+//! (`part-START-END.results.parquet`, plus `part-START-END.timeseries.parquet` when the
+//! wave recorded runs) to a temporary file, fsynced and renamed into
+//! `<parent>/.<dir>.sweep-partial[-shard-K-of-N]/`. That directory is outside `DIR`, so a
+//! reader of `DIR/*.parquet` never sees a part or a temporary file, and on the same file
+//! system, so the finished files are renamed into `DIR`. A part's time series is sealed
+//! before its results: a results part on disk means its whole wave is safe. The spec text,
+//! the tool version and the run range are stored beside the parts and compared on resume.
+//!
+//! The parts always cover a prefix `START..done` of the run range, so `--resume` runs only
+//! `done..END`; results do not depend on batching, so the merged file equals an
+//! uninterrupted run's.
+
+use crate::error::RunError;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+const MANIFEST: &str = "manifest.txt";
+const SPEC_COPY: &str = "spec.yaml";
+const HEADER: &str = "quarter-sweep checkpoint 1";
+
+/// What makes two runs the same sweep: resuming requires all of it to match.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Identity {
+    /// The spec's text, byte for byte.
+    pub spec_text: String,
+    /// The tool version (another version may give other bits).
+    pub version: String,
+    /// The run ids of this process's part of the plan.
+    pub runs: Range<u64>,
+}
+
+/// A sealed part: runs `runs` of the plan.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Part {
+    pub runs: Range<u64>,
+    pub results: PathBuf,
+    /// The part's time series, if its runs recorded any.
+    pub timeseries: Option<PathBuf>,
+}
+
+/// The checkpoint directory of one output directory (and shard).
+#[derive(Debug)]
+pub(crate) struct Checkpoint {
+    pub dir: PathBuf,
+}
+
+fn io_err<'a>(op: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> RunError + 'a {
+    move |source| RunError::Checkpoint {
+        op,
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes `text` to `path` atomically (temporary file, fsync, rename).
+fn write_atomic(path: &Path, text: &str) -> Result<(), RunError> {
+    use std::io::Write;
+    let temp = path.with_extension("partial");
+    let mut f = std::fs::File::create(&temp).map_err(io_err("creating", &temp))?;
+    f.write_all(text.as_bytes())
+        .and_then(|_| f.sync_all())
+        .map_err(io_err("writing", &temp))?;
+    std::fs::rename(&temp, path).map_err(io_err("renaming into place", path))
+}
+
+fn sync_dir(dir: &Path) {
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+/// `part-START-END.KIND.parquet`, zero-padded so names sort in run order.
+fn part_name(runs: &Range<u64>, kind: &str) -> String {
+    format!("part-{:020}-{:020}.{kind}.parquet", runs.start, runs.end)
+}
+
+fn parse_part_name(name: &str) -> Option<(Range<u64>, &str)> {
+    let rest = name.strip_prefix("part-")?.strip_suffix(".parquet")?;
+    let (range, kind) = rest.split_once('.')?;
+    let (a, b) = range.split_once('-')?;
+    Some((a.parse().ok()?..b.parse().ok()?, kind))
+}
+
+/// The first line where two texts differ, for the mismatch message.
+fn first_difference(stored: &str, given: &str) -> String {
+    let (mut a, mut b) = (stored.lines(), given.lines());
+    for line in 1.. {
+        match (a.next(), b.next()) {
+            (Some(x), Some(y)) if x == y => continue,
+            (None, None) => return "the texts differ only in line endings".into(),
+            (x, y) => {
+                return format!(
+                    "line {line}: the stored spec has {:?}, this one {:?}",
+                    x.unwrap_or("<end of file>"),
+                    y.unwrap_or("<end of file>")
+                )
+            }
+        }
+    }
+    unreachable!()
+}
+
+impl Checkpoint {
+    /// The checkpoint directory for `out_dir` (which must exist): a hidden sibling.
+    pub fn path_for(out_dir: &Path, suffix: &str) -> Result<PathBuf, RunError> {
+        let abs = out_dir
+            .canonicalize()
+            .map_err(io_err("resolving", out_dir))?;
+        let (Some(parent), Some(name)) = (abs.parent(), abs.file_name()) else {
+            return Err(RunError::OutDir {
+                path: out_dir.to_path_buf(),
+                source: std::io::Error::other(
+                    "the output directory needs a parent directory for its checkpoint",
+                ),
+            });
+        };
+        Ok(parent.join(format!(".{}.sweep-partial{suffix}", name.to_string_lossy())))
+    }
+
+    /// Runs sealed in the checkpoint at `dir`, from the part names alone (0 if none).
+    pub fn saved_runs(dir: &Path) -> u64 {
+        std::fs::read_dir(dir)
+            .into_iter()
+            .flatten()
+            .filter_map(|e| e.ok())
+            .filter_map(
+                |e| match parse_part_name(&e.file_name().to_string_lossy()) {
+                    Some((r, "results")) => Some(r.end.saturating_sub(r.start)),
+                    _ => None,
+                },
+            )
+            .sum()
+    }
+
+    /// A fresh, empty checkpoint for `id` (any old one at `dir` is removed).
+    pub fn create(dir: PathBuf, id: &Identity) -> Result<Self, RunError> {
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).map_err(io_err("removing", &dir))?;
+        }
+        std::fs::create_dir_all(&dir).map_err(io_err("creating", &dir))?;
+        write_atomic(&dir.join(SPEC_COPY), &id.spec_text)?;
+        write_atomic(
+            &dir.join(MANIFEST),
+            &format!(
+                "{HEADER}\nversion = {}\nruns = {}..{}\n",
+                id.version, id.runs.start, id.runs.end
+            ),
+        )?;
+        sync_dir(&dir);
+        Ok(Self { dir })
+    }
+
+    /// Opens an existing checkpoint, checks it belongs to `id`, removes temporary files
+    /// and parts past the first gap, and returns the sealed parts in run order.
+    pub fn open(dir: PathBuf, id: &Identity) -> Result<(Self, Vec<Part>), RunError> {
+        let bad = |message: String| RunError::BadCheckpoint {
+            path: dir.clone(),
+            message,
+        };
+        let manifest = std::fs::read_to_string(dir.join(MANIFEST))
+            .map_err(|e| bad(format!("its {MANIFEST} cannot be read ({e})")))?;
+        let field = |key: &str| {
+            manifest
+                .lines()
+                .find_map(|l| l.strip_prefix(key)?.trim().strip_prefix('=').map(str::trim))
+                .map(str::to_string)
+        };
+        if manifest.lines().next() != Some(HEADER) {
+            return Err(bad(format!("{MANIFEST} does not start with {HEADER:?}")));
+        }
+        let version = field("version").ok_or_else(|| bad("no version".into()))?;
+        let runs = field("runs").ok_or_else(|| bad("no runs".into()))?;
+        let spec_text = std::fs::read_to_string(dir.join(SPEC_COPY))
+            .map_err(|e| bad(format!("its {SPEC_COPY} cannot be read ({e})")))?;
+        let mismatch = |what: String| RunError::SpecMismatch {
+            checkpoint: dir.clone(),
+            what,
+        };
+        if spec_text != id.spec_text {
+            return Err(mismatch(format!(
+                "a different spec ({})",
+                first_difference(&spec_text, &id.spec_text)
+            )));
+        }
+        if version != id.version {
+            return Err(mismatch(format!(
+                "quarter-sweep {version}, this is {}",
+                id.version
+            )));
+        }
+        let want_runs = format!("{}..{}", id.runs.start, id.runs.end);
+        if runs != want_runs {
+            return Err(mismatch(format!(
+                "the run range {runs}, this run covers {want_runs} (another --shard?)"
+            )));
+        }
+
+        let mut results = Vec::new();
+        let mut series = Vec::new();
+        for entry in std::fs::read_dir(&dir).map_err(io_err("listing", &dir))? {
+            let entry = entry.map_err(io_err("listing", &dir))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let path = entry.path();
+            if name.ends_with(".partial") {
+                // An unfinished write of the killed process.
+                std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
+                continue;
+            }
+            match parse_part_name(&name) {
+                Some((r, "results")) => results.push((r, path)),
+                Some((r, "timeseries")) => series.push((r, path)),
+                _ => {}
+            }
+        }
+        results.sort_by_key(|(r, _)| r.start);
+        let mut parts = Vec::new();
+        let mut done = id.runs.start;
+        for (r, path) in results {
+            if r.start == done && r.end > r.start && r.end <= id.runs.end {
+                done = r.end;
+                let timeseries = series
+                    .iter()
+                    .position(|(s, _)| *s == r)
+                    .map(|i| series.swap_remove(i).1);
+                parts.push(Part {
+                    runs: r,
+                    results: path,
+                    timeseries,
+                });
+            } else {
+                std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
+            }
+        }
+        // Time series whose results part was never sealed.
+        for (_, path) in series {
+            std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
+        }
+        Ok((Self { dir }, parts))
+    }
+
+    /// Where part `runs` of `kind` (`results` or `timeseries`) is sealed.
+    pub fn part_path(&self, runs: &Range<u64>, kind: &str) -> PathBuf {
+        self.dir.join(part_name(runs, kind))
+    }
+
+    /// A temporary file in the checkpoint directory (removed on resume if left behind).
+    pub fn temp_path(&self, name: &str) -> PathBuf {
+        self.dir.join(format!("{name}.partial"))
+    }
+
+    /// Removes the checkpoint once its results are published.
+    pub fn remove(self) -> Result<(), RunError> {
+        std::fs::remove_dir_all(&self.dir).map_err(io_err("removing", &self.dir))?;
+        if let Some(parent) = self.dir.parent() {
+            sync_dir(parent);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn part_names_round_trip_and_sort_in_run_order() {
+        let a = part_name(&(0..16384), "results");
+        let b = part_name(&(16384..20000), "results");
+        assert!(a < b);
+        assert_eq!(parse_part_name(&a), Some((0..16384, "results")));
+        assert_eq!(
+            parse_part_name(&part_name(&(5..9), "timeseries")),
+            Some((5..9, "timeseries"))
+        );
+        assert_eq!(parse_part_name("manifest.txt"), None);
+        assert_eq!(parse_part_name("part-1-x.results.parquet"), None);
+    }
+
+    #[test]
+    fn first_difference_names_the_line() {
+        let d = first_difference("a\nb\nc\n", "a\nB\nc\n");
+        assert!(
+            d.contains("line 2") && d.contains("\"b\"") && d.contains("\"B\""),
+            "{d}"
+        );
+        let d = first_difference("a\n", "a\nb\n");
+        assert!(d.contains("line 2") && d.contains("<end of file>"), "{d}");
+    }
+}
