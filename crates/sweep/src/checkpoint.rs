@@ -15,6 +15,7 @@
 //! uninterrupted run's.
 
 use crate::error::RunError;
+use std::cell::Cell;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -46,6 +47,8 @@ pub(crate) struct Part {
 #[derive(Debug)]
 pub(crate) struct Checkpoint {
     pub dir: PathBuf,
+    /// The manifest and spec copy are on disk.
+    identity_sealed: Cell<bool>,
 }
 
 fn io_err<'a>(op: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> RunError + 'a {
@@ -136,22 +139,37 @@ impl Checkpoint {
             .sum()
     }
 
-    /// A fresh, empty checkpoint for `id` (any old one at `dir` is removed).
-    pub fn create(dir: PathBuf, id: &Identity) -> Result<Self, RunError> {
+    /// A fresh, empty checkpoint directory at `dir` (any old one is removed). Its
+    /// identity is written by [`Self::seal_identity`] before the first part: a sweep of
+    /// one wave never needs it.
+    pub fn create(dir: PathBuf) -> Result<Self, RunError> {
         if dir.exists() {
             std::fs::remove_dir_all(&dir).map_err(io_err("removing", &dir))?;
         }
         std::fs::create_dir_all(&dir).map_err(io_err("creating", &dir))?;
-        write_atomic(&dir.join(SPEC_COPY), &id.spec_text)?;
+        Ok(Self {
+            dir,
+            identity_sealed: Cell::new(false),
+        })
+    }
+
+    /// Writes the spec text and the manifest (once), fsynced, so that parts sealed after
+    /// it can be checked on resume.
+    pub fn seal_identity(&self, id: &Identity) -> Result<(), RunError> {
+        if self.identity_sealed.get() {
+            return Ok(());
+        }
+        write_atomic(&self.dir.join(SPEC_COPY), &id.spec_text)?;
         write_atomic(
-            &dir.join(MANIFEST),
+            &self.dir.join(MANIFEST),
             &format!(
                 "{HEADER}\nversion = {}\nruns = {}..{}\n",
                 id.version, id.runs.start, id.runs.end
             ),
         )?;
-        sync_dir(&dir);
-        Ok(Self { dir })
+        sync_dir(&self.dir);
+        self.identity_sealed.set(true);
+        Ok(())
     }
 
     /// Opens an existing checkpoint, checks it belongs to `id`, removes temporary files
@@ -239,7 +257,13 @@ impl Checkpoint {
         for (_, path) in series {
             std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
         }
-        Ok((Self { dir }, parts))
+        Ok((
+            Self {
+                dir,
+                identity_sealed: Cell::new(true),
+            },
+            parts,
+        ))
     }
 
     /// Where part `runs` of `kind` (`results` or `timeseries`) is sealed.

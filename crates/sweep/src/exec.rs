@@ -471,8 +471,12 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             // A leftover checkpoint of this same sweep is redundant; one of another
             // spec is somebody's saved work and stays.
             if ckpt_path.exists() {
-                if let Ok((stale, _)) = Checkpoint::open(ckpt_path, &id) {
-                    stale.remove()?;
+                match Checkpoint::open(ckpt_path.clone(), &id) {
+                    Ok((stale, _)) => stale.remove()?,
+                    Err(_) if Checkpoint::saved_runs(&ckpt_path) == 0 => {
+                        Checkpoint::create(ckpt_path)?.remove()?
+                    }
+                    Err(_) => {}
                 }
             }
             let mut s = summary_of([0; 3], total, true);
@@ -488,16 +492,18 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             },
         });
     }
-    let (checkpoint, sealed) = if ckpt_path.exists() && opts.resume {
+    let saved = Checkpoint::saved_runs(&ckpt_path);
+    let (checkpoint, sealed) = if saved > 0 && opts.resume {
         Checkpoint::open(ckpt_path, &id)?
-    } else if ckpt_path.exists() && Checkpoint::saved_runs(&ckpt_path) > 0 {
+    } else if saved > 0 {
         return Err(RunError::Unfinished {
-            done: Checkpoint::saved_runs(&ckpt_path),
+            done: saved,
             checkpoint: ckpt_path,
             total,
         });
     } else {
-        (Checkpoint::create(ckpt_path, &id)?, Vec::new())
+        // Nothing saved (or only a killed process's temporary files): start afresh.
+        (Checkpoint::create(ckpt_path)?, Vec::new())
     };
     let mut sealed = sealed;
     let mut done = sealed.last().map_or(run_range.start, |p| p.runs.end);
@@ -612,6 +618,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             return Ok(s);
         }
         if !runs.is_empty() {
+            checkpoint.seal_identity(&id)?;
             let (part, c) = output.write_wave(runs.clone(), &finished, None)?;
             for (a, b) in counts.iter_mut().zip(c) {
                 *a += b;
