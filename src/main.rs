@@ -57,7 +57,7 @@ enum Command {
         /// the whole sweep; with the results already complete it does nothing.
         #[arg(long)]
         resume: bool,
-        /// Seal progress after every RUNS finished runs (and at least every ~2e9
+        /// Seal progress after every RUNS finished runs (and at least every 1e9
         /// car-steps) in the checkpoint beside DIR.
         #[arg(long, value_name = "RUNS", default_value_t = DEFAULT_CHECKPOINT_RUNS,
               value_parser = clap::value_parser!(u64).range(1..=1_048_576))]

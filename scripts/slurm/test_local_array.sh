@@ -23,8 +23,12 @@ command -v apt-get > /dev/null || skip "no apt-get (not a Debian-like system)"
 if ! command -v slurmctld > /dev/null || ! command -v slurmd > /dev/null \
     || ! command -v sbatch > /dev/null || ! command -v munged > /dev/null; then
     echo "installing slurmctld slurmd slurm-client munge"
-    DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-        slurmctld slurmd slurm-client munge > /tmp/quarter-sweep-slurm-apt.log 2>&1 \
+    install() {
+        DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
+            slurmctld slurmd slurm-client munge >> /tmp/quarter-sweep-slurm-apt.log 2>&1
+    }
+    # Package lists may be missing or stale on a fresh machine: update once and retry.
+    install || { apt-get update >> /tmp/quarter-sweep-slurm-apt.log 2>&1 && install; } \
         || { tail -5 /tmp/quarter-sweep-slurm-apt.log;
              skip "apt-get install failed (no package registry?)"; }
 fi

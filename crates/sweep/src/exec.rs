@@ -66,9 +66,9 @@ impl RunOptions {
 /// Default runs per wave, i.e. between checkpoints.
 pub const DEFAULT_CHECKPOINT_RUNS: u64 = 16_384;
 
-/// Car-steps per wave, at most (about 13 s of one core's `air_skyhook` work on the
+/// Car-steps per wave, at most (about 7 s of one core's `air_skyhook` work on the
 /// README's machine), so that progress is sealed often even for long simulations.
-pub const WAVE_CAR_STEPS: u64 = 2_000_000_000;
+pub const WAVE_CAR_STEPS: u64 = 1_000_000_000;
 
 /// Road realisations per wave, at most.
 const WAVE_ROADS: usize = 64;
