@@ -173,6 +173,10 @@ impl Observer for MetricAccumulator {
 /// [`MetricAccumulator`] fed with lane `i`'s samples gives (same operations, same order).
 /// A dead lane goes on accumulating meaningless values; its metrics must not be used.
 #[derive(Clone, Debug)]
+// Whole cache lines (two, for the adjacent-line prefetcher): measured, a chunk sharing a
+// line with another thread's data ran 12 % slower per batch on 2 threads (air_passive,
+// 4.6 ms instead of 4.1 ms).
+#[repr(align(128))]
 pub struct MetricChunk {
     warmup_steps: usize,
     dt_s: f64,
@@ -240,6 +244,9 @@ pub struct MetricRegs<W: Wide> {
     sums: [W::V; 8],
     /// The Wk biquads' states.
     wk: [[W::V; 2]; 4],
+    /// Steps counted: kept here rather than in the (heap) accumulator, so the time loop
+    /// writes no memory another thread's chunk may share a cache line with.
+    count: u64,
 }
 
 impl ChunkObserver for MetricChunk {
@@ -260,6 +267,7 @@ impl ChunkObserver for MetricChunk {
             ]
             .map(|a| w.load(a)),
             wk: self.wk_state.map(|st| st.map(|v| w.load(&v))),
+            count: self.count,
         }
     }
 
@@ -275,6 +283,7 @@ impl ChunkObserver for MetricChunk {
         self.sum_wk2 = w2;
         self.sum_wk4 = w4;
         self.wk_state = regs.wk.map(|st| st.map(|v| w.store(v)));
+        self.count = regs.count;
     }
 
     #[inline(always)]
@@ -301,7 +310,7 @@ impl ChunkObserver for MetricChunk {
         if s.step < self.warmup_steps {
             return;
         }
-        self.count += 1;
+        r.count += 1;
         // The same operations as MetricAccumulator::observe, lane-wise.
         let sq = |sum: W::V, x: W::V| w.fma(x, x, sum);
         let [acc2, disp2, tire2, travel2, peak, max_travel, wk2, wk4] = r.sums;

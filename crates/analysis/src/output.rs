@@ -11,21 +11,22 @@
 //! renamed into place, so a reader never sees a partial file.
 
 use arrow_array::builder::{
-    BooleanBuilder, Float64Builder, StringDictionaryBuilder, UInt32Builder, UInt64Builder,
+    BooleanBuilder, Float64Builder, Int32Builder, UInt32Builder, UInt64Builder,
 };
 use arrow_array::types::Int32Type;
-use arrow_array::{ArrayRef, RecordBatch};
-use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use arrow_array::{ArrayRef, DictionaryArray, RecordBatch, StringArray};
+use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
-use quarter_sweep_model::{LaneStatus, ModelKind, Sample};
+use parquet::schema::types::ColumnPath;
+use quarter_sweep_model::{LaneStatus, ModelKind, RoadClass, Sample};
 use std::collections::HashMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use crate::Metrics;
 
@@ -162,8 +163,8 @@ impl ResultsSchema {
     ) -> Result<RecordBatch, arrow_schema::ArrowError> {
         let n = rows.len();
         let mut run_id = UInt64Builder::with_capacity(n);
-        let mut strings: Vec<StringDictionaryBuilder<Int32Type>> =
-            (0..7).map(|_| StringDictionaryBuilder::new()).collect();
+        // Keys into the fixed categories of each string column (see `categories`).
+        let mut keys: Vec<Int32Builder> = (0..7).map(|_| Int32Builder::with_capacity(n)).collect();
         let mut speed = Float64Builder::with_capacity(n);
         let mut replicate = UInt32Builder::with_capacity(n);
         let mut params: Vec<Float64Builder> = self
@@ -175,33 +176,53 @@ impl ResultsSchema {
             .iter()
             .map(|_| Float64Builder::with_capacity(n))
             .collect();
+        let cats = categories();
+        let mut key = |col: usize, value: Option<&str>| -> Result<(), ArrowError> {
+            let k = match value {
+                None => None,
+                Some(v) => Some(cats[col].0.iter().position(|c| *c == v).ok_or_else(|| {
+                    ArrowError::InvalidArgumentError(format!(
+                        "{v:?} is not one of the categories {:?}",
+                        cats[col].0
+                    ))
+                })? as i32),
+            };
+            keys[col].append_option(k);
+            Ok(())
+        };
         for row in rows {
             run_id.append_value(row.run_id);
-            strings[0].append_value(row.model.name());
-            strings[1].append_value(row.model.spring_name());
-            strings[2].append_value(row.model.damper_name());
-            strings[3].append_value(row.road);
-            strings[4].append_option(row.road_class);
-            strings[5].append_value(row.status.name());
+            key(0, Some(row.model.name()))?;
+            key(1, Some(row.model.spring_name()))?;
+            key(2, Some(row.model.damper_name()))?;
+            key(3, Some(row.road))?;
+            key(4, row.road_class)?;
+            key(5, Some(row.status.name()))?;
             speed.append_option(row.speed_mps);
             replicate.append_option(row.replicate);
             assert_eq!(row.params.len(), params.len(), "row {} params", row.run_id);
             for (b, v) in params.iter_mut().zip(&row.params) {
                 b.append_option(*v);
             }
-            strings[6].append_option(
+            key(
+                6,
                 row.metrics
                     .as_ref()
                     .map(|m| crate::comfort_class(m.rms_acc_wk_m_s2)),
-            );
+            )?;
             let values = metric_values(row.metrics.as_ref());
             for (b, v) in metrics.iter_mut().zip(values) {
                 b.append_option(v);
             }
         }
-        let mut strings = strings
-            .into_iter()
-            .map(|mut b| Arc::new(b.finish()) as ArrayRef);
+        let mut strings = Vec::with_capacity(7);
+        for (k, (_, values)) in keys.iter_mut().zip(cats.iter()) {
+            strings.push(Arc::new(DictionaryArray::<Int32Type>::try_new(
+                k.finish(),
+                values.clone(),
+            )?) as ArrayRef);
+        }
+        let mut strings = strings.into_iter();
         let mut columns: Vec<ArrayRef> = vec![Arc::new(run_id.finish())];
         columns.extend(strings.by_ref().take(5));
         columns.push(Arc::new(speed.finish()));
@@ -212,6 +233,37 @@ impl ResultsSchema {
         columns.extend(strings);
         RecordBatch::try_new(self.arrow_schema(), columns)
     }
+}
+
+/// The categories of the string columns `model`, `spring`, `damper`, `road`,
+/// `road_class`, `status` and `comfort_class`, each with its values as one shared Arrow
+/// array: every batch's dictionary is the same array, so concatenating batches only
+/// concatenates keys (no dictionary merge), and building needs no hashing. The Parquet
+/// writer stores only the values a file uses.
+fn categories() -> &'static [(Vec<&'static str>, ArrayRef); 7] {
+    static CATEGORIES: OnceLock<[(Vec<&'static str>, ArrayRef); 7]> = OnceLock::new();
+    CATEGORIES.get_or_init(|| {
+        let lists: [Vec<&'static str>; 7] = [
+            ModelKind::ALL.iter().map(|m| m.name()).collect(),
+            vec!["linear", "air"],
+            vec!["passive", "skyhook"],
+            vec!["step", "bump", "sine", "iso8608"],
+            RoadClass::ALL.iter().map(|c| c.letter()).collect(),
+            [
+                LaneStatus::Ok,
+                LaneStatus::StrokeExceeded,
+                LaneStatus::Diverged,
+            ]
+            .iter()
+            .map(|s| s.name())
+            .collect(),
+            crate::COMFORT_CLASSES.to_vec(),
+        ];
+        lists.map(|l| {
+            let values = Arc::new(StringArray::from(l.clone())) as ArrayRef;
+            (l, values)
+        })
+    })
 }
 
 fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 14] {
@@ -366,16 +418,29 @@ impl AtomicParquetWriter {
         metadata: &[(String, String)],
     ) -> Result<Self, OutputError> {
         let temp_path = temp_path.to_path_buf();
+        // Dictionary pages only for the string columns: on the f64 columns (every value
+        // distinct) they cost a hash per value for nothing; measured 0.6 ms of the 3.5 ms a
+        // 4096-row results file takes to write.
+        let mut props = writer_properties(metadata)
+            .into_builder()
+            .set_dictionary_enabled(false);
+        for field in schema.fields() {
+            if matches!(field.data_type(), DataType::Dictionary(..) | DataType::Utf8) {
+                props = props
+                    .set_column_dictionary_enabled(ColumnPath::from(field.name().as_str()), true);
+            }
+        }
         let file = File::create(&temp_path).map_err(|source| OutputError::Io {
             op: "creating",
             path: temp_path.clone(),
             source,
         })?;
-        let writer = ArrowWriter::try_new(file, schema, Some(writer_properties(metadata)))
-            .map_err(|source| OutputError::Parquet {
+        let writer = ArrowWriter::try_new(file, schema, Some(props.build())).map_err(|source| {
+            OutputError::Parquet {
                 path: temp_path.clone(),
                 source,
-            })?;
+            }
+        })?;
         Ok(Self {
             final_path: final_path.to_path_buf(),
             temp_path,

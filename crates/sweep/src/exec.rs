@@ -3,12 +3,16 @@
 use crate::checkpoint::{Checkpoint, Identity, Part};
 use crate::error::RunError;
 use crate::plan::{Batch, Plan};
+use arrow_array::RecordBatch;
+use arrow_select::concat::concat_batches;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quarter_sweep_analysis::{
     footer_metadata, timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricChunk,
     MetricConfig, ResultRow, ResultsSchema, StepTarget,
 };
-use quarter_sweep_model::{CarBatch, LaneStatus, PerLane, Recorder, Road, RoadProfile, Sample};
+use quarter_sweep_model::{
+    CarBatch, LaneOutcome, LaneStatus, PerLane, Recorder, Road, RoadProfile, Sample,
+};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -160,11 +164,21 @@ impl RunSummary {
 /// Output of one batch.
 struct BatchOutput {
     rows: Vec<ResultRow>,
+    /// The rows as Arrow columns, built by the worker (in parallel).
+    table: Result<RecordBatch, arrow_schema::ArrowError>,
     series: Vec<(u64, Vec<Sample>)>,
 }
 
+/// A chunk's observers: its metrics and, for recorded runs, one recorder per lane.
+type Observers = (MetricChunk, Option<PerLane<Recorder>>);
+
 /// Simulates one batch: one road realisation shared by all its cars.
-fn run_batch(plan: &Plan, batch: &Batch, profile: &RoadProfile) -> BatchOutput {
+fn run_batch(
+    plan: &Plan,
+    schema: &ResultsSchema,
+    batch: &Batch,
+    profile: &RoadProfile,
+) -> BatchOutput {
     let group = &plan.groups[batch.group];
     let case = plan.case(group);
     let sim = &plan.spec.simulation;
@@ -182,21 +196,24 @@ fn run_batch(plan: &Plan, batch: &Batch, profile: &RoadProfile) -> BatchOutput {
     let cars: Vec<_> = (batch.start..batch.start + batch.len)
         .map(|i| plan.car(group, i))
         .collect();
-    let chunks = CarBatch::from_cars(&cars).simulate_chunks(
-        group.model,
-        profile,
-        sim.control,
-        |_, lanes| {
-            let recorders = group.record.then(|| {
-                PerLane(
-                    (0..lanes)
-                        .map(|_| Recorder::with_steps(sim.n_steps))
-                        .collect(),
-                )
-            });
-            (MetricChunk::new(&config), recorders)
-        },
-    );
+    let car_batch = CarBatch::from_cars(&cars);
+    // Without recorders the observer is the metrics alone: a simpler time loop.
+    let chunks: Vec<(Vec<LaneOutcome>, Observers)> = if group.record {
+        car_batch.simulate_chunks(group.model, profile, sim.control, |_, lanes| {
+            let recorders = (0..lanes)
+                .map(|_| Recorder::with_steps(sim.n_steps))
+                .collect();
+            (MetricChunk::new(&config), Some(PerLane(recorders)))
+        })
+    } else {
+        car_batch
+            .simulate_chunks(group.model, profile, sim.control, |_, _| {
+                MetricChunk::new(&config)
+            })
+            .into_iter()
+            .map(|(o, m)| (o, (m, None)))
+            .collect()
+    };
     let mut rows = Vec::with_capacity(cars.len());
     let mut series = Vec::new();
     let mut index = 0;
@@ -225,7 +242,11 @@ fn run_batch(plan: &Plan, batch: &Batch, profile: &RoadProfile) -> BatchOutput {
             index += 1;
         }
     }
-    BatchOutput { rows, series }
+    BatchOutput {
+        table: schema.record_batch(&rows),
+        rows,
+        series,
+    }
 }
 
 /// Test hook: `QUARTER_SWEEP_TEST_PAUSE_AT=POINT[:N]` makes the process stop for good at
@@ -338,13 +359,18 @@ impl Output<'_> {
             self.schema.arrow_schema(),
             &metadata,
         )?;
-        for out in outputs {
-            let batch = self
-                .schema
-                .record_batch(&out.rows)
-                .map_err(Self::arrow_err(&self.results_path))?;
-            w.write(&batch)?;
-        }
+        // One write of the whole wave: far cheaper than one per batch.
+        let tables = outputs
+            .iter()
+            .map(|o| {
+                o.table
+                    .as_ref()
+                    .map_err(|e| arrow_schema::ArrowError::ComputeError(e.to_string()))
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .and_then(|t| concat_batches(&self.schema.arrow_schema(), t))
+            .map_err(Self::arrow_err(&self.results_path))?;
+        w.write(&tables)?;
         if let Some(json) = summary {
             w.append_metadata("quarter_sweep.summary", json);
         }
@@ -421,8 +447,17 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     } else {
         opts.threads
     };
+    // With one worker per allowed core, pin worker i to core i: otherwise the scheduler
+    // may start both workers on one core and move one only after milliseconds.
+    let cores = core_affinity::get_core_ids().unwrap_or_default();
+    let pin = threads > 1 && cores.len() == threads;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
+        .start_handler(move |i| {
+            if pin {
+                core_affinity::set_for_current(cores[i]);
+            }
+        })
         .build()
         .map_err(|e| RunError::Pool {
             threads,
@@ -590,7 +625,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
                         .iter()
                         .position(|&c| c == case)
                         .expect("case of the wave");
-                    let out = run_batch(plan, b, &profiles[slot]);
+                    let out = run_batch(plan, &output.schema, b, &profiles[slot]);
                     bar.inc(b.len);
                     Some(out)
                 })
@@ -615,6 +650,9 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             checkpoint.remove()?;
             let mut s = summary_of(c, resumed_runs, false);
             s.timeseries_path = has_series.then_some(ts_path);
+            // Freeing thousands of rows and Arrow buffers takes about a millisecond:
+            // let a worker do it rather than delay the caller.
+            pool.spawn(move || drop(finished));
             return Ok(s);
         }
         if !runs.is_empty() {
