@@ -4,7 +4,7 @@
 # ///
 """The performance workload in numpy, batched over cars, beside `sweep run`.
 
-    python scripts/bench_numpy.py --sweep target/release/sweep [--threads 2] [--repeat 5] [--models ...]
+    python scripts/bench_numpy.py --sweep target/release/sweep [--threads 2] [--repeat 11] [--models ...]
 
 For each model it runs `sweep run sweeps/bench/<model>.yaml` (4096 cars, 10,000 steps of
 1 ms on a sine road) `--repeat` times and reports the median whole-process rate (and the
@@ -129,7 +129,7 @@ def main() -> int:
     ap.add_argument("--threads", default="0", help="threads for sweep (0 = all cores)")
     ap.add_argument("--models", nargs="*", default=MODELS)
     ap.add_argument("--numpy-cars", type=int, default=4096, help="cars for the numpy run (a prefix of the grid)")
-    ap.add_argument("--repeat", type=int, default=5, help="sweep runs per model; the median is reported")
+    ap.add_argument("--repeat", type=int, default=11, help="sweep runs per model; the median is reported")
     args = ap.parse_args()
     print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
     for model in args.models:

@@ -10,6 +10,7 @@ use quarter_sweep_analysis::{
     StepCharacteristics,
 };
 use quarter_sweep_model::{LaneStatus, ModelKind};
+use std::sync::Arc;
 
 fn rows() -> Vec<ResultRow> {
     let metrics = Metrics {
@@ -150,4 +151,48 @@ fn atomic_writer_publishes_only_on_finish() {
     let w = AtomicParquetWriter::create(&other, schema.arrow_schema(), &[]).unwrap();
     drop(w);
     assert!(!other.exists() && !temp_path_for(&other).exists());
+}
+
+/// The string columns are built against fixed categories shared by every batch, but a
+/// file's dictionary holds only the values it uses; a value outside the categories is an
+/// error, not a panic or a silently wrong label.
+#[test]
+fn string_columns_share_categories_and_files_hold_only_used_values() {
+    let schema = ResultsSchema {
+        param_columns: vec!["p0_pa".into(), "zeta_sky".into()],
+    };
+    let a = schema.record_batch(&rows()).unwrap();
+    let b = schema.record_batch(&rows()[1..]).unwrap();
+    let model = |batch: &arrow_array::RecordBatch| {
+        batch
+            .column_by_name("model")
+            .unwrap()
+            .as_dictionary::<arrow_array::types::Int32Type>()
+            .values()
+            .clone()
+    };
+    // One values array for every batch: concatenation needs no dictionary merge.
+    assert!(Arc::ptr_eq(&model(&a), &model(&b)));
+
+    let mut buf = Vec::new();
+    let mut w = ArrowWriter::try_new(&mut buf, schema.arrow_schema(), None).unwrap();
+    w.write(&b).unwrap();
+    w.close().unwrap();
+    let back: Vec<_> = ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::from(buf))
+        .unwrap()
+        .build()
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    let values = model(&back[0]);
+    assert_eq!(values.len(), 1, "only linear_passive is used");
+    assert_eq!(
+        arrow_cast_strings(back[0].column_by_name("status").unwrap()),
+        vec![Some("stroke_exceeded".to_string())]
+    );
+
+    let mut bad = rows();
+    bad[0].road = "cobbles";
+    let err = schema.record_batch(&bad).unwrap_err().to_string();
+    assert!(err.contains("cobbles") && err.contains("iso8608"), "{err}");
 }
