@@ -317,10 +317,13 @@ impl Output<'_> {
             counts[status_index(row.status)] += 1;
         }
         let mut metadata = self.metadata.clone();
-        metadata.push((
-            PART_STATUS_KEY.to_string(),
-            format!("{} {} {}", counts[0], counts[1], counts[2]),
-        ));
+        if summary.is_none() {
+            // A sealed part's counts, for the summary of a resumed run.
+            metadata.push((
+                PART_STATUS_KEY.to_string(),
+                format!("{} {} {}", counts[0], counts[1], counts[2]),
+            ));
+        }
         let ck = self.checkpoint;
         let part = Part {
             runs: runs.clone(),
