@@ -353,3 +353,43 @@ fn the_output_directory_never_holds_an_unreadable_parquet_file() {
     assert!(out.join("results.parquet").exists());
     assert!(checks > 0);
 }
+
+/// A second process on the same output directory (and shard) is refused while the first
+/// runs, with or without --resume, and the first one's saved runs are untouched; once the
+/// first is gone (kill -9 releases its lock), --resume finishes the sweep.
+#[test]
+fn a_second_process_on_the_same_directory_is_refused() {
+    let s = Scratch::new();
+    let spec = s.spec("resume.yaml", RESUME);
+    let want = reference(&s, &spec);
+    let out = s.path().join("shared");
+    let mut first = spawn(&spec, &out, EVERY, Some("part-written:3"));
+    let mut line = String::new();
+    BufReader::new(first.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    assert!(line.contains("paused"), "{line}");
+    for extra in [&[][..], &["--resume"][..]] {
+        let mut args = vec![
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        let o = sweep(&args);
+        assert!(!o.status.success(), "{extra:?}");
+        let msg = String::from_utf8_lossy(&o.stderr);
+        assert!(msg.contains("in use by another sweep"), "{extra:?}: {msg}");
+    }
+    assert_eq!(
+        sealed_parts(&out),
+        2,
+        "the first process's parts are untouched"
+    );
+    first.kill().unwrap();
+    first.wait().unwrap();
+    run_ok(&spec, &out, &["--resume"]);
+    assert_equals_reference(&out, &want, "after the first process died");
+}

@@ -49,6 +49,24 @@ pub(crate) struct Checkpoint {
     pub dir: PathBuf,
     /// The manifest and spec copy are on disk.
     identity_sealed: Cell<bool>,
+    /// The directory, locked (flock) while this process uses it: a second process on the
+    /// same output directory and shard is refused instead of mixing its files with ours.
+    /// The kernel releases the lock when the process ends, however it ends.
+    _lock: std::fs::File,
+}
+
+/// Locks the checkpoint directory `dir` for this process.
+fn lock(dir: &Path) -> Result<std::fs::File, RunError> {
+    let f = std::fs::File::open(dir).map_err(io_err("opening", dir))?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => Err(RunError::Busy {
+            checkpoint: dir.to_path_buf(),
+        }),
+        // A file system without locks (some network or FUSE mounts) must not stop the
+        // sweep: it then runs unprotected against a concurrent second process.
+        Err(std::fs::TryLockError::Error(_)) => Ok(f),
+    }
 }
 
 fn io_err<'a>(op: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> RunError + 'a {
@@ -124,6 +142,14 @@ impl Checkpoint {
         Ok(parent.join(format!(".{}.sweep-partial{suffix}", name.to_string_lossy())))
     }
 
+    /// Fails with [`RunError::Busy`] if another process holds the checkpoint at `dir`.
+    pub fn ensure_free(dir: &Path) -> Result<(), RunError> {
+        if dir.exists() {
+            drop(lock(dir)?);
+        }
+        Ok(())
+    }
+
     /// Runs sealed in the checkpoint at `dir`, from the part names alone (0 if none).
     pub fn saved_runs(dir: &Path) -> u64 {
         std::fs::read_dir(dir)
@@ -143,13 +169,21 @@ impl Checkpoint {
     /// identity is written by [`Self::seal_identity`] before the first part: a sweep of
     /// one wave never needs it.
     pub fn create(dir: PathBuf) -> Result<Self, RunError> {
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir).map_err(io_err("removing", &dir))?;
-        }
         std::fs::create_dir_all(&dir).map_err(io_err("creating", &dir))?;
+        let lock = lock(&dir)?;
+        // Emptied, not removed: the lock is on this directory.
+        for entry in std::fs::read_dir(&dir).map_err(io_err("listing", &dir))? {
+            let path = entry.map_err(io_err("listing", &dir))?.path();
+            if path.is_dir() {
+                std::fs::remove_dir_all(&path).map_err(io_err("removing", &path))?;
+            } else {
+                std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
+            }
+        }
         Ok(Self {
             dir,
             identity_sealed: Cell::new(false),
+            _lock: lock,
         })
     }
 
@@ -175,6 +209,7 @@ impl Checkpoint {
     /// Opens an existing checkpoint, checks it belongs to `id`, removes temporary files
     /// and parts past the first gap, and returns the sealed parts in run order.
     pub fn open(dir: PathBuf, id: &Identity) -> Result<(Self, Vec<Part>), RunError> {
+        let lock = lock(&dir)?;
         let bad = |message: String| RunError::BadCheckpoint {
             path: dir.clone(),
             message,
@@ -261,6 +296,7 @@ impl Checkpoint {
             Self {
                 dir,
                 identity_sealed: Cell::new(true),
+                _lock: lock,
             },
             parts,
         ))

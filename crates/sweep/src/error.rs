@@ -155,6 +155,12 @@ pub enum RunError {
         /// Runs in this process's part of the plan.
         total: u64,
     },
+    /// Another process is running the same output directory (and shard).
+    #[error("{checkpoint} is in use by another sweep running into the same output directory (and shard): wait for it to finish or stop it, then --resume")]
+    Busy {
+        /// The checkpoint directory.
+        checkpoint: PathBuf,
+    },
     /// Stopped by a signal (Ctrl-C); the saved runs are kept.
     #[error("interrupted: {done} of {total} runs are saved in {checkpoint}")]
     Interrupted {

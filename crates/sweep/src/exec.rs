@@ -511,6 +511,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             if ckpt_path.exists() {
                 match Checkpoint::open(ckpt_path.clone(), &id) {
                     Ok((stale, _)) => stale.remove()?,
+                    Err(e @ RunError::Busy { .. }) => return Err(e),
                     Err(_) if Checkpoint::saved_runs(&ckpt_path) == 0 => {
                         Checkpoint::create(ckpt_path)?.remove()?
                     }
@@ -530,6 +531,8 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             },
         });
     }
+    // Another live process on this directory and shard is reported as such.
+    Checkpoint::ensure_free(&ckpt_path)?;
     let saved = Checkpoint::saved_runs(&ckpt_path);
     let (checkpoint, sealed) = if saved > 0 && opts.resume {
         Checkpoint::open(ckpt_path, &id)?
