@@ -2,7 +2,7 @@
 //! uninterrupted run's output; Ctrl-C stops cleanly; a changed spec is refused; the output
 //! directory never holds a Parquet file that does not open.
 
-use crate::util::{concat, parquet_files, read_parquet, run_ok, sweep, Scratch};
+use crate::util::{concat, parquet_files, read_parquet, run_ok, run_sweep, Scratch};
 use arrow_array::RecordBatch;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::io::{BufRead, BufReader};
@@ -146,13 +146,7 @@ fn kill_9_at_chosen_moments_then_resume_equals_an_uninterrupted_run() {
         }
         // Without --resume, saved work is not thrown away.
         if saved > 0 && name != "published" {
-            let o = sweep([
-                "run",
-                spec.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--quiet",
-            ]);
+            let o = run_sweep(&spec, &out, &["--quiet"]);
             assert!(!o.status.success(), "{point}: rerun without --resume");
             let msg = String::from_utf8_lossy(&o.stderr);
             assert!(
@@ -160,15 +154,7 @@ fn kill_9_at_chosen_moments_then_resume_equals_an_uninterrupted_run() {
                 "{msg}"
             );
         }
-        let o = sweep([
-            "run",
-            spec.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--resume",
-            "--checkpoint-every",
-            "8",
-        ]);
+        let o = run_sweep(&spec, &out, &["--resume", "--checkpoint-every", "8"]);
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(
             o.status.success(),
@@ -269,13 +255,7 @@ fn resume_with_a_different_spec_is_refused() {
     child.kill().unwrap();
     child.wait().unwrap();
     let other = s.spec("other.yaml", RESUME.replace("seed: 7", "seed: 8"));
-    let o = sweep([
-        "run",
-        other.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--resume",
-    ]);
+    let o = run_sweep(&other, &out, &["--resume"]);
     assert!(!o.status.success());
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -288,13 +268,7 @@ fn resume_with_a_different_spec_is_refused() {
     // Finished results of one spec are not "resumed" by another either.
     let done = s.path().join("done");
     run_ok(&spec, &done, &[]);
-    let o = sweep([
-        "run",
-        other.to_str().unwrap(),
-        "--out",
-        done.to_str().unwrap(),
-        "--resume",
-    ]);
+    let o = run_sweep(&other, &done, &["--resume"]);
     assert!(!o.status.success());
     let msg = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -370,15 +344,7 @@ fn a_second_process_on_the_same_directory_is_refused() {
         .unwrap();
     assert!(line.contains("paused"), "{line}");
     for extra in [&[][..], &["--resume"][..]] {
-        let mut args = vec![
-            "run",
-            spec.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ];
-        args.extend_from_slice(extra);
-        let o = sweep(&args);
+        let o = run_sweep(&spec, &out, extra);
         assert!(!o.status.success(), "{extra:?}");
         let msg = String::from_utf8_lossy(&o.stderr);
         assert!(msg.contains("in use by another sweep"), "{extra:?}: {msg}");

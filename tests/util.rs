@@ -42,20 +42,28 @@ where
         .expect("run sweep")
 }
 
-/// Runs `sweep run SPEC --out OUT --quiet` plus extra arguments and asserts success.
-pub fn run_ok(spec: &Path, out: &Path, extra: &[&str]) {
+/// Runs `sweep run SPEC --out OUT` plus extra arguments.
+pub fn run_sweep(spec: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "run".to_string(),
         spec.display().to_string(),
         "--out".into(),
         out.display().to_string(),
-        "--quiet".into(),
     ];
     args.extend(extra.iter().map(|s| s.to_string()));
-    let o = sweep(&args);
+    sweep(&args)
+}
+
+/// Runs `sweep run SPEC --out OUT --quiet` plus extra arguments and asserts success.
+pub fn run_ok(spec: &Path, out: &Path, extra: &[&str]) {
+    let mut args = vec!["--quiet"];
+    args.extend_from_slice(extra);
+    let o = run_sweep(spec, out, &args);
     assert!(
         o.status.success(),
-        "sweep {args:?} failed: {}",
+        "sweep run {} --out {} {args:?} failed: {}",
+        spec.display(),
+        out.display(),
         String::from_utf8_lossy(&o.stderr)
     );
 }
