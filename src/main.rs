@@ -7,7 +7,7 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use quarter_sweep::{
-    check_report, resolve_threads, Plan, RunError, RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE,
+    check_report, Plan, RunError, RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE,
     DEFAULT_CHECKPOINT_RUNS,
 };
 use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
@@ -126,6 +126,16 @@ enum Command {
     },
 }
 
+fn cores(threads: usize) -> usize {
+    if threads == 0 {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    } else {
+        threads
+    }
+}
+
 fn main() {
     let cli = Cli::parse();
     if let Err(err) = run(cli) {
@@ -229,7 +239,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Check { spec, threads } => {
             let spec = Spec::load(&spec)?;
             let plan = Plan::new(spec);
-            write!(stdout, "{}", check_report(&plan, resolve_threads(threads)))?;
+            write!(stdout, "{}", check_report(&plan, cores(threads)))?;
         }
         Command::Run {
             spec,

@@ -56,7 +56,7 @@ pub(crate) struct Checkpoint {
 }
 
 /// Locks the checkpoint directory `dir` for this process.
-fn try_lock_dir(dir: &Path) -> Result<std::fs::File, RunError> {
+fn lock(dir: &Path) -> Result<std::fs::File, RunError> {
     let f = std::fs::File::open(dir).map_err(io_err("opening", dir))?;
     match f.try_lock() {
         Ok(()) => Ok(f),
@@ -125,17 +125,34 @@ fn first_difference(stored: &str, given: &str) -> String {
     unreachable!()
 }
 
-/// A checkpoint directory locked by this process, not yet emptied or opened.
-#[derive(Debug)]
-pub(crate) struct Locked {
-    dir: PathBuf,
-    lock: std::fs::File,
-}
+impl Checkpoint {
+    /// The checkpoint directory for `out_dir` (which must exist): a hidden sibling.
+    pub fn path_for(out_dir: &Path, suffix: &str) -> Result<PathBuf, RunError> {
+        let abs = out_dir
+            .canonicalize()
+            .map_err(io_err("resolving", out_dir))?;
+        let (Some(parent), Some(name)) = (abs.parent(), abs.file_name()) else {
+            return Err(RunError::OutDir {
+                path: out_dir.to_path_buf(),
+                source: std::io::Error::other(
+                    "the output directory needs a parent directory for its checkpoint",
+                ),
+            });
+        };
+        Ok(parent.join(format!(".{}.sweep-partial{suffix}", name.to_string_lossy())))
+    }
 
-impl Locked {
-    /// Runs sealed in the directory, from the part names alone (0 if none).
-    pub fn saved_runs(&self) -> u64 {
-        std::fs::read_dir(&self.dir)
+    /// Fails with [`RunError::Busy`] if another process holds the checkpoint at `dir`.
+    pub fn ensure_free(dir: &Path) -> Result<(), RunError> {
+        if dir.exists() {
+            drop(lock(dir)?);
+        }
+        Ok(())
+    }
+
+    /// Runs sealed in the checkpoint at `dir`, from the part names alone (0 if none).
+    pub fn saved_runs(dir: &Path) -> u64 {
+        std::fs::read_dir(dir)
             .into_iter()
             .flatten()
             .filter_map(|e| e.ok())
@@ -148,11 +165,13 @@ impl Locked {
             .sum()
     }
 
-    /// Empties the directory (not removed: the lock is on it) for a fresh sweep. Its
-    /// identity is written by [`Checkpoint::seal_identity`] before the first part: a
-    /// sweep of one wave never needs it.
-    pub fn fresh(self) -> Result<Checkpoint, RunError> {
-        let Self { dir, lock } = self;
+    /// A fresh, empty checkpoint directory at `dir` (any old one is removed). Its
+    /// identity is written by [`Self::seal_identity`] before the first part: a sweep of
+    /// one wave never needs it.
+    pub fn create(dir: PathBuf) -> Result<Self, RunError> {
+        std::fs::create_dir_all(&dir).map_err(io_err("creating", &dir))?;
+        let lock = lock(&dir)?;
+        // Emptied, not removed: the lock is on this directory.
         for entry in std::fs::read_dir(&dir).map_err(io_err("listing", &dir))? {
             let path = entry.map_err(io_err("listing", &dir))?.path();
             if path.is_dir() {
@@ -161,17 +180,36 @@ impl Locked {
                 std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
             }
         }
-        Ok(Checkpoint {
+        Ok(Self {
             dir,
             identity_sealed: Cell::new(false),
             _lock: lock,
         })
     }
 
-    /// Checks the checkpoint belongs to `id`, removes temporary files and parts past the
-    /// first gap, and returns the sealed parts in run order.
-    pub fn resume(self, id: &Identity) -> Result<(Checkpoint, Vec<Part>), RunError> {
-        let Self { dir, lock } = self;
+    /// Writes the spec text and the manifest (once), fsynced, so that parts sealed after
+    /// it can be checked on resume.
+    pub fn seal_identity(&self, id: &Identity) -> Result<(), RunError> {
+        if self.identity_sealed.get() {
+            return Ok(());
+        }
+        write_atomic(&self.dir.join(SPEC_COPY), &id.spec_text)?;
+        write_atomic(
+            &self.dir.join(MANIFEST),
+            &format!(
+                "{HEADER}\nversion = {}\nruns = {}..{}\n",
+                id.version, id.runs.start, id.runs.end
+            ),
+        )?;
+        sync_dir(&self.dir);
+        self.identity_sealed.set(true);
+        Ok(())
+    }
+
+    /// Opens an existing checkpoint, checks it belongs to `id`, removes temporary files
+    /// and parts past the first gap, and returns the sealed parts in run order.
+    pub fn open(dir: PathBuf, id: &Identity) -> Result<(Self, Vec<Part>), RunError> {
+        let lock = lock(&dir)?;
         let bad = |message: String| RunError::BadCheckpoint {
             path: dir.clone(),
             message,
@@ -255,59 +293,13 @@ impl Locked {
             std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
         }
         Ok((
-            Checkpoint {
+            Self {
                 dir,
                 identity_sealed: Cell::new(true),
                 _lock: lock,
             },
             parts,
         ))
-    }
-}
-
-impl Checkpoint {
-    /// The checkpoint directory for `out_dir` (which must exist): a hidden sibling.
-    pub fn path_for(out_dir: &Path, suffix: &str) -> Result<PathBuf, RunError> {
-        let abs = out_dir
-            .canonicalize()
-            .map_err(io_err("resolving", out_dir))?;
-        let (Some(parent), Some(name)) = (abs.parent(), abs.file_name()) else {
-            return Err(RunError::OutDir {
-                path: out_dir.to_path_buf(),
-                source: std::io::Error::other(
-                    "the output directory needs a parent directory for its checkpoint",
-                ),
-            });
-        };
-        Ok(parent.join(format!(".{}.sweep-partial{suffix}", name.to_string_lossy())))
-    }
-
-    /// Creates (if need be) and locks the checkpoint directory `dir` for this process;
-    /// [`RunError::Busy`] if another process holds it. Then start afresh
-    /// ([`Locked::fresh`]) or resume ([`Locked::resume`]).
-    pub fn lock(dir: PathBuf) -> Result<Locked, RunError> {
-        std::fs::create_dir_all(&dir).map_err(io_err("creating", &dir))?;
-        let lock = try_lock_dir(&dir)?;
-        Ok(Locked { dir, lock })
-    }
-
-    /// Writes the spec text and the manifest (once), fsynced, so that parts sealed after
-    /// it can be checked on resume.
-    pub fn seal_identity(&self, id: &Identity) -> Result<(), RunError> {
-        if self.identity_sealed.get() {
-            return Ok(());
-        }
-        write_atomic(&self.dir.join(SPEC_COPY), &id.spec_text)?;
-        write_atomic(
-            &self.dir.join(MANIFEST),
-            &format!(
-                "{HEADER}\nversion = {}\nruns = {}..{}\n",
-                id.version, id.runs.start, id.runs.end
-            ),
-        )?;
-        sync_dir(&self.dir);
-        self.identity_sealed.set(true);
-        Ok(())
     }
 
     /// Where part `runs` of `kind` (`results` or `timeseries`) is sealed.

@@ -437,24 +437,19 @@ fn part_counts(parts: &[Part]) -> Result<[u64; 3], RunError> {
     Ok(counts)
 }
 
-/// Worker threads for a `--threads` value: 0 means all cores.
-pub fn resolve_threads(threads: usize) -> usize {
-    if threads == 0 {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    } else {
-        threads
-    }
-}
-
 /// Runs the plan (or its shard) and publishes `results.parquet` (and
 /// `timeseries.parquet`) in `opts.out_dir`; files there appear only when complete.
 /// Finished waves are sealed in a checkpoint beside the directory as the sweep goes
 /// ([`crate::checkpoint`]); `opts.resume` continues from it.
 pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
-    let threads = resolve_threads(opts.threads);
+    let threads = if opts.threads == 0 {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    } else {
+        opts.threads
+    };
     // With one worker per allowed core, pin worker i to core i: otherwise the scheduler
     // may start both workers on one core and move one only after milliseconds.
     let cores = core_affinity::get_core_ids().unwrap_or_default();
@@ -514,11 +509,13 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             // A leftover checkpoint of this same sweep is redundant; one of another
             // spec is somebody's saved work and stays.
             if ckpt_path.exists() {
-                let locked = Checkpoint::lock(ckpt_path)?;
-                if locked.saved_runs() == 0 {
-                    locked.fresh()?.remove()?;
-                } else if let Ok((stale, _)) = locked.resume(&id) {
-                    stale.remove()?;
+                match Checkpoint::open(ckpt_path.clone(), &id) {
+                    Ok((stale, _)) => stale.remove()?,
+                    Err(e @ RunError::Busy { .. }) => return Err(e),
+                    Err(_) if Checkpoint::saved_runs(&ckpt_path) == 0 => {
+                        Checkpoint::create(ckpt_path)?.remove()?
+                    }
+                    Err(_) => {}
                 }
             }
             let mut s = summary_of([0; 3], total, true);
@@ -534,11 +531,11 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             },
         });
     }
-    // Locked first: another live process on this directory and shard is reported as such.
-    let locked = Checkpoint::lock(ckpt_path.clone())?;
-    let saved = locked.saved_runs();
-    let (checkpoint, mut sealed) = if saved > 0 && opts.resume {
-        locked.resume(&id)?
+    // Another live process on this directory and shard is reported as such.
+    Checkpoint::ensure_free(&ckpt_path)?;
+    let saved = Checkpoint::saved_runs(&ckpt_path);
+    let (checkpoint, sealed) = if saved > 0 && opts.resume {
+        Checkpoint::open(ckpt_path, &id)?
     } else if saved > 0 {
         return Err(RunError::Unfinished {
             done: saved,
@@ -547,8 +544,9 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         });
     } else {
         // Nothing saved (or only a killed process's temporary files): start afresh.
-        (locked.fresh()?, Vec::new())
+        (Checkpoint::create(ckpt_path)?, Vec::new())
     };
+    let mut sealed = sealed;
     let mut done = sealed.last().map_or(run_range.start, |p| p.runs.end);
     let resumed_runs = done - run_range.start;
     let mut counts = part_counts(&sealed)?;
@@ -650,13 +648,14 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         let whole = !interrupted && wave_end == batches.len() && sealed.is_empty();
         if whole {
             // The sweep fitted in one wave: publish it directly.
+            let has_series = finished.iter().any(|o| !o.series.is_empty());
             let summary = |c: [u64; 3]| summary_of(c, resumed_runs, false);
-            let (part, c) = output.write_wave(runs, &finished, Some(&summary))?;
+            let (_, c) = output.write_wave(runs, &finished, Some(&summary))?;
             bar.finish_and_clear();
             test_pause("published");
             checkpoint.remove()?;
             let mut s = summary_of(c, resumed_runs, false);
-            s.timeseries_path = part.timeseries.is_some().then_some(ts_path);
+            s.timeseries_path = has_series.then_some(ts_path);
             // Freeing thousands of rows and Arrow buffers takes about a millisecond:
             // let a worker do it rather than delay the caller.
             pool.spawn(move || drop(finished));

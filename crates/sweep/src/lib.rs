@@ -40,8 +40,8 @@ mod spec;
 pub use check::{check_report, estimate_car_steps_per_s, RECORD_WARN_BYTES};
 pub use error::{Loc, RunError, SpecError};
 pub use exec::{
-    resolve_threads, run, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE,
-    DEFAULT_CHECKPOINT_RUNS, TOOL_VERSION, WAVE_CAR_STEPS,
+    run, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS, TOOL_VERSION,
+    WAVE_CAR_STEPS,
 };
 pub use param::Param;
 pub use plan::{Batch, Group, Plan};
