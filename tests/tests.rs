@@ -5,5 +5,6 @@ mod util;
 mod bad_input;
 mod determinism;
 mod end_to_end;
+mod golden;
 mod plots;
 mod resume;

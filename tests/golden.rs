@@ -1,0 +1,223 @@
+//! Every spec in `sweeps/` against digests of the output it gave before the model
+//! architecture was rebuilt (commit 101aaa4, the 2026-12-14 landing): the refactor must
+//! not change a bit.
+//!
+//! `tests/golden/digests.txt` holds one line per (spec, file, road kind, column): an
+//! FNV-1a digest of every value's bits (nulls included) in row order, over the rows of
+//! that road kind. Keying by road kind lets a later change that rightly alters only some
+//! roads (say, the step and bump metric windows) keep the others checked bit for bit:
+//! such a change updates exactly its lines, with the reason in its commit. Columns added
+//! later are not in the file and are not checked here.
+//!
+//! `QUARTER_SWEEP_BLESS=1 cargo test --test integration golden` rewrites the file from
+//! the current binary.
+
+use crate::util::{concat, read_parquet, run_ok, Scratch};
+use arrow_array::cast::AsArray;
+use arrow_array::types::{Float64Type, Int32Type, UInt32Type, UInt64Type};
+use arrow_array::{Array, RecordBatch};
+use arrow_schema::DataType;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+/// FNV-1a over 64-bit words.
+#[derive(Clone, Copy)]
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    fn word(&mut self, w: u64) {
+        for b in w.to_le_bytes() {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+    fn bytes(&mut self, s: &[u8]) {
+        self.word(s.len() as u64);
+        for &b in s {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+}
+
+/// A value's bits as a hash input; a null is a marker no value can produce.
+fn hash_value(h: &mut Fnv, col: &dyn Array, row: usize) {
+    if col.is_null(row) {
+        h.word(0x6e75_6c6c_6e75_6c6c);
+        h.word(0x6e75_6c6c_6e75_6c6c);
+        return;
+    }
+    h.word(1);
+    match col.data_type() {
+        DataType::Float64 => h.word(col.as_primitive::<Float64Type>().value(row).to_bits()),
+        DataType::UInt64 => h.word(col.as_primitive::<UInt64Type>().value(row)),
+        DataType::UInt32 => h.word(u64::from(col.as_primitive::<UInt32Type>().value(row))),
+        DataType::Boolean => h.word(u64::from(col.as_boolean().value(row))),
+        DataType::Utf8 => h.bytes(col.as_string::<i32>().value(row).as_bytes()),
+        DataType::Dictionary(..) => {
+            let d = col.as_dictionary::<Int32Type>();
+            let values = d.values().as_string::<i32>();
+            h.bytes(values.value(d.keys().value(row) as usize).as_bytes());
+        }
+        other => panic!("golden digest: unsupported column type {other}"),
+    }
+}
+
+/// The road kind of each row of a results table.
+fn road_of_rows(t: &RecordBatch) -> Vec<String> {
+    let road = t.column_by_name("road").expect("road column");
+    let d = road.as_dictionary::<Int32Type>();
+    let values = d.values().as_string::<i32>();
+    (0..t.num_rows())
+        .map(|r| values.value(d.keys().value(r) as usize).to_string())
+        .collect()
+}
+
+/// `(file, road, column) -> digest` for one table; `road_of(row)` partitions the rows.
+fn digests(
+    file: &str,
+    t: &RecordBatch,
+    road_of: impl Fn(usize) -> String,
+    out: &mut BTreeMap<(String, String, String), String>,
+) {
+    let schema = t.schema();
+    let roads: Vec<String> = (0..t.num_rows()).map(&road_of).collect();
+    for (field, col) in schema.fields().iter().zip(t.columns()) {
+        let mut per_road: BTreeMap<String, (Fnv, u64)> = BTreeMap::new();
+        for (row, road) in roads.iter().enumerate() {
+            let e = per_road.entry(road.clone()).or_insert((Fnv::new(), 0));
+            hash_value(&mut e.0, col.as_ref(), row);
+            e.1 += 1;
+        }
+        for (road, (h, n)) in per_road {
+            out.insert(
+                (file.to_string(), road, field.name().clone()),
+                format!("{:016x} {n} {}", h.0, field.data_type()),
+            );
+        }
+    }
+}
+
+/// The specs under `sweeps/`, relative to the repository root, sorted.
+fn specs(root: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut dirs = vec![root.join("sweeps")];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "yaml") {
+                out.push(p.strip_prefix(root).unwrap().to_path_buf());
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The output files of a run directory: the results table and, if any, the time series,
+/// wherever the layout of the day puts them.
+fn outputs(dir: &Path) -> (PathBuf, Option<PathBuf>) {
+    let results = dir.join("results.parquet");
+    let series = [
+        dir.join("_timeseries").join("results.parquet"),
+        dir.join("timeseries.parquet"),
+    ]
+    .into_iter()
+    .find(|p| p.exists());
+    (results, series)
+}
+
+#[test]
+fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let golden_path = root.join("tests/golden/digests.txt");
+    let scratch = Scratch::new();
+    let mut got: BTreeMap<(String, String, String), String> = BTreeMap::new();
+    let mut per_spec: Vec<(String, BTreeMap<(String, String, String), String>)> = Vec::new();
+    for spec in specs(root) {
+        let name = spec.display().to_string();
+        let dir = scratch.path().join(name.replace('/', "_"));
+        run_ok(&root.join(&spec), &dir, &[]);
+        let (results, series) = outputs(&dir);
+        let t = concat(&read_parquet(&results).0);
+        let roads = road_of_rows(&t);
+        let mut d = BTreeMap::new();
+        digests("results", &t, |r| roads[r].clone(), &mut d);
+        if let Some(series) = series {
+            let ids = t.column_by_name("run_id").unwrap();
+            let ids = ids.as_primitive::<UInt64Type>();
+            let road_of_run: HashMap<u64, String> = (0..t.num_rows())
+                .map(|r| (ids.value(r), roads[r].clone()))
+                .collect();
+            let ts = concat(&read_parquet(&series).0);
+            let ts_ids = ts.column_by_name("run_id").unwrap();
+            let ts_ids = ts_ids.as_primitive::<UInt64Type>();
+            digests(
+                "timeseries",
+                &ts,
+                |r| road_of_run[&ts_ids.value(r)].clone(),
+                &mut d,
+            );
+        }
+        for (k, v) in &d {
+            got.insert(
+                (name.clone(), k.0.clone(), format!("{} {}", k.1, k.2)),
+                v.clone(),
+            );
+        }
+        per_spec.push((name, d));
+    }
+    let render = |m: &BTreeMap<(String, String, String), String>| {
+        let mut s = String::from(
+            "# spec file road column: digest rows type (tests/golden.rs; do not edit by hand)\n",
+        );
+        for ((spec, file, road_col), v) in m {
+            s.push_str(&format!("{spec} {file} {road_col}: {v}\n"));
+        }
+        s
+    };
+    if std::env::var_os("QUARTER_SWEEP_BLESS").is_some() {
+        std::fs::create_dir_all(golden_path.parent().unwrap()).unwrap();
+        std::fs::write(&golden_path, render(&got)).unwrap();
+        return;
+    }
+    let text = std::fs::read_to_string(&golden_path).expect("tests/golden/digests.txt");
+    let mut checked = 0;
+    let mut wrong = Vec::new();
+    for line in text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
+        let (key, want) = line.split_once(": ").expect("golden line");
+        let mut parts = key.splitn(3, ' ');
+        let (spec, file, road_col) = (
+            parts.next().unwrap(),
+            parts.next().unwrap(),
+            parts.next().unwrap(),
+        );
+        match got.get(&(spec.to_string(), file.to_string(), road_col.to_string())) {
+            Some(v) if v == want => checked += 1,
+            Some(v) => wrong.push(format!("{key}: want {want}, got {v}")),
+            None => wrong.push(format!("{key}: missing from the output")),
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{} of {} golden digests differ:\n{}",
+        wrong.len(),
+        checked + wrong.len(),
+        wrong.join("\n")
+    );
+    // Every spec in sweeps/ is covered.
+    for (name, d) in &per_spec {
+        assert!(
+            text.lines().any(|l| l.starts_with(&format!("{name} "))),
+            "{name} has no golden digests (bless them: QUARTER_SWEEP_BLESS=1)"
+        );
+        assert!(!d.is_empty());
+    }
+    assert!(checked > 100, "only {checked} digests checked");
+}
