@@ -21,7 +21,8 @@
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
-use quarter_sweep_model::{AirSpring, CarParams, Iso8608};
+use quarter_sweep_model::laws::Air;
+use quarter_sweep_model::{CarParams, Iso8608, Param, SpringLaw};
 
 /// Errors of the linear analysis.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -94,18 +95,18 @@ impl LinearQuarterCar {
     /// The `linear_passive` car.
     pub fn linear(car: &CarParams) -> Self {
         Self {
-            sprung_mass_kg: car.sprung_mass_kg,
-            unsprung_mass_kg: car.unsprung_mass_kg,
-            spring_stiffness_n_per_m: car.spring_stiffness_n_per_m,
-            tire_stiffness_n_per_m: car.tire_stiffness_n_per_m,
-            damping_n_s_per_m: car.damping_n_s_per_m,
+            sprung_mass_kg: car[Param::SprungMass],
+            unsprung_mass_kg: car[Param::UnsprungMass],
+            spring_stiffness_n_per_m: car[Param::SpringStiffness],
+            tire_stiffness_n_per_m: car[Param::TireStiffness],
+            damping_n_s_per_m: car[Param::Damping],
         }
     }
 
     /// The `air_passive` car linearised at `dh = 0` (`k_s = k_air(0)`).
     pub fn air_linearised(car: &CarParams) -> Self {
         Self {
-            spring_stiffness_n_per_m: AirSpring::new(car.air).stiffness_n_per_m(0.0),
+            spring_stiffness_n_per_m: Air::rest_stiffness_n_per_m(car),
             ..Self::linear(car)
         }
     }

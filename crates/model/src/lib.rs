@@ -1,24 +1,29 @@
-//! Physics of the quarter-car models of the seed paper: parameters, springs, dampers,
-//! roads, a structure-of-arrays batch and its fixed-step RK4 kernel.
+//! Physics of the quarter-car models: the parameter registry, the suspension laws, roads,
+//! and the one RK4 kernel that steps eight cars at a time.
 //!
-//! The crate knows nothing of metrics or files: a caller passes an [`Observer`] that sees
-//! every step point of every car. Units are SI and are written in every name.
+//! The crate knows nothing of metrics or files: a caller passes a [`ChunkObserver`] (or a
+//! per-lane [`Observer`]) that sees every step point of every car. Units are SI and are
+//! written in every name. The layers, each in its own file: [`simd`] (eight `f64` lanes on
+//! AVX-512, AVX2 or portable code) -> [`lanes`] (samples, observers, outcomes) -> [`laws`]
+//! (each spring and damper law, lane and scalar forms side by side) -> [`rk4`] (the time
+//! loop, generic over the laws and the spring's own states) -> [`batch`] (cars into
+//! chunks); [`scalar`] is the plain reference path.
 //!
-//! - Springs: `linear` (`F = k_s (x_s - x_u)`) and `air` ([`AirSpring`]: seed eqs. 4-8 with
-//!   a bag-plus-reservoir volume).
-//! - Dampers: `passive` (`F = c_s (v_s - v_u)`) and on/off `skyhook` (seed Section 3 with
-//!   its sign corrected), controlled [`ControlMode::PerStep`] or [`ControlMode::PerStage`].
+//! - Parameters: [`registry`] declares each once ([`Param`], [`CarParams`]).
+//! - Springs: `linear` and `air` (seed eqs. 4-8 with a bag-plus-reservoir volume).
+//! - Dampers: `passive` and the seed's semi-active `skyhook`, controlled
+//!   [`ControlMode::PerStep`] or [`ControlMode::PerStage`].
 //! - Roads ([`Road`]): `step`, `bump`, `sine` and ISO 8608 random roads, sampled once on
 //!   a `dt/2` grid into a shared [`RoadProfile`].
 //!
 //! # Example
 //!
 //! ```
-//! use quarter_sweep_model::{CarBatch, CarParams, ControlMode, ModelKind, Recorder, Road};
+//! use quarter_sweep_model::{simulate, CarParams, ControlMode, ModelKind, Recorder, Road};
 //!
 //! let road = Road::Step { amplitude_m: 0.05, t0_s: 0.0 }.profile(1e-3, 5000);
-//! let batch = CarBatch::from_cars(&[CarParams::default()]);
-//! let lanes = batch.simulate(ModelKind::AIR_SKYHOOK, &road, ControlMode::PerStep, |_| {
+//! let cars = [CarParams::default()];
+//! let lanes = simulate(ModelKind::AIR_SKYHOOK, &cars, &road, ControlMode::PerStep, |_| {
 //!     Recorder::with_steps(road.n_steps())
 //! });
 //! let (outcome, rec) = &lanes[0];
@@ -27,34 +32,38 @@
 //! let last = rec.samples.last().unwrap();
 //! assert!((last.x_s_m - 0.05).abs() < 1e-3);
 //! ```
-#![deny(missing_docs)]
 
-mod air;
-mod chunk;
+pub mod batch;
 mod fastmath;
-mod kernel;
-mod params;
+mod kinds;
+pub mod lanes;
+pub mod laws;
+pub mod registry;
+pub mod rk4;
 mod road;
-mod simd;
+pub mod scalar;
+pub mod simd;
 
-pub use air::{effective_area_m2, effective_area_slope_m, AirSpring};
-pub use chunk::{
-    simulate_chunk, simulate_chunk_on, simulate_chunks_together, ChunkObserver, ChunkSample, Lanes,
-    PerLane, WideSample, LANES,
-};
+pub use batch::{simulate, simulate_car, simulate_chunks, simulate_chunks_on, simulate_laws};
 pub use fastmath::{
     eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX, SERIES_X_MAX,
     SERIES_X_MIN,
 };
-pub use kernel::{
-    simulate_car, simulate_car_scalar, CarBatch, LaneOutcome, LaneStatus, Observer, Recorder,
-    Sample,
+pub use kinds::{ControlMode, DamperKind, ModelKind, SpringKind, GRAVITY_M_S2};
+pub use lanes::{
+    ChunkObserver, ChunkSample, LaneOutcome, LaneStatus, Lanes, Observer, PerLane, Recorder,
+    Sample, WideSample, LANES,
 };
-pub use params::{
-    AirSpringParams, CarParams, ControlMode, DamperKind, ModelKind, SkyhookParams, SpringKind,
-    GRAVITY_M_S2,
+pub use laws::{
+    c_sky_n_s_per_m, effective_area_m2, effective_area_slope_m, AirSpring, AirSpringParams,
+    DamperLaw, SpringLaw,
+};
+pub use registry::{
+    Applies, CarParams, Order, Param, ParamDef, Range, Relation, Section, RELATIONS,
 };
 pub use road::{
-    Cutoff, Iso8608, Road, RoadClass, RoadProfile, ISO8608_N0_CYCLES_PER_M, SEED_CUTOFF_HZ,
+    Cutoff, Iso8608, Road, RoadClass, RoadKind, RoadProfile, ISO8608_N0_CYCLES_PER_M,
+    SEED_CUTOFF_HZ,
 };
+pub use scalar::simulate_car_scalar;
 pub use simd::{dispatch, dispatch_on, Backend, Portable, Wide, WideOp};

@@ -161,6 +161,39 @@ impl Iso8608 {
     }
 }
 
+/// The kinds of road, as named in specs and in the `road` column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RoadKind {
+    /// A step.
+    Step,
+    /// One half-sine bump.
+    Bump,
+    /// A harmonic road.
+    Sine,
+    /// An ISO 8608 random road.
+    Iso8608,
+}
+
+impl RoadKind {
+    /// Every kind, in the order of the spec reference.
+    pub const ALL: [Self; 4] = [Self::Step, Self::Bump, Self::Sine, Self::Iso8608];
+
+    /// `step`, `bump`, `sine` or `iso8608`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Step => "step",
+            Self::Bump => "bump",
+            Self::Sine => "sine",
+            Self::Iso8608 => "iso8608",
+        }
+    }
+
+    /// The kind named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
 /// A road input.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Road {
@@ -194,6 +227,16 @@ pub enum Road {
 }
 
 impl Road {
+    /// Its kind.
+    pub fn kind(&self) -> RoadKind {
+        match self {
+            Road::Step { .. } => RoadKind::Step,
+            Road::Bump { .. } => RoadKind::Bump,
+            Road::Sine { .. } => RoadKind::Sine,
+            Road::Iso8608(_) => RoadKind::Iso8608,
+        }
+    }
+
     /// Road height at time `t_s`, m, for the deterministic roads; `None` for `iso8608`,
     /// which exists only as a sampled profile.
     pub fn height_m(&self, t_s: f64) -> Option<f64> {

@@ -29,8 +29,13 @@
 //! assert!(matches!(dispatch_on(Backend::Portable, AddOne([1.0; LANES])), Ok(v) if v == [3.0; LANES]));
 //! ```
 
-use crate::chunk::{Lanes, LANES};
 use pulp::Simd;
+
+/// Cars per chunk: one AVX-512 register of f64.
+pub const LANES: usize = 8;
+
+/// One value per lane.
+pub type Lanes = [f64; LANES];
 
 /// Lane-wise operations on eight `f64` lanes (see the module doc).
 pub trait Wide: Copy {

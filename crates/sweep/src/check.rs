@@ -1,10 +1,11 @@
 //! `sweep check`: what a spec will do, before it runs.
 
 use crate::plan::Plan;
-use quarter_sweep_analysis::{LinearQuarterCar, MetricChunk, MetricConfig};
+use quarter_sweep_analysis::{LinearQuarterCar, MetricConfig};
+use quarter_sweep_engine::{run_metrics, Job};
 use quarter_sweep_model::{
-    AirSpring, AirSpringParams, CarBatch, CarParams, ControlMode, ModelKind, Road, SpringKind,
-    GRAVITY_M_S2,
+    AirSpring, AirSpringParams, CarParams, ControlMode, ModelKind, Param, Road, RoadKind,
+    SpringKind, GRAVITY_M_S2,
 };
 use std::fmt::Write;
 use std::time::Instant;
@@ -17,14 +18,20 @@ pub fn estimate_car_steps_per_s(model: ModelKind, control: ControlMode) -> f64 {
         frequency_hz: 1.5,
     }
     .profile(1e-3, 4000);
-    let batch = CarBatch::from_cars(&vec![CarParams::default(); 64]);
+    let cars = vec![CarParams::default(); 64];
     let config = MetricConfig {
         dt_s: 1e-3,
         warmup_steps: 0,
         step: None,
     };
     let started = Instant::now();
-    let lanes = batch.simulate_chunks(model, &road, control, |_, _| MetricChunk::new(&config));
+    let lanes = run_metrics(&Job {
+        model,
+        cars: &cars,
+        road: &road,
+        control,
+        metrics: &config,
+    });
     let elapsed = started.elapsed().as_secs_f64().max(1e-9);
     std::hint::black_box(lanes);
     64.0 * 4000.0 / elapsed
@@ -54,7 +61,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         sim.control.name(),
         sim.seed
     );
-    let kinds = ["step", "bump", "sine", "iso8608"];
+    let kinds = RoadKind::ALL.map(|k| k.name());
     let _ = writeln!(s, "\nruns per model and road:");
     let _ = writeln!(
         s,
@@ -67,7 +74,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         for g in plan.groups.iter().filter(|g| g.model == model) {
             let k = kinds
                 .iter()
-                .position(|k| *k == plan.case(g).kind)
+                .position(|k| *k == plan.case(g).kind.name())
                 .unwrap_or(0);
             row[k] += g.runs;
         }
@@ -136,11 +143,11 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         let _ = writeln!(
             s,
             "  {:>9} {:>9} {:>8} {:>6} {:>7} {:>9} {:>9} {:>6} {:>10} {:>8} {:>17}",
-            "p0_pa",
-            "pa_pa",
-            "v0_m3",
+            Param::P0.key(),
+            Param::Pa.key(),
+            Param::V0.key(),
             "n",
-            "h0_m",
+            Param::H0.key(),
             "m_s kg",
             "F_air0 N",
             "/m_s g",
@@ -148,31 +155,22 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             "f_body",
             "stroke dh m"
         );
-        let get = |key: &str| {
-            spec.axes
-                .iter()
-                .find(|a| a.key == key)
-                .map(|a| a.values.clone())
-                .unwrap_or_default()
-        };
+        let get = |p: Param| spec.axes[p as usize].values.clone();
         let combos: Vec<(AirSpringParams, f64)> = {
             let mut v = Vec::new();
-            for &p0 in &get("p0_pa") {
-                for &pa in &get("pa_pa") {
-                    for &v0 in &get("v0_m3") {
-                        for &n in &get("polytropic_n") {
-                            for &h0 in &get("h0_m") {
-                                for &ms in &get("sprung_mass_kg") {
-                                    v.push((
-                                        AirSpringParams {
-                                            p0_pa: p0,
-                                            pa_pa: pa,
-                                            v0_m3: v0,
-                                            polytropic_n: n,
-                                            h0_m: h0,
-                                        },
-                                        ms,
-                                    ));
+            for &p0 in &get(Param::P0) {
+                for &pa in &get(Param::Pa) {
+                    for &v0 in &get(Param::V0) {
+                        for &n in &get(Param::PolytropicN) {
+                            for &h0 in &get(Param::H0) {
+                                for &ms in &get(Param::SprungMass) {
+                                    let car = CarParams::default()
+                                        .with(Param::P0, p0)
+                                        .with(Param::Pa, pa)
+                                        .with(Param::V0, v0)
+                                        .with(Param::PolytropicN, n)
+                                        .with(Param::H0, h0);
+                                    v.push((AirSpringParams::of(&car), ms));
                                 }
                             }
                         }
@@ -185,11 +183,13 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         for (air, ms) in combos.iter().take(shown) {
             let spring = AirSpring::new(*air);
             let load = ms * GRAVITY_M_S2;
-            let car = CarParams {
-                sprung_mass_kg: *ms,
-                air: *air,
-                ..CarParams::default()
-            };
+            let car = CarParams::default()
+                .with(Param::SprungMass, *ms)
+                .with(Param::P0, air.p0_pa)
+                .with(Param::Pa, air.pa_pa)
+                .with(Param::V0, air.v0_m3)
+                .with(Param::PolytropicN, air.polytropic_n)
+                .with(Param::H0, air.h0_m);
             let f_body = LinearQuarterCar::air_linearised(&car)
                 .modes()
                 .ok()

@@ -7,12 +7,11 @@ use arrow_array::RecordBatch;
 use arrow_select::concat::concat_batches;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quarter_sweep_analysis::{
-    footer_metadata, timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricChunk,
-    MetricConfig, ResultRow, ResultsSchema, StepTarget,
+    footer_metadata, timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricConfig,
+    ResultRow, ResultsSchema, StepTarget,
 };
-use quarter_sweep_model::{
-    CarBatch, LaneOutcome, LaneStatus, PerLane, Recorder, Road, RoadProfile, Sample,
-};
+use quarter_sweep_engine::{run_metrics, run_recorded, Job};
+use quarter_sweep_model::{LaneStatus, Road, RoadProfile, Sample};
 use rayon::prelude::*;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -169,9 +168,6 @@ struct BatchOutput {
     series: Vec<(u64, Vec<Sample>)>,
 }
 
-/// A chunk's observers: its metrics and, for recorded runs, one recorder per lane.
-type Observers = (MetricChunk, Option<PerLane<Recorder>>);
-
 /// Simulates one batch: one road realisation shared by all its cars.
 fn run_batch(
     plan: &Plan,
@@ -196,50 +192,39 @@ fn run_batch(
     let cars: Vec<_> = (batch.start..batch.start + batch.len)
         .map(|i| plan.car(group, i))
         .collect();
-    let car_batch = CarBatch::from_cars(&cars);
-    // Without recorders the observer is the metrics alone: a simpler time loop.
-    let chunks: Vec<(Vec<LaneOutcome>, Observers)> = if group.record {
-        car_batch.simulate_chunks(group.model, profile, sim.control, |_, lanes| {
-            let recorders = (0..lanes)
-                .map(|_| Recorder::with_steps(sim.n_steps))
-                .collect();
-            (MetricChunk::new(&config), Some(PerLane(recorders)))
-        })
-    } else {
-        car_batch
-            .simulate_chunks(group.model, profile, sim.control, |_, _| {
-                MetricChunk::new(&config)
-            })
-            .into_iter()
-            .map(|(o, m)| (o, (m, None)))
-            .collect()
+    let job = Job {
+        model: group.model,
+        cars: &cars,
+        road: profile,
+        control: sim.control,
+        metrics: &config,
     };
     let mut rows = Vec::with_capacity(cars.len());
     let mut series = Vec::new();
-    let mut index = 0;
-    for (outcomes, (metrics, recorders)) in chunks {
-        let mut recorders = recorders.map(|r| r.0.into_iter());
-        for (lane, outcome) in outcomes.iter().enumerate() {
-            let run_id = group.first_run_id + batch.start + index as u64;
-            rows.push(ResultRow {
-                run_id,
-                model: group.model,
-                road: case.kind,
-                road_class: case.class.map(|c| c.letter()),
-                speed_mps: case.speed_mps,
-                replicate: case.replicate,
-                params: plan.param_values(group, &cars[index]),
-                status: outcome.status,
-                metrics: if outcome.status.is_ok() {
-                    metrics.finish(lane)
-                } else {
-                    None
-                },
-            });
-            if let Some(rec) = recorders.as_mut().and_then(|r| r.next()) {
-                series.push((run_id, rec.samples));
-            }
-            index += 1;
+    let mut push = |index: usize, lane: quarter_sweep_engine::LaneResult| {
+        let run_id = group.first_run_id + batch.start + index as u64;
+        rows.push(ResultRow {
+            run_id,
+            model: group.model,
+            road: case.kind.name(),
+            road_class: case.class.map(|c| c.letter()),
+            speed_mps: case.speed_mps,
+            replicate: case.replicate,
+            params: plan.param_values(group, &cars[index]),
+            status: lane.outcome.status,
+            metrics: lane.metrics,
+        });
+        run_id
+    };
+    // Without recorders the observer is the metrics alone: a simpler time loop.
+    if group.record {
+        for (index, (lane, samples)) in run_recorded(&job).into_iter().enumerate() {
+            let run_id = push(index, lane);
+            series.push((run_id, samples));
+        }
+    } else {
+        for (index, lane) in run_metrics(&job).into_iter().enumerate() {
+            push(index, lane);
         }
     }
     BatchOutput {

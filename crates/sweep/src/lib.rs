@@ -43,9 +43,8 @@ pub use exec::{
     run, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS, TOOL_VERSION,
     WAVE_CAR_STEPS,
 };
-pub use param::Param;
+pub use param::Values;
 pub use plan::{Batch, Group, Plan};
 pub use spec::{
-    road_seed, Applies, Axis, RecordFilter, RoadCase, Simulation, Spec, MAX_RUNS,
-    RK4_STABILITY_LIMIT,
+    road_seed, Axis, RecordFilter, RoadCase, Simulation, Spec, MAX_RUNS, RK4_STABILITY_LIMIT,
 };

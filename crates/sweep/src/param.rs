@@ -6,7 +6,7 @@ use std::fmt;
 
 /// A numeric parameter: `0.7e6`, `[0.1, 0.2]` or `{start: a, stop: b, steps: n}`.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Param {
+pub enum Values {
     /// One value.
     Scalar(f64),
     /// Explicit values, in order.
@@ -22,13 +22,13 @@ pub enum Param {
     },
 }
 
-impl Param {
+impl Values {
     /// Number of values, without expanding.
     pub fn len(&self) -> u64 {
         match self {
-            Param::Scalar(_) => 1,
-            Param::List(v) => v.len() as u64,
-            Param::Grid { steps, .. } => *steps,
+            Values::Scalar(_) => 1,
+            Values::List(v) => v.len() as u64,
+            Values::Grid { steps, .. } => *steps,
         }
     }
 
@@ -41,9 +41,9 @@ impl Param {
     /// accumulating a float step, and ends exactly at `stop`.
     pub fn values(&self) -> Vec<f64> {
         match self {
-            Param::Scalar(v) => vec![*v],
-            Param::List(v) => v.clone(),
-            Param::Grid { start, stop, steps } => {
+            Values::Scalar(v) => vec![*v],
+            Values::List(v) => v.clone(),
+            Values::Grid { start, stop, steps } => {
                 let n = *steps;
                 (0..n)
                     .map(|i| {
@@ -59,7 +59,7 @@ impl Param {
     }
 }
 
-impl<'de> Deserialize<'de> for Param {
+impl<'de> Deserialize<'de> for Values {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         d.deserialize_any(ParamVisitor)
     }
@@ -68,33 +68,33 @@ impl<'de> Deserialize<'de> for Param {
 struct ParamVisitor;
 
 impl<'de> Visitor<'de> for ParamVisitor {
-    type Value = Param;
+    type Value = Values;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
         f.write_str("a number, a list of numbers, or a grid {start, stop, steps}")
     }
 
-    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Param, E> {
-        Ok(Param::Scalar(v))
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Values, E> {
+        Ok(Values::Scalar(v))
     }
 
-    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Param, E> {
-        Ok(Param::Scalar(v as f64))
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Values, E> {
+        Ok(Values::Scalar(v as f64))
     }
 
-    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Param, E> {
-        Ok(Param::Scalar(v as f64))
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Values, E> {
+        Ok(Values::Scalar(v as f64))
     }
 
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Param, A::Error> {
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Values, A::Error> {
         let mut values = Vec::new();
         while let Some(v) = seq.next_element::<f64>()? {
             values.push(v);
         }
-        Ok(Param::List(values))
+        Ok(Values::List(values))
     }
 
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Param, A::Error> {
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Values, A::Error> {
         let (mut start, mut stop, mut steps) = (None, None, None);
         while let Some(key) = map.next_key::<String>()? {
             match key.as_str() {
@@ -109,7 +109,7 @@ impl<'de> Visitor<'de> for ParamVisitor {
             }
         }
         match (start, stop, steps) {
-            (Some(start), Some(stop), Some(steps)) => Ok(Param::Grid { start, stop, steps }),
+            (Some(start), Some(stop), Some(steps)) => Ok(Values::Grid { start, stop, steps }),
             _ => Err(de::Error::custom(
                 "a grid needs all of start, stop and steps, e.g. {start: 0.4e6, stop: 0.9e6, steps: 11}",
             )),
@@ -123,7 +123,7 @@ mod tests {
 
     #[test]
     fn grid_is_inclusive_and_exact_at_both_ends() {
-        let g = Param::Grid {
+        let g = Values::Grid {
             start: 0.4e6,
             stop: 0.9e6,
             steps: 11,
@@ -137,7 +137,7 @@ mod tests {
 
     #[test]
     fn grid_does_not_accumulate_a_float_step() {
-        let g = Param::Grid {
+        let g = Values::Grid {
             start: 0.0,
             stop: 1.0,
             steps: 1001,
@@ -149,10 +149,10 @@ mod tests {
 
     #[test]
     fn lengths() {
-        assert_eq!(Param::Scalar(1.0).len(), 1);
-        assert!(Param::List(vec![]).is_empty());
+        assert_eq!(Values::Scalar(1.0).len(), 1);
+        assert!(Values::List(vec![]).is_empty());
         assert_eq!(
-            Param::Grid {
+            Values::Grid {
                 start: 1.0,
                 stop: 1.0,
                 steps: 1

@@ -6,10 +6,9 @@
 //!    its keys in the order of the spec reference with the last fastest, then (for
 //!    `iso8608`) class, speed, cut-off and replicate;
 //! 2. models in the order of the spec's `models` list;
-//! 3. the car-parameter axes that apply to the model, in the order `vehicle`
-//!    (sprung_mass_kg, unsprung_mass_kg, spring_stiffness_n_per_m, tire_stiffness_n_per_m,
-//!    damping_n_s_per_m), `air_spring` (p0_pa, pa_pa, v0_m3, polytropic_n, h0_m),
-//!    `skyhook` (zeta_sky, c_min_n_s_per_m, c_max_n_s_per_m), the last axis fastest.
+//! 3. the car-parameter axes that apply to the model, in the registry's order
+//!    ([`quarter_sweep_model::Param::ALL`]: `vehicle`, then `air_spring`, then `control`,
+//!    as the README's spec table lists them), the last axis fastest.
 //!
 //! `run_id` is the position in that order, from 0, so it is stable for a spec. A *group*
 //! is one model on one road realisation; batches are slices of a group, so each batch
@@ -74,7 +73,7 @@ impl Plan {
         for (case_idx, case) in spec.road_cases.iter().enumerate() {
             for &model in &spec.models {
                 let axes: Vec<usize> = (0..spec.axes.len())
-                    .filter(|&i| spec.axes[i].applies.to(model))
+                    .filter(|&i| spec.axes[i].applies_to(model))
                     .collect();
                 let runs: u64 = axes
                     .iter()
@@ -95,9 +94,9 @@ impl Plan {
         let mut param_columns = Vec::new();
         let mut sources = Vec::new();
         for (i, axis) in spec.axes.iter().enumerate() {
-            let used = spec.models.iter().any(|m| axis.applies.to(*m));
+            let used = spec.models.iter().any(|m| axis.applies_to(*m));
             if used && axis.values.len() > 1 {
-                param_columns.push(axis.key.to_string());
+                param_columns.push(axis.key().to_string());
                 sources.push(ColumnSource::Axis(i));
             }
         }
@@ -220,13 +219,13 @@ impl Plan {
     pub fn car(&self, group: &Group, index: u64) -> CarParams {
         let mut car = CarParams::default();
         for axis in &self.spec.axes {
-            axis.set(&mut car, axis.values[0]);
+            car[axis.param] = axis.values[0];
         }
         let mut rest = index;
         for &a in group.axes.iter().rev() {
             let axis = &self.spec.axes[a];
             let n = axis.values.len() as u64;
-            axis.set(&mut car, axis.values[(rest % n) as usize]);
+            car[axis.param] = axis.values[(rest % n) as usize];
             rest /= n;
         }
         car
@@ -240,7 +239,7 @@ impl Plan {
             .map(|s| match s {
                 ColumnSource::Axis(i) => {
                     let axis = &self.spec.axes[*i];
-                    axis.applies.to(group.model).then(|| axis.get(car))
+                    axis.applies_to(group.model).then(|| car[axis.param])
                 }
                 ColumnSource::Road(key) => {
                     case.params.iter().find(|(k, _)| k == key).map(|(_, v)| *v)

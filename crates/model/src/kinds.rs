@@ -1,0 +1,150 @@
+//! The names of things: springs, dampers, models (spring x damper) and control timings.
+//!
+//! A law is registered by a variant here (its name in specs and output) and a line in
+//! [`crate::with_laws!`] (its type); its physics lives in one file under `laws/`.
+
+use std::fmt;
+use std::sync::OnceLock;
+
+/// Gravitational acceleration used for static-load checks, m/s^2.
+pub const GRAVITY_M_S2: f64 = 9.80665;
+
+/// The spring of a quarter car.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum SpringKind {
+    /// `F_sp = k_s (x_s - x_u)` ([`crate::laws::Linear`]).
+    Linear,
+    /// Polytropic air spring, bag plus reservoir ([`crate::laws::Air`]).
+    Air,
+}
+
+impl SpringKind {
+    /// Every spring, in the canonical order.
+    pub const ALL: [Self; 2] = [Self::Linear, Self::Air];
+
+    /// The name in specs and output (`linear`, `air`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Linear => "linear",
+            Self::Air => "air",
+        }
+    }
+}
+
+/// The damper of a quarter car.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum DamperKind {
+    /// `F_d = c_s (v_s - v_u)` ([`crate::laws::Passive`]).
+    Passive,
+    /// The seed's semi-active skyhook ([`crate::laws::Skyhook`]).
+    Skyhook,
+}
+
+impl DamperKind {
+    /// Every damper, in the canonical order.
+    pub const ALL: [Self; 2] = [Self::Passive, Self::Skyhook];
+
+    /// The name in specs and output (`passive`, `skyhook`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Passive => "passive",
+            Self::Skyhook => "skyhook",
+        }
+    }
+}
+
+/// A model: spring x damper, named `SPRING_DAMPER`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ModelKind {
+    /// The spring.
+    pub spring: SpringKind,
+    /// The damper.
+    pub damper: DamperKind,
+}
+
+impl ModelKind {
+    /// `linear_passive`.
+    pub const LINEAR_PASSIVE: Self = Self::new(SpringKind::Linear, DamperKind::Passive);
+    /// `linear_skyhook`.
+    pub const LINEAR_SKYHOOK: Self = Self::new(SpringKind::Linear, DamperKind::Skyhook);
+    /// `air_passive`.
+    pub const AIR_PASSIVE: Self = Self::new(SpringKind::Air, DamperKind::Passive);
+    /// `air_skyhook`.
+    pub const AIR_SKYHOOK: Self = Self::new(SpringKind::Air, DamperKind::Skyhook);
+    /// Number of models.
+    pub const COUNT: usize = SpringKind::ALL.len() * DamperKind::ALL.len();
+    /// Every model, spring-major (the canonical expansion order).
+    pub const ALL: [Self; Self::COUNT] = {
+        let mut out = [Self::LINEAR_PASSIVE; Self::COUNT];
+        let mut i = 0;
+        while i < Self::COUNT {
+            let s = SpringKind::ALL[i / DamperKind::ALL.len()];
+            let d = DamperKind::ALL[i % DamperKind::ALL.len()];
+            out[i] = Self::new(s, d);
+            i += 1;
+        }
+        out
+    };
+
+    /// Builds a model from its parts.
+    pub const fn new(spring: SpringKind, damper: DamperKind) -> Self {
+        Self { spring, damper }
+    }
+
+    fn index(self) -> usize {
+        self.spring as usize * DamperKind::ALL.len() + self.damper as usize
+    }
+
+    /// The snake_case name used in specs and output (`air_skyhook`, ...).
+    pub fn name(self) -> &'static str {
+        static NAMES: OnceLock<Vec<&'static str>> = OnceLock::new();
+        NAMES.get_or_init(|| {
+            Self::ALL
+                .iter()
+                .map(|m| &*format!("{}_{}", m.spring.name(), m.damper.name()).leak())
+                .collect()
+        })[self.index()]
+    }
+
+    /// Parses a model name; `None` for anything but a registered spring x damper.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The spring's name.
+    pub fn spring_name(self) -> &'static str {
+        self.spring.name()
+    }
+
+    /// The damper's name.
+    pub fn damper_name(self) -> &'static str {
+        self.damper.name()
+    }
+}
+
+impl fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// When a semi-active controller recomputes its damping coefficient.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ControlMode {
+    /// Once per step from the state at the step start, held for the four RK4 stages
+    /// (a controller sampled at 1/dt, as the seed's adapted RK4 does). The default.
+    #[default]
+    PerStep,
+    /// Recomputed in every RK4 stage (a continuous-time controller).
+    PerStage,
+}
+
+impl ControlMode {
+    /// `per_step` or `per_stage`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::PerStep => "per_step",
+            Self::PerStage => "per_stage",
+        }
+    }
+}

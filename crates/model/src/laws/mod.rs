@@ -1,0 +1,129 @@
+//! Suspension laws: a model is a spring law x a damper law.
+//!
+//! Each law lives in one file with its two forms side by side: the lane form, on eight
+//! cars at once in vector registers ([`Wide`]), which the chunk kernel runs, and the
+//! scalar form, plain `f64` with `powf` and `clamp`, which the scalar reference path runs
+//! and the lane form is tested against. A law gathers its per-car constants once per
+//! chunk from the cars' [`CarParams`] ([`SpringLaw::lanes`]); a spring may carry RK4
+//! states of its own ([`SpringLaw::State`], `()` for today's springs), which the one
+//! RK4 of [`crate::rk4`] steps with the car's four.
+//!
+//! To add a law: a file here implementing [`SpringLaw`] or [`DamperLaw`], a variant in
+//! [`crate::SpringKind`] or [`crate::DamperKind`], a line in [`crate::with_laws!`], and
+//! its parameters in [`crate::registry`].
+
+mod air;
+mod linear;
+mod passive;
+mod skyhook;
+
+pub use air::{
+    effective_area_m2, effective_area_slope_m, Air, AirSpring, AirSpringParams, AE_AT_REST_M2,
+};
+pub use linear::Linear;
+pub use passive::Passive;
+pub use skyhook::{c_sky_n_s_per_m, Skyhook};
+
+use crate::lanes::LANES;
+use crate::simd::Wide;
+use crate::{CarParams, DamperKind, SpringKind};
+
+/// A spring's own RK4 states on a chunk (`()` when it has none).
+pub trait Extra<W: Wide>: Copy {
+    /// `self + h d`, lane-wise, rounded once.
+    fn stage(self, w: W, h: W::V, d: Self) -> Self;
+    /// `self + d`.
+    fn add(self, w: W, d: Self) -> Self;
+    /// `mask` and the lanes where every state is finite.
+    fn and_finite(self, w: W, mask: W::M) -> W::M;
+}
+
+impl<W: Wide> Extra<W> for () {
+    #[inline(always)]
+    fn stage(self, _w: W, _h: W::V, _d: ()) {}
+    #[inline(always)]
+    fn add(self, _w: W, _d: ()) {}
+    #[inline(always)]
+    fn and_finite(self, _w: W, mask: W::M) -> W::M {
+        mask
+    }
+}
+
+/// A spring law (see the module doc).
+pub trait SpringLaw: 'static {
+    /// Its name in specs and output.
+    const KIND: SpringKind;
+    /// Whether two chunks step side by side (measured per law: the linear spring's short
+    /// dependency chains overlap; the air spring keeps too many values live for it).
+    const PAIRED: bool;
+    /// Per-chunk constants, in registers for the whole time loop.
+    type Lanes<W: Wide>: Copy;
+    /// The spring's own RK4 states.
+    type State<W: Wide>: Extra<W>;
+    /// Gathers the constants of eight cars, and which of them can run at all (a lane
+    /// without a valid stroke starts dead with `stroke_exceeded`).
+    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> (Self::Lanes<W>, [bool; LANES]);
+    /// The states at rest.
+    fn rest<W: Wide>(w: W, lanes: &Self::Lanes<W>) -> Self::State<W>;
+    /// The tension-positive force at `travel_m = x_s - x_u`, and the states' derivatives.
+    fn force<W: Wide>(
+        w: W,
+        lanes: &Self::Lanes<W>,
+        travel_m: W::V,
+        state: &Self::State<W>,
+    ) -> (W::V, Self::State<W>);
+    /// Lanes inside the law's valid stroke.
+    fn in_stroke<W: Wide>(w: W, lanes: &Self::Lanes<W>, travel_m: W::V) -> W::M;
+
+    /// The scalar form's constants; `None` when the car has no valid stroke.
+    type Scalar: Copy;
+    /// The scalar constants of one car.
+    fn scalar(car: &CarParams) -> Option<Self::Scalar>;
+    /// The scalar force.
+    fn force_scalar(s: &Self::Scalar, travel_m: f64) -> f64;
+    /// Whether the scalar travel is inside the valid stroke.
+    fn in_stroke_scalar(s: &Self::Scalar, travel_m: f64) -> bool;
+    /// The stiffness at rest, N/m (for linear analysis and `sweep check`).
+    fn rest_stiffness_n_per_m(car: &CarParams) -> f64;
+    /// The largest stiffness over the valid stroke, N/m (for the RK4 stability check).
+    fn max_stiffness_n_per_m(car: &CarParams) -> f64;
+}
+
+/// What a damper's controller measures.
+#[derive(Clone, Copy, Debug)]
+pub struct Sensors<V> {
+    /// Sprung-mass velocity, m/s.
+    pub v_s: V,
+    /// Unsprung-mass velocity, m/s.
+    pub v_u: V,
+}
+
+/// A damper law: the coefficient it commands and whether its valve is on.
+pub trait DamperLaw: 'static {
+    /// Its name in specs and output.
+    const KIND: DamperKind;
+    /// Per-chunk constants.
+    type Lanes<W: Wide>: Copy;
+    /// Gathers the constants of eight cars.
+    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> Self::Lanes<W>;
+    /// The coefficient (N s/m) and the valve state.
+    fn command<W: Wide>(w: W, lanes: &Self::Lanes<W>, s: &Sensors<W::V>) -> (W::V, W::M);
+    /// The scalar form's constants.
+    type Scalar: Copy;
+    /// The scalar constants of one car.
+    fn scalar(car: &CarParams) -> Self::Scalar;
+    /// The scalar coefficient and valve state.
+    fn command_scalar(s: &Self::Scalar, sensors: &Sensors<f64>) -> (f64, bool);
+    /// The largest coefficient it can command, N s/m (for the RK4 stability check).
+    fn max_coefficient_n_s_per_m(car: &CarParams) -> f64;
+}
+
+/// `f(car)` of eight cars, as one value per lane.
+#[inline(always)]
+pub(crate) fn gather<W: Wide>(
+    w: W,
+    cars: &[CarParams; LANES],
+    f: impl Fn(&CarParams) -> f64,
+) -> W::V {
+    w.load(&std::array::from_fn(|i| f(&cars[i])))
+}

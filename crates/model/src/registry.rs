@@ -1,0 +1,365 @@
+//! The parameter registry: every car, air-spring and control parameter, declared once.
+//!
+//! A [`ParamDef`] holds what the rest of the tool derives from: the spec key (also the
+//! Parquet column), the section, the unit, the seed default, the allowed range with the
+//! reason shown in errors, and which springs and dampers the parameter applies to. Spec
+//! parsing and validation, the plan's axes, the output columns, `sweep check` and the
+//! README's spec table all come from [`Param::ALL`]; a law reads its parameters from a
+//! [`CarParams`] by [`Param`]. Adding a parameter is one line here and its use in a law.
+//!
+//! The declaration order is the documented expansion order of the sweep (the last axis
+//! varies fastest), so it must not be reordered.
+//!
+//! ```
+//! use quarter_sweep_model::{CarParams, ModelKind, Param};
+//!
+//! let p = Param::from_key("sprung_mass_kg").unwrap();
+//! assert_eq!(p.def().unit, "kg");
+//! let car = CarParams::default().with(p, 900.0);
+//! assert_eq!(car[p], 900.0);
+//! assert!(p.applies_to(ModelKind::AIR_SKYHOOK));
+//! ```
+
+use crate::kinds::{DamperKind, ModelKind, SpringKind};
+use std::ops::{Index, IndexMut};
+
+/// The spec section a parameter is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Section {
+    /// `vehicle:` masses, stiffnesses, passive damping.
+    Vehicle,
+    /// `air_spring:` the air spring's gas and geometry.
+    AirSpring,
+    /// `control:` the semi-active controller (also accepted under its old name
+    /// `skyhook:`).
+    Control,
+}
+
+impl Section {
+    /// Every section, in spec order.
+    pub const ALL: [Self; 3] = [Self::Vehicle, Self::AirSpring, Self::Control];
+
+    /// The section's key in a spec.
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Vehicle => "vehicle",
+            Self::AirSpring => "air_spring",
+            Self::Control => "control",
+        }
+    }
+
+    /// Other keys accepted for the section (old names).
+    pub fn aliases(self) -> &'static [&'static str] {
+        match self {
+            Self::Control => &["skyhook"],
+            _ => &[],
+        }
+    }
+
+    /// The section written as `key` (its name or an alias).
+    pub fn from_key(key: &str) -> Option<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|s| s.key() == key || s.aliases().contains(&key))
+    }
+}
+
+/// An allowed interval; values must also be finite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// Lower bound.
+    pub min: f64,
+    /// Whether `min` itself is allowed.
+    pub min_inclusive: bool,
+    /// Upper bound.
+    pub max: f64,
+    /// Whether `max` itself is allowed.
+    pub max_inclusive: bool,
+}
+
+impl Range {
+    /// `> 0`.
+    pub const POSITIVE: Self = Self {
+        min: 0.0,
+        min_inclusive: false,
+        max: f64::INFINITY,
+        max_inclusive: false,
+    };
+    /// `>= 0`.
+    pub const NON_NEGATIVE: Self = Self {
+        min_inclusive: true,
+        ..Self::POSITIVE
+    };
+
+    /// `[min, max]`.
+    pub const fn closed(min: f64, max: f64) -> Self {
+        Self {
+            min,
+            min_inclusive: true,
+            max,
+            max_inclusive: true,
+        }
+    }
+
+    /// Whether `v` is finite and inside.
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite()
+            && (if self.min_inclusive {
+                v >= self.min
+            } else {
+                v > self.min
+            })
+            && (if self.max_inclusive {
+                v <= self.max
+            } else {
+                v < self.max
+            })
+    }
+
+    /// In words, as error messages and the README say it.
+    pub fn describe(&self) -> String {
+        let lo = if self.min_inclusive { ">=" } else { ">" };
+        if self.max.is_infinite() {
+            format!("a finite number {lo} {}", self.min)
+        } else if self.min_inclusive && self.max_inclusive {
+            format!("a finite number in [{}, {}]", self.min, self.max)
+        } else {
+            let hi = if self.max_inclusive { "<=" } else { "<" };
+            format!("a finite number {lo} {} and {hi} {}", self.min, self.max)
+        }
+    }
+}
+
+/// Which models a parameter multiplies: those whose spring is in `springs` or whose
+/// damper is in `dampers`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Applies {
+    /// Springs that use it.
+    pub springs: &'static [SpringKind],
+    /// Dampers that use it.
+    pub dampers: &'static [DamperKind],
+}
+
+impl Applies {
+    /// Every model.
+    pub const ALL: Self = Self {
+        springs: &SpringKind::ALL,
+        dampers: &[],
+    };
+
+    /// Whether the parameter applies to `model`.
+    pub fn to(&self, model: ModelKind) -> bool {
+        self.springs.contains(&model.spring) || self.dampers.contains(&model.damper)
+    }
+}
+
+/// One declared parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamDef {
+    /// Spec key and Parquet column.
+    pub key: &'static str,
+    /// Spec section.
+    pub section: Section,
+    /// Unit, as the README writes it.
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// The seed's value (Section 7), or this tool's where the seed is silent.
+    pub default: f64,
+    /// Allowed values.
+    pub range: Range,
+    /// Why the range, shown in errors after it (may be empty).
+    pub reason: &'static str,
+    /// Which models it multiplies.
+    pub applies: Applies,
+}
+
+macro_rules! registry {
+    ($( $(#[doc = $doc:literal])+ $id:ident = $key:literal, $section:ident, $unit:literal,
+        default $default:expr, $range:expr, $reason:literal, $applies:expr; )+) => {
+        /// A declared parameter (see [`ParamDef`] for what each one carries).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Param {
+            $( $(#[doc = $doc])+ $id, )+
+        }
+
+        impl Param {
+            /// Every parameter, in declaration (expansion) order.
+            pub const ALL: [Param; [$(Param::$id),+].len()] = [$(Param::$id),+];
+            /// Number of parameters.
+            pub const COUNT: usize = Self::ALL.len();
+        }
+
+        const DEFS: [ParamDef; Param::COUNT] = [$(
+            ParamDef {
+                key: $key,
+                section: Section::$section,
+                unit: $unit,
+                description: concat!($($doc),+),
+                default: $default,
+                range: $range,
+                reason: $reason,
+                applies: $applies,
+            },
+        )+];
+    };
+}
+
+registry! {
+    /// Sprung (body) mass m_s.
+    SprungMass = "sprung_mass_kg", Vehicle, "kg", default 800.0, Range::POSITIVE, "",
+        Applies::ALL;
+    /// Unsprung (wheel) mass m_u.
+    UnsprungMass = "unsprung_mass_kg", Vehicle, "kg", default 50.0, Range::POSITIVE, "",
+        Applies::ALL;
+    /// Linear spring stiffness k_s; also sets `c_sky = 2 zeta_sky sqrt(k_s m_s)`.
+    SpringStiffness = "spring_stiffness_n_per_m", Vehicle, "N/m", default 23_390.0,
+        Range::POSITIVE, "",
+        Applies { springs: &[SpringKind::Linear], dampers: &[DamperKind::Skyhook] };
+    /// Tire stiffness k_u.
+    TireStiffness = "tire_stiffness_n_per_m", Vehicle, "N/m", default 100_000.0,
+        Range::POSITIVE, "", Applies::ALL;
+    /// Passive damping coefficient c_s.
+    Damping = "damping_n_s_per_m", Vehicle, "N s/m", default 1200.0, Range::NON_NEGATIVE, "",
+        Applies { springs: &[], dampers: &[DamperKind::Passive] };
+    /// Absolute static pressure P0.
+    P0 = "p0_pa", AirSpring, "Pa", default 0.7e6, Range::POSITIVE, "absolute pressure",
+        Applies { springs: &[SpringKind::Air], dampers: &[] };
+    /// Atmospheric pressure Pa.
+    Pa = "pa_pa", AirSpring, "Pa", default 0.1e6, Range::POSITIVE, "absolute pressure",
+        Applies { springs: &[SpringKind::Air], dampers: &[] };
+    /// Total volume of bag plus reservoir at rest, V0.
+    V0 = "v0_m3", AirSpring, "m^3", default 0.095, Range::POSITIVE, "",
+        Applies { springs: &[SpringKind::Air], dampers: &[] };
+    /// Polytropic exponent n.
+    PolytropicN = "polytropic_n", AirSpring, "", default 1.381, Range::closed(1.0, 1.67),
+        "from isothermal (1) to a monatomic gas's adiabatic 1.67",
+        Applies { springs: &[SpringKind::Air], dampers: &[] };
+    /// Bag height at rest, h0.
+    H0 = "h0_m", AirSpring, "m", default 0.252, Range::POSITIVE, "",
+        Applies { springs: &[SpringKind::Air], dampers: &[] };
+    /// Skyhook damping ratio zeta_sky.
+    ZetaSky = "zeta_sky", Control, "", default 0.4, Range::closed(0.0, 20.0), "",
+        Applies { springs: &[], dampers: &[DamperKind::Skyhook] };
+    /// Damping coefficient when the valve is off, and the lower clip, c_min.
+    CMin = "c_min_n_s_per_m", Control, "N s/m", default 0.0, Range::NON_NEGATIVE, "",
+        Applies { springs: &[], dampers: &[DamperKind::Skyhook] };
+    /// Upper clip of the commanded coefficient, c_max (the seed is silent on it).
+    CMax = "c_max_n_s_per_m", Control, "N s/m", default 10_000.0, Range::POSITIVE, "",
+        Applies { springs: &[], dampers: &[DamperKind::Skyhook] };
+}
+
+impl Param {
+    /// The declaration.
+    pub fn def(self) -> &'static ParamDef {
+        &DEFS[self as usize]
+    }
+
+    /// The spec key (also the Parquet column).
+    pub fn key(self) -> &'static str {
+        self.def().key
+    }
+
+    /// The parameter of a spec key.
+    pub fn from_key(key: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.key() == key)
+    }
+
+    /// Whether it multiplies `model`'s runs.
+    pub fn applies_to(self, model: ModelKind) -> bool {
+        self.def().applies.to(model)
+    }
+}
+
+/// How two parameters must compare, checked over the whole grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Order {
+    /// Every `left` above every `factor * right`.
+    Above,
+    /// Every `left` at most every `factor * right`.
+    AtMost,
+}
+
+/// A rule between two parameters, checked when a model of the spec uses `left`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Relation {
+    /// The parameter reported.
+    pub left: Param,
+    /// The comparison.
+    pub order: Order,
+    /// The other parameter.
+    pub right: Param,
+    /// `left` is compared with `factor * right`.
+    pub factor: f64,
+    /// What `factor * right` is, in words (`None`: the right parameter's key).
+    pub right_label: Option<&'static str>,
+    /// Why, shown after the rule (may be empty).
+    pub reason: &'static str,
+}
+
+/// Rules between parameters.
+pub const RELATIONS: [Relation; 3] = [
+    Relation {
+        left: Param::P0,
+        order: Order::Above,
+        right: Param::Pa,
+        factor: 1.0,
+        right_label: None,
+        reason: "absolute pressure above atmospheric",
+    },
+    Relation {
+        left: Param::V0,
+        order: Order::Above,
+        right: Param::H0,
+        factor: crate::laws::AE_AT_REST_M2,
+        right_label: Some("the bag volume A_e(0) h0"),
+        reason: "V0 is bag plus reservoir",
+    },
+    Relation {
+        left: Param::CMin,
+        order: Order::AtMost,
+        right: Param::CMax,
+        factor: 1.0,
+        right_label: None,
+        reason: "",
+    },
+];
+
+/// Every parameter of one quarter car, indexed by [`Param`]. Which ones matter depends
+/// on the model ([`Param::applies_to`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CarParams {
+    values: [f64; Param::COUNT],
+}
+
+impl Default for CarParams {
+    /// The seed paper's Section 7 values (the registry's defaults).
+    fn default() -> Self {
+        Self {
+            values: DEFS.map(|d| d.default),
+        }
+    }
+}
+
+impl Index<Param> for CarParams {
+    type Output = f64;
+    #[inline(always)]
+    fn index(&self, p: Param) -> &f64 {
+        &self.values[p as usize]
+    }
+}
+
+impl IndexMut<Param> for CarParams {
+    #[inline(always)]
+    fn index_mut(&mut self, p: Param) -> &mut f64 {
+        &mut self.values[p as usize]
+    }
+}
+
+impl CarParams {
+    /// The car with `p` set to `value`.
+    pub fn with(mut self, p: Param, value: f64) -> Self {
+        self[p] = value;
+        self
+    }
+}

@@ -1,0 +1,333 @@
+//! The one RK4: `LANES` cars step together, lanes-outer and time-inner, for any spring
+//! and damper law.
+//!
+//! Equations of motion (seed eqs. 1-3), coordinates upward-positive from static
+//! equilibrium:
+//!
+//! ```text
+//! m_s a_s = -F_sp - F_d                 (N)
+//! m_u a_u =  F_sp + F_d - F_t
+//! F_t     =  k_u (x_u - z)              (linear point-contact tire)
+//! ```
+//!
+//! `F_sp` comes from the [`SpringLaw`] (which may add states of its own to the four of
+//! the car), `F_d = c (v_s - v_u)` with `c` from the [`DamperLaw`]: once per step from the
+//! state at the step start and held for the four stages ([`ControlMode::PerStep`]), or in
+//! every stage ([`ControlMode::PerStage`]).
+//!
+//! A chunk keeps its state and constants in vector registers ([`Wide`]) for the whole
+//! time loop and reads only the shared road samples. Every operation is the same IEEE
+//! operation in every lane (no branch on a lane's value: the valve and the health checks
+//! are selects and masks), so a car's bits do not depend on its lane, its neighbours or
+//! the instruction set. A lane that fails (non-finite state, or the spring out of its
+//! stroke) is marked dead at that step point; its arithmetic goes on harmlessly and
+//! nothing is reported for it any more. Nothing is allocated inside the time loop.
+
+use crate::lanes::{ChunkObserver, LaneOutcome, LaneStatus, WideSample, LANES};
+use crate::laws::{gather, DamperLaw, Extra, Sensors, SpringLaw};
+use crate::simd::{Wide, WideOp};
+use crate::{CarParams, ControlMode, Param, RoadProfile};
+
+struct Masses<V> {
+    inv_ms: V,
+    inv_mu: V,
+    ku: V,
+}
+
+/// A chunk's state: the car's four values and the spring's own.
+#[derive(Clone, Copy)]
+struct State<V, X> {
+    x_s: V,
+    v_s: V,
+    x_u: V,
+    v_u: V,
+    spring: X,
+}
+
+type ChunkState<W, S> = State<<W as Wide>::V, <S as SpringLaw>::State<W>>;
+
+impl<V: Copy, X: Copy> State<V, X> {
+    /// `y + h d` per component, with the spring states' own rule.
+    #[inline(always)]
+    fn stage<W: Wide<V = V>>(&self, w: W, h: f64, d: &Self) -> Self
+    where
+        X: Extra<W>,
+    {
+        let h = w.splat(h);
+        State {
+            x_s: w.fma(h, d.x_s, self.x_s),
+            v_s: w.fma(h, d.v_s, self.v_s),
+            x_u: w.fma(h, d.x_u, self.x_u),
+            v_u: w.fma(h, d.v_u, self.v_u),
+            spring: self.spring.stage(w, h, d.spring),
+        }
+    }
+
+    #[inline(always)]
+    fn add<W: Wide<V = V>>(&self, w: W, d: &Self) -> Self
+    where
+        X: Extra<W>,
+    {
+        State {
+            x_s: w.add(self.x_s, d.x_s),
+            v_s: w.add(self.v_s, d.v_s),
+            x_u: w.add(self.x_u, d.x_u),
+            v_u: w.add(self.v_u, d.v_u),
+            spring: self.spring.add(w, d.spring),
+        }
+    }
+}
+
+/// The derivatives at `y` with coefficient `c` (and the dynamic tire force), given the
+/// spring's force and state derivatives `f_sp` at `y`.
+#[inline(always)]
+fn derivatives<W: Wide, S: SpringLaw>(
+    w: W,
+    m: &Masses<W::V>,
+    c: W::V,
+    y: &ChunkState<W, S>,
+    (f_sp, d_spring): (W::V, S::State<W>),
+    z: f64,
+) -> (ChunkState<W, S>, W::V) {
+    // Spring plus damper force on the body, downwards, in one fused multiply-add.
+    let f_susp = w.fma(c, w.sub(y.v_s, y.v_u), f_sp);
+    let f_t = w.mul(m.ku, w.sub(y.x_u, w.splat(z)));
+    let a_s = w.mul(w.neg(f_susp), m.inv_ms);
+    let a_u = w.mul(w.sub(f_susp, f_t), m.inv_mu);
+    let d = State {
+        x_s: y.v_s,
+        v_s: a_s,
+        x_u: y.v_u,
+        v_u: a_u,
+        spring: d_spring,
+    };
+    (d, f_t)
+}
+
+/// One chunk's state in the time loop.
+struct Chunk<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> {
+    spring: S::Lanes<W>,
+    damper: D::Lanes<W>,
+    masses: Masses<W::V>,
+    obs: &'a mut O,
+    regs: O::Regs<W>,
+    y: ChunkState<W, S>,
+    alive: W::M,
+    all_alive: bool,
+    outcome: [LaneOutcome; LANES],
+    running: bool,
+}
+
+impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, D, O> {
+    #[inline(always)]
+    fn new(w: W, cars: &[CarParams; LANES], road: &RoadProfile, obs: &'a mut O) -> Self {
+        let (spring, alive) = S::lanes(w, cars);
+        let damper = D::lanes(w, cars);
+        let masses = Masses {
+            inv_ms: gather(w, cars, |c| 1.0 / c[Param::SprungMass]),
+            inv_mu: gather(w, cars, |c| 1.0 / c[Param::UnsprungMass]),
+            ku: gather(w, cars, |c| c[Param::TireStiffness]),
+        };
+        let n = road.n_steps();
+        let z0 = road.initial_height_m();
+        let outcome = std::array::from_fn(|i| {
+            if alive[i] {
+                LaneOutcome {
+                    status: LaneStatus::Ok,
+                    last_step: n,
+                }
+            } else {
+                LaneOutcome {
+                    status: LaneStatus::StrokeExceeded,
+                    last_step: 0,
+                }
+            }
+        });
+        let regs = obs.load(w);
+        let rest = S::rest(w, &spring);
+        Self {
+            spring,
+            damper,
+            masses,
+            obs,
+            regs,
+            y: State {
+                x_s: w.splat(z0),
+                v_s: w.splat(0.0),
+                x_u: w.splat(z0),
+                v_u: w.splat(0.0),
+                spring: rest,
+            },
+            alive: w.mask(alive),
+            all_alive: alive.iter().all(|a| *a),
+            outcome,
+            running: alive.iter().any(|a| *a),
+        }
+    }
+
+    /// Observes step point `k` and, unless it is the last, advances the state to `k + 1`.
+    #[inline(always)]
+    fn step<const PER_STAGE: bool>(&mut self, w: W, k: usize, n: usize, z: &[f64], dt: f64) {
+        if !self.running {
+            return;
+        }
+        let (spring, damper, m) = (&self.spring, &self.damper, &self.masses);
+        let y = self.y;
+        let z_k = z[2 * k];
+        let sensors = |y: &ChunkState<W, S>| Sensors {
+            v_s: y.v_s,
+            v_u: y.v_u,
+        };
+        let force = |y: &ChunkState<W, S>| S::force(w, spring, w.sub(y.x_s, y.x_u), &y.spring);
+        let (c, valve_on) = D::command(w, damper, &sensors(&y));
+        let (d1, f_t) = derivatives::<W, S>(w, m, c, &y, force(&y), z_k);
+        self.obs.observe_chunk(
+            w,
+            &mut self.regs,
+            &WideSample {
+                step: k,
+                t_s: k as f64 * dt,
+                x_s_m: y.x_s,
+                v_s_m_s: y.v_s,
+                x_u_m: y.x_u,
+                v_u_m_s: y.v_u,
+                a_s_m_s2: d1.v_s,
+                z_m: z_k,
+                tire_force_n: f_t,
+                travel_m: w.sub(y.x_s, y.x_u),
+                valve_on,
+                alive: self.alive,
+                all_alive: self.all_alive,
+            },
+        );
+        if k == n {
+            return;
+        }
+        let coeff = |y: &ChunkState<W, S>| {
+            if PER_STAGE {
+                D::command(w, damper, &sensors(y)).0
+            } else {
+                c
+            }
+        };
+        let (z_h, z_1) = (z[2 * k + 1], z[2 * k + 2]);
+        // The weighted slope sum d1 + 2 d2 + 2 d3 + d4 is accumulated stage by stage, so
+        // only one set of slopes is live at a time.
+        let y2 = y.stage(w, 0.5 * dt, &d1);
+        let (d2, _) = derivatives::<W, S>(w, m, coeff(&y2), &y2, force(&y2), z_h);
+        let sum = d1.stage(w, 2.0, &d2);
+        let y3 = y.stage(w, 0.5 * dt, &d2);
+        let (d3, _) = derivatives::<W, S>(w, m, coeff(&y3), &y3, force(&y3), z_h);
+        let sum = sum.stage(w, 2.0, &d3);
+        let y4 = y.stage(w, dt, &d3);
+        let (d4, _) = derivatives::<W, S>(w, m, coeff(&y4), &y4, force(&y4), z_1);
+        let sum = sum.add(w, &d4);
+        let next = y.stage(w, dt / 6.0, &sum);
+        self.y = next;
+        // Health: one mask, and a scalar pass only on the rare step where a lane newly
+        // fails.
+        let finite = w.and(
+            w.and(w.is_finite(next.x_s), w.is_finite(next.v_s)),
+            w.and(w.is_finite(next.x_u), w.is_finite(next.v_u)),
+        );
+        let finite = next.spring.and_finite(w, finite);
+        let healthy = w.and(finite, S::in_stroke(w, spring, w.sub(next.x_s, next.x_u)));
+        if w.any(w.and(self.alive, w.not(healthy))) {
+            let (alive, finite, healthy) = (w.bools(self.alive), w.bools(finite), w.bools(healthy));
+            let mut still = alive;
+            for i in 0..LANES {
+                if alive[i] && !healthy[i] {
+                    still[i] = false;
+                    let status = if finite[i] {
+                        LaneStatus::StrokeExceeded
+                    } else {
+                        LaneStatus::Diverged
+                    };
+                    self.outcome[i] = LaneOutcome {
+                        status,
+                        last_step: k,
+                    };
+                }
+            }
+            self.alive = w.mask(still);
+            self.all_alive = false;
+            self.running = still.iter().any(|a| *a);
+        }
+    }
+}
+
+/// The time loop over `K` chunks: the `K` chunks advance together step by step; their
+/// computations are independent, so the CPU overlaps one chunk's dependency chain with
+/// the other's.
+#[inline(always)]
+fn time_loop<
+    W: Wide,
+    S: SpringLaw,
+    D: DamperLaw,
+    O: ChunkObserver,
+    const K: usize,
+    const PER_STAGE: bool,
+>(
+    w: W,
+    chunks: &mut [Chunk<'_, W, S, D, O>; K],
+    road: &RoadProfile,
+) {
+    let n = road.n_steps();
+    let z = road.half_step_m();
+    assert_eq!(z.len(), 2 * n + 1, "road profile length");
+    let dt = road.dt_s();
+    for k in 0..=n {
+        for c in chunks.iter_mut() {
+            c.step::<PER_STAGE>(w, k, n, z, dt);
+        }
+        if chunks.iter().all(|c| !c.running) {
+            break;
+        }
+    }
+    for c in chunks.iter_mut() {
+        c.obs.store(w, c.regs);
+    }
+}
+
+/// The whole simulation of `K` chunks of one spring x damper as a [`WideOp`], compiled
+/// once per back end.
+pub(crate) struct Kernel<'c, 'o, S, D, O, const K: usize> {
+    pub cars: [&'c [CarParams; LANES]; K],
+    pub road: &'c RoadProfile,
+    pub control: ControlMode,
+    pub obs: [&'o mut O; K],
+    pub laws: std::marker::PhantomData<(S, D)>,
+}
+
+impl<S: SpringLaw, D: DamperLaw, O: ChunkObserver, const K: usize> WideOp
+    for Kernel<'_, '_, S, D, O, K>
+{
+    type Output = [[LaneOutcome; LANES]; K];
+
+    #[inline(always)]
+    fn run<W: Wide>(self, w: W) -> Self::Output {
+        let Self {
+            cars,
+            road,
+            control,
+            obs,
+            ..
+        } = self;
+        let mut obs = obs.into_iter();
+        let mut chunks: [Chunk<'_, W, S, D, O>; K] = std::array::from_fn(|j| {
+            Chunk::new(
+                w,
+                cars[j],
+                road,
+                obs.next().expect("one observer per chunk"),
+            )
+        });
+        // A passive damper ignores the state: one time loop serves both timings.
+        if control == ControlMode::PerStage && D::KIND != crate::DamperKind::Passive {
+            time_loop::<W, S, D, O, K, true>(w, &mut chunks, road);
+        } else {
+            time_loop::<W, S, D, O, K, false>(w, &mut chunks, road);
+        }
+        chunks.map(|c| c.outcome)
+    }
+}

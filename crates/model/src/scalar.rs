@@ -1,0 +1,143 @@
+//! The plain scalar path: one car, the laws' scalar forms (`f64::powf`, `f64::clamp`),
+//! no chunking, no SIMD. It is the reference the chunk kernel is tested against
+//! (agreement within 1e-12 relative). It performs RK4 with the kernel's fused
+//! multiply-adds, so that the two differ only in what is under test: the vector code,
+//! the binomial-series power and the clipping.
+
+use crate::lanes::{LaneOutcome, LaneStatus, Observer, Sample};
+use crate::laws::{DamperLaw, Sensors, SpringLaw};
+use crate::{CarParams, ControlMode, ModelKind, Param, RoadProfile};
+
+/// Simulates one car on the scalar path (see the module doc).
+pub fn simulate_car_scalar<O: Observer>(
+    car: &CarParams,
+    model: ModelKind,
+    road: &RoadProfile,
+    control: ControlMode,
+    obs: &mut O,
+) -> LaneOutcome {
+    macro_rules! go {
+        ($s:ty, $d:ty) => {
+            if control == ControlMode::PerStage {
+                run::<$s, $d, O, true>(car, road, obs)
+            } else {
+                run::<$s, $d, O, false>(car, road, obs)
+            }
+        };
+    }
+    crate::with_laws!(model, go)
+}
+
+/// Derivatives `(a_s, a_u, F_t)` of the state.
+#[inline(always)]
+fn accelerations(
+    f_sp: f64,
+    inv_ms: f64,
+    inv_mu: f64,
+    ku: f64,
+    c: f64,
+    [_, vs, xu, vu]: [f64; 4],
+    z: f64,
+) -> (f64, f64, f64) {
+    // The kernel's contraction: spring plus damper force in one fused multiply-add.
+    let f_susp = c.mul_add(vs - vu, f_sp);
+    let f_t = ku * (xu - z);
+    (-f_susp * inv_ms, (f_susp - f_t) * inv_mu, f_t)
+}
+
+#[inline(always)]
+fn axpy(y: [f64; 4], h: f64, d: [f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|i| h.mul_add(d[i], y[i]))
+}
+
+fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
+    car: &CarParams,
+    road: &RoadProfile,
+    obs: &mut O,
+) -> LaneOutcome {
+    let Some(spring) = S::scalar(car) else {
+        return LaneOutcome {
+            status: LaneStatus::StrokeExceeded,
+            last_step: 0,
+        };
+    };
+    let damper = D::scalar(car);
+    let inv_ms = 1.0 / car[Param::SprungMass];
+    let inv_mu = 1.0 / car[Param::UnsprungMass];
+    let ku = car[Param::TireStiffness];
+    let dt = road.dt_s();
+    let half = 0.5 * dt;
+    let sixth = dt / 6.0;
+    let n = road.n_steps();
+    let z = road.half_step_m();
+    assert_eq!(z.len(), 2 * n + 1, "road profile length");
+    let z0 = road.initial_height_m();
+    let mut y = [z0, 0.0, z0, 0.0];
+    let command = |y: &[f64; 4]| {
+        D::command_scalar(
+            &damper,
+            &Sensors {
+                v_s: y[1],
+                v_u: y[3],
+            },
+        )
+    };
+    let acc = |c: f64, y: [f64; 4], z: f64| {
+        let f_sp = S::force_scalar(&spring, y[0] - y[2]);
+        accelerations(f_sp, inv_ms, inv_mu, ku, c, y, z)
+    };
+    for k in 0..=n {
+        let z_k = z[2 * k];
+        let (c, valve_on) = command(&y);
+        let (as1, au1, f_t) = acc(c, y, z_k);
+        obs.observe(&Sample {
+            step: k,
+            t_s: k as f64 * dt,
+            x_s_m: y[0],
+            v_s_m_s: y[1],
+            x_u_m: y[2],
+            v_u_m_s: y[3],
+            a_s_m_s2: as1,
+            z_m: z_k,
+            tire_force_n: f_t,
+            travel_m: y[0] - y[2],
+            valve_on,
+        });
+        if k == n {
+            break;
+        }
+        let stage_c = |y: &[f64; 4]| if PER_STAGE { command(y).0 } else { c };
+        let z_h = z[2 * k + 1];
+        let z_1 = z[2 * k + 2];
+        let d1 = [y[1], as1, y[3], au1];
+        let y2 = axpy(y, half, d1);
+        let (as2, au2, _) = acc(stage_c(&y2), y2, z_h);
+        let d2 = [y2[1], as2, y2[3], au2];
+        let y3 = axpy(y, half, d2);
+        let (as3, au3, _) = acc(stage_c(&y3), y3, z_h);
+        let d3 = [y3[1], as3, y3[3], au3];
+        let y4 = axpy(y, dt, d3);
+        let (as4, au4, _) = acc(stage_c(&y4), y4, z_1);
+        let d4 = [y4[1], as4, y4[3], au4];
+        // d1 + 2 d2 + 2 d3 + d4 in the kernel's order and contraction.
+        for i in 0..4 {
+            let sum = 2.0f64.mul_add(d3[i], 2.0f64.mul_add(d2[i], d1[i])) + d4[i];
+            y[i] = sixth.mul_add(sum, y[i]);
+        }
+        let status = if !y.iter().all(|v| v.is_finite()) {
+            LaneStatus::Diverged
+        } else if !S::in_stroke_scalar(&spring, y[0] - y[2]) {
+            LaneStatus::StrokeExceeded
+        } else {
+            continue;
+        };
+        return LaneOutcome {
+            status,
+            last_step: k,
+        };
+    }
+    LaneOutcome {
+        status: LaneStatus::Ok,
+        last_step: n,
+    }
+}

@@ -1,0 +1,433 @@
+//! The YAML spec: raw serde shapes ([`raw`]), then a checked [`Spec`].
+//!
+//! Parsing is in two stages. serde-saphyr turns the text into the raw structs (unknown
+//! keys and wrong types are errors with line and column); [`Spec::parse`] then checks
+//! every value against its allowed range ([`validate`]; car parameters from the
+//! registry, [`quarter_sweep_model::registry`]) and the rules between parameters, checks
+//! RK4 stability, and expands the grids and the roads ([`roads`]). Nothing is simulated
+//! before the whole spec is valid.
+
+mod raw;
+mod roads;
+mod validate;
+
+pub use roads::road_seed;
+
+use crate::error::{Loc, SpecError};
+use quarter_sweep_model::{ControlMode, ModelKind, Param, Road, RoadClass, RoadKind, Section};
+use raw::{RawSection, RawSpec};
+use serde_saphyr::Location;
+use validate::{Checker, Rule};
+
+/// Largest sweep accepted, in runs.
+pub const MAX_RUNS: u64 = 100_000_000;
+
+/// |lambda_max| dt bound for explicit RK4 (its stability region reaches 2.78 on the
+/// negative real axis and 2.83 on the imaginary axis; 2.5 leaves a margin).
+pub const RK4_STABILITY_LIMIT: f64 = 2.5;
+
+/// One car-parameter axis of the sweep (every registry parameter has one, most with one
+/// value).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The parameter.
+    pub param: Param,
+    /// The section as the spec wrote it (`control` or its old name `skyhook`).
+    pub section_written: String,
+    /// Values, in spec order.
+    pub values: Vec<f64>,
+    /// Where the values were written, if they were.
+    pub loc: Option<Location>,
+}
+
+impl Axis {
+    /// Spec key, also the output column name.
+    pub fn key(&self) -> &'static str {
+        self.param.key()
+    }
+
+    /// Whether the axis multiplies `model`'s runs.
+    pub fn applies_to(&self, model: ModelKind) -> bool {
+        self.param.applies_to(model)
+    }
+}
+
+/// The registered model names, for messages.
+fn model_names() -> String {
+    ModelKind::ALL.map(|m| m.name()).join(", ")
+}
+
+/// Simulation settings (scalars: they are not swept).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulation {
+    /// RK4 step, s.
+    pub dt_s: f64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Start of the metric window, s.
+    pub warmup_s: f64,
+    /// Skyhook control timing.
+    pub control: ControlMode,
+    /// Root seed of every random road.
+    pub seed: u64,
+    /// `duration_s / dt_s`.
+    pub n_steps: usize,
+    /// First step index in the metric window, `ceil(warmup_s / dt_s)`.
+    pub warmup_steps: usize,
+}
+
+/// One road realisation: a road with all its parameters fixed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoadCase {
+    /// The road's kind.
+    pub kind: RoadKind,
+    /// The road, with its seed.
+    pub road: Road,
+    /// Class, for iso8608 given by class.
+    pub class: Option<RoadClass>,
+    /// Speed, m/s, for bump and iso8608.
+    pub speed_mps: Option<f64>,
+    /// Replicate, for iso8608.
+    pub replicate: Option<u32>,
+    /// Values of this road's numeric keys (for the output's swept columns).
+    pub params: Vec<(&'static str, f64)>,
+}
+
+/// A `record` filter: runs matching every given field get a time series.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct RecordFilter {
+    /// Model name.
+    pub model: Option<ModelKind>,
+    /// Road kind.
+    pub road: Option<RoadKind>,
+    /// Road class letter.
+    pub road_class: Option<RoadClass>,
+    /// Replicate.
+    pub replicate: Option<u32>,
+}
+
+impl RecordFilter {
+    /// Whether a run of `model` on `case` matches.
+    pub fn matches(&self, model: ModelKind, case: &RoadCase) -> bool {
+        self.model.is_none_or(|m| m == model)
+            && self.road.is_none_or(|r| r == case.kind)
+            && self.road_class.is_none_or(|c| Some(c) == case.class)
+            && self.replicate.is_none_or(|r| Some(r) == case.replicate)
+    }
+}
+
+/// A checked spec.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spec {
+    /// The file name as given.
+    pub file: String,
+    /// The full spec text (stored in the output's footer).
+    pub text: String,
+    /// Sweep name.
+    pub name: String,
+    /// Simulation settings.
+    pub simulation: Simulation,
+    /// Models, in spec order.
+    pub models: Vec<ModelKind>,
+    /// One axis per registry parameter, in registry (expansion) order.
+    pub axes: Vec<Axis>,
+    /// Road realisations, in expansion order.
+    pub road_cases: Vec<RoadCase>,
+    /// Time-series filters.
+    pub record: Vec<RecordFilter>,
+}
+
+impl Spec {
+    /// Parses and checks spec bytes read from `file`.
+    pub fn parse(file: &str, bytes: &[u8]) -> Result<Self, SpecError> {
+        let text = match std::str::from_utf8(bytes) {
+            Ok(t) => t,
+            Err(e) => {
+                let good = &bytes[..e.valid_up_to()];
+                let line = good.iter().filter(|b| **b == b'\n').count() as u64 + 1;
+                let col = good.iter().rev().take_while(|b| **b != b'\n').count() as u64 + 1;
+                return Err(SpecError::NotUtf8 {
+                    loc: Loc {
+                        file: file.into(),
+                        line: Some(line),
+                        column: Some(col),
+                    },
+                });
+            }
+        };
+        let has_content = text
+            .lines()
+            .any(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#') && l.trim() != "---");
+        if !has_content {
+            return Err(SpecError::Empty { file: file.into() });
+        }
+        let raw: RawSpec = serde_saphyr::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
+        Self::from_raw(file, text, raw)
+    }
+
+    /// Reads and checks a spec file.
+    pub fn load(path: &std::path::Path) -> Result<Self, SpecError> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| SpecError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        Self::parse(&file, &bytes)
+    }
+
+    fn from_raw(file: &str, text: &str, raw: RawSpec) -> Result<Self, SpecError> {
+        let c = Checker { file };
+        let name = raw.name.map(|n| n.value).unwrap_or_else(|| {
+            std::path::Path::new(file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "sweep".into())
+        });
+
+        let sim = raw.simulation.unwrap_or_default();
+        let (dt_s, dt_loc) =
+            c.scalar(&sim.dt_s, "simulation.dt_s", 1e-3, Rule::Range(1e-6, 0.1))?;
+        let (duration_s, dur_loc) = c.scalar(
+            &sim.duration_s,
+            "simulation.duration_s",
+            20.0,
+            Rule::Range(1e-3, 1e6),
+        )?;
+        let (warmup_s, warm_loc) =
+            c.scalar(&sim.warmup_s, "simulation.warmup_s", 2.0, Rule::NonNegative)?;
+        let dur_l = dur_loc.or(dt_loc).unwrap_or(Location::UNKNOWN);
+        if warmup_s >= duration_s {
+            return Err(c.invalid(
+                &warm_loc.unwrap_or(Location::UNKNOWN),
+                "simulation.warmup_s",
+                warmup_s,
+                format!("warmup_s must be less than duration_s = {duration_s}"),
+            ));
+        }
+        let steps_f = duration_s / dt_s;
+        let n_steps = steps_f.round();
+        if (steps_f - n_steps).abs() > 1e-6 * n_steps.max(1.0) {
+            return Err(c.invalid(
+                &dur_l,
+                "simulation.duration_s",
+                duration_s,
+                format!(
+                    "a whole number of dt_s = {dt_s} steps (nearest: {})",
+                    n_steps * dt_s
+                ),
+            ));
+        }
+        if n_steps > 1e9 {
+            return Err(c.invalid(
+                &dur_l,
+                "simulation.duration_s",
+                duration_s,
+                format!("at most 1e9 steps of dt_s = {dt_s}"),
+            ));
+        }
+        let n_steps = n_steps as usize;
+        let warmup_steps = ((warmup_s / dt_s) - 1e-9).ceil().max(0.0) as usize;
+        let control = match &sim.control {
+            None => ControlMode::PerStep,
+            Some(s) => match s.value.as_str() {
+                "per_step" => ControlMode::PerStep,
+                "per_stage" => ControlMode::PerStage,
+                other => {
+                    return Err(c.invalid(
+                        &s.referenced,
+                        "simulation.control",
+                        format!("{other:?}"),
+                        "per_step or per_stage",
+                    ))
+                }
+            },
+        };
+        let seed = sim.seed.map(|s| s.value).unwrap_or(1);
+        let simulation = Simulation {
+            dt_s,
+            duration_s,
+            warmup_s,
+            control,
+            seed,
+            n_steps,
+            warmup_steps,
+        };
+
+        let models = match &raw.models {
+            None => ModelKind::ALL.to_vec(),
+            Some(list) => {
+                if list.value.is_empty() {
+                    return Err(c.invalid(
+                        &list.referenced,
+                        "models",
+                        "[]",
+                        format!("a non-empty list of {}", model_names()),
+                    ));
+                }
+                let mut out = Vec::new();
+                for m in &list.value {
+                    let kind = ModelKind::from_name(&m.value).ok_or_else(|| {
+                        c.invalid(
+                            &m.referenced,
+                            "models",
+                            format!("{:?}", m.value),
+                            &model_names(),
+                        )
+                    })?;
+                    if out.contains(&kind) {
+                        return Err(c.invalid(
+                            &m.referenced,
+                            "models",
+                            &m.value,
+                            "each model once",
+                        ));
+                    }
+                    out.push(kind);
+                }
+                out
+            }
+        };
+
+        let mut sections: Vec<(&str, Section, &RawSection)> = Vec::new();
+        for (written, raw_section) in [
+            ("vehicle", &raw.vehicle),
+            ("air_spring", &raw.air_spring),
+            ("control", &raw.control),
+            ("skyhook", &raw.skyhook),
+        ] {
+            if let Some(s) = raw_section {
+                let section = Section::from_key(written).expect("a registry section");
+                sections.push((written, section, s));
+            }
+        }
+        let axes = validate::axes(&c, &sections)?;
+        validate::relations(&c, &axes, &models)?;
+        validate::stability(&c, &axes, &models, &simulation, dt_loc)?;
+
+        let road_cases = roads::road_cases(&c, &raw.roads, seed)?;
+
+        let mut record = Vec::new();
+        for r in raw.record.iter().flatten() {
+            let l = &r.referenced;
+            let v = &r.value;
+            let model = match &v.model {
+                None => None,
+                Some(m) => Some(ModelKind::from_name(m).ok_or_else(|| {
+                    c.invalid(l, "record.model", format!("{m:?}"), &model_names())
+                })?),
+            };
+            if let Some(road) = &v.road {
+                if RoadKind::from_name(road).is_none() {
+                    return Err(c.invalid(
+                        l,
+                        "record.road",
+                        format!("{road:?}"),
+                        "one of step, bump, sine, iso8608",
+                    ));
+                }
+            }
+            let road_class = match &v.road_class {
+                None => None,
+                Some(s) => Some(RoadClass::from_letter(s).ok_or_else(|| {
+                    c.invalid(
+                        l,
+                        "record.road_class",
+                        format!("{s:?}"),
+                        "a class letter A-H",
+                    )
+                })?),
+            };
+            record.push(RecordFilter {
+                model,
+                road: v.road.as_deref().and_then(RoadKind::from_name),
+                road_class,
+                replicate: v.replicate,
+            });
+        }
+
+        let spec = Spec {
+            file: file.into(),
+            text: text.into(),
+            name,
+            simulation,
+            models,
+            axes,
+            road_cases,
+            record,
+        };
+        let runs = spec.total_runs();
+        if runs > u128::from(MAX_RUNS) {
+            let mut sizes: Vec<(String, usize)> = spec
+                .axes
+                .iter()
+                .filter(|a| a.values.len() > 1)
+                .map(|a| (format!("{}.{}", a.section_written, a.key()), a.values.len()))
+                .collect();
+            sizes.push(("roads (realisations)".into(), spec.road_cases.len()));
+            sizes.sort_by_key(|s| std::cmp::Reverse(s.1));
+            let largest = sizes
+                .iter()
+                .take(3)
+                .map(|(k, n)| format!("{k} ({n})"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(SpecError::TooLarge {
+                loc: c.file_loc(),
+                runs,
+                cap: MAX_RUNS,
+                largest,
+            });
+        }
+        Ok(spec)
+    }
+
+    /// Runs of one model on one road realisation: the product of the applicable axes.
+    pub fn runs_per_case(&self, model: ModelKind) -> u128 {
+        self.axes
+            .iter()
+            .filter(|a| a.applies_to(model))
+            .map(|a| a.values.len() as u128)
+            .product()
+    }
+
+    /// Total runs in the sweep.
+    pub fn total_runs(&self) -> u128 {
+        let per_model: u128 = self.models.iter().map(|m| self.runs_per_case(*m)).sum();
+        per_model * self.road_cases.len() as u128
+    }
+}
+
+/// Turns a serde-saphyr error into a one-paragraph message naming the key on that line.
+fn yaml_error(file: &str, text: &str, e: &serde_saphyr::Error) -> SpecError {
+    let location = e.location();
+    let line = location.map(|l| l.line()).filter(|l| *l > 0);
+    let column = location.map(|l| l.column()).filter(|_| line.is_some());
+    let key = line
+        .and_then(|l| text.lines().nth(l as usize - 1))
+        .and_then(|src| {
+            let t = src.trim_start().trim_start_matches("- ");
+            let (k, _) = t.split_once(':')?;
+            let k = k.trim().trim_start_matches('{').trim();
+            (!k.is_empty() && !k.contains(' ')).then(|| format!("at `{k}`: "))
+        })
+        .unwrap_or_default();
+    // The parser's message may carry its own location and a snippet: keep the first line.
+    let full = e.to_string();
+    let mut message = full.lines().next().unwrap_or("").trim();
+    message = message.strip_prefix("error: ").unwrap_or(message);
+    if message.starts_with("line ") {
+        if let Some((_, rest)) = message.split_once(": ") {
+            message = rest;
+        }
+    }
+    let message = message.to_string();
+    SpecError::Yaml {
+        loc: Loc {
+            file: file.into(),
+            line,
+            column,
+        },
+        key,
+        message,
+    }
+}

@@ -1,0 +1,139 @@
+//! The raw serde shapes of a spec: what serde-saphyr reads (with line and column)
+//! before any value is checked.
+
+use crate::param::Values;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
+use serde_saphyr::Spanned;
+use std::fmt;
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSpec {
+    pub name: Option<Spanned<String>>,
+    pub simulation: Option<RawSimulation>,
+    pub vehicle: Option<RawSection>,
+    pub air_spring: Option<RawSection>,
+    pub control: Option<RawSection>,
+    /// The old name of `control`.
+    pub skyhook: Option<RawSection>,
+    pub models: Option<Spanned<Vec<Spanned<String>>>>,
+    pub roads: Spanned<Vec<RawRoad>>,
+    pub record: Option<Vec<Spanned<RawRecord>>>,
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSimulation {
+    pub dt_s: Option<Spanned<f64>>,
+    pub duration_s: Option<Spanned<f64>>,
+    pub warmup_s: Option<Spanned<f64>>,
+    pub control: Option<Spanned<String>>,
+    pub seed: Option<Spanned<u64>>,
+}
+
+pub(super) type P = Option<Spanned<Values>>;
+
+/// A parameter section (`vehicle`, `air_spring`, `control`): keys in file order, each
+/// with its value; the keys are checked against the registry afterwards.
+#[derive(Debug, Default)]
+pub(super) struct RawSection(pub Vec<(String, Spanned<Values>)>);
+
+impl<'de> Deserialize<'de> for RawSection {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawSection;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a map of parameter keys to numbers, lists or grids")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawSection, A::Error> {
+                let mut out = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    out.push((key, map.next_value::<Spanned<Values>>()?));
+                }
+                Ok(RawSection(out))
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(rename_all = "snake_case")]
+pub(super) enum RawRoad {
+    Step(RawStep),
+    Bump(RawBump),
+    Sine(RawSine),
+    Iso8608(RawIso),
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawStep {
+    pub amplitude_m: P,
+    pub t0_s: P,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawBump {
+    pub height_m: P,
+    pub length_m: P,
+    pub speed_mps: P,
+    pub t0_s: P,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSine {
+    pub amplitude_m: P,
+    pub frequency_hz: P,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawIso {
+    pub class: Option<Spanned<ClassList>>,
+    pub gd_n0_m3: P,
+    pub speed_mps: P,
+    pub replicates: Option<Spanned<u32>>,
+    pub cutoff_hz: P,
+    pub cutoff_cycles_per_m: P,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawRecord {
+    pub model: Option<String>,
+    pub road: Option<String>,
+    pub road_class: Option<String>,
+    pub replicate: Option<u32>,
+}
+
+/// `class: C` or `class: [A, B, C]`.
+#[derive(Debug)]
+pub(super) struct ClassList(pub Vec<String>);
+
+impl<'de> Deserialize<'de> for ClassList {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ClassList;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a road class letter A-H or a list of them")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<ClassList, E> {
+                Ok(ClassList(vec![v.to_string()]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<ClassList, A::Error> {
+                let mut out = Vec::new();
+                while let Some(v) = seq.next_element::<String>()? {
+                    out.push(v);
+                }
+                Ok(ClassList(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}

@@ -1,0 +1,351 @@
+//! Checking a spec's values: ranges (from the registry for car parameters), the rules
+//! between parameters, and explicit RK4 stability.
+
+use super::raw::{RawSection, P};
+use super::{Axis, Simulation, MAX_RUNS, RK4_STABILITY_LIMIT};
+use crate::error::{Loc, SpecError};
+use crate::param::Values;
+use quarter_sweep_analysis::LinearQuarterCar;
+use quarter_sweep_model::{
+    with_laws, CarParams, DamperLaw, ModelKind, Order, Param, Section, SpringLaw, RELATIONS,
+};
+use serde_saphyr::{Location, Spanned};
+use std::fmt;
+
+pub(super) fn loc(file: &str, l: &Location) -> Loc {
+    let line = l.line();
+    Loc {
+        file: file.to_string(),
+        line: (line > 0).then_some(line),
+        column: (line > 0).then_some(l.column()),
+    }
+}
+
+/// Range rule for a numeric key.
+#[derive(Clone, Copy)]
+pub(super) enum Rule {
+    Positive,
+    NonNegative,
+    NonZero,
+    Range(f64, f64),
+    /// A registry parameter's range, with its reason.
+    Registry(quarter_sweep_model::Range, &'static str),
+}
+
+impl Rule {
+    pub fn ok(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Rule::Positive => v > 0.0,
+                Rule::NonNegative => v >= 0.0,
+                Rule::NonZero => v != 0.0,
+                Rule::Range(lo, hi) => (lo..=hi).contains(&v),
+                Rule::Registry(r, _) => r.contains(v),
+            }
+    }
+    pub fn describe(self) -> String {
+        match self {
+            Rule::Positive => "a finite number > 0".into(),
+            Rule::NonNegative => "a finite number >= 0".into(),
+            Rule::NonZero => "a finite number other than 0".into(),
+            Rule::Range(lo, hi) => format!("a finite number in [{lo}, {hi}]"),
+            Rule::Registry(r, "") => r.describe(),
+            Rule::Registry(r, why) => format!("{} ({why})", r.describe()),
+        }
+    }
+}
+
+pub(super) struct Checker<'a> {
+    pub file: &'a str,
+}
+
+impl Checker<'_> {
+    pub fn invalid(
+        &self,
+        l: &Location,
+        key: &str,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> SpecError {
+        SpecError::Invalid {
+            loc: loc(self.file, l),
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    pub fn file_loc(&self) -> Loc {
+        Loc {
+            file: self.file.to_string(),
+            line: None,
+            column: None,
+        }
+    }
+
+    /// Expands a parameter and checks every value.
+    pub fn param(
+        &self,
+        p: &P,
+        key: &str,
+        default: f64,
+        rule: Rule,
+    ) -> Result<(Vec<f64>, Option<Location>), SpecError> {
+        let Some(sp) = p else {
+            return Ok((vec![default], None));
+        };
+        let l = &sp.referenced;
+        match &sp.value {
+            Values::Grid { start, stop, steps } => {
+                if *steps == 0 {
+                    return Err(self.invalid(l, key, "{steps: 0}", "a grid needs steps >= 1"));
+                }
+                if *steps == 1 && start != stop {
+                    return Err(self.invalid(
+                        l,
+                        key,
+                        format!("{{start: {start}, stop: {stop}, steps: 1}}"),
+                        "steps: 1 needs start == stop; use steps >= 2 for a range",
+                    ));
+                }
+                if *steps > MAX_RUNS {
+                    return Err(self.invalid(
+                        l,
+                        key,
+                        format!("{{steps: {steps}}}"),
+                        format!("at most {MAX_RUNS} steps"),
+                    ));
+                }
+                for v in [start, stop] {
+                    if !rule.ok(*v) {
+                        return Err(self.invalid(l, key, v, rule.describe()));
+                    }
+                }
+            }
+            Values::List(v) if v.is_empty() => {
+                return Err(self.invalid(l, key, "[]", "a non-empty list of numbers"));
+            }
+            _ => {}
+        }
+        let values = sp.value.values();
+        if let Some(bad) = values.iter().find(|v| !rule.ok(**v)) {
+            return Err(self.invalid(l, key, bad, rule.describe()));
+        }
+        Ok((values, Some(*l)))
+    }
+
+    pub fn scalar(
+        &self,
+        s: &Option<Spanned<f64>>,
+        key: &str,
+        default: f64,
+        rule: Rule,
+    ) -> Result<(f64, Option<Location>), SpecError> {
+        match s {
+            None => Ok((default, None)),
+            Some(sp) if rule.ok(sp.value) => Ok((sp.value, Some(sp.referenced))),
+            Some(sp) => Err(self.invalid(&sp.referenced, key, sp.value, rule.describe())),
+        }
+    }
+}
+
+/// The car-parameter axes of a spec: every registry parameter, in registry order, with
+/// the values its section gives (the default otherwise). `sections` are the spec's
+/// sections as written (`(written key, section)`).
+pub(super) fn axes(
+    c: &Checker,
+    sections: &[(&str, Section, &RawSection)],
+) -> Result<Vec<Axis>, SpecError> {
+    let mut given: Vec<(Param, &str, &Spanned<Values>)> = Vec::new();
+    for &(written, section, raw) in sections {
+        for (key, value) in &raw.0 {
+            let l = &value.referenced;
+            let Some(p) = Param::from_key(key) else {
+                let known: Vec<&str> = Param::ALL
+                    .iter()
+                    .filter(|p| p.def().section == section)
+                    .map(|p| p.key())
+                    .collect();
+                return Err(c.invalid(
+                    l,
+                    &format!("{written}.{key}"),
+                    "an unknown key",
+                    format!("one of {}", known.join(", ")),
+                ));
+            };
+            if p.def().section != section {
+                return Err(c.invalid(
+                    l,
+                    &format!("{written}.{key}"),
+                    "in the wrong section",
+                    format!("{key} belongs in {}", p.def().section.key()),
+                ));
+            }
+            if given.iter().any(|(q, _, _)| *q == p) {
+                return Err(c.invalid(
+                    l,
+                    &format!("{written}.{key}"),
+                    "given twice",
+                    "each key once (control: and skyhook: are one section)",
+                ));
+            }
+            given.push((p, written, value));
+        }
+    }
+    let mut out = Vec::with_capacity(Param::COUNT);
+    for p in Param::ALL {
+        let def = p.def();
+        let (written, raw): (&str, P) = match given.iter().find(|(q, _, _)| *q == p) {
+            Some((_, w, v)) => (w, Some((*v).clone())),
+            None => (def.section.key(), None),
+        };
+        let (values, loc) = c.param(
+            &raw,
+            &format!("{written}.{}", def.key),
+            def.default,
+            Rule::Registry(def.range, def.reason),
+        )?;
+        out.push(Axis {
+            param: p,
+            section_written: written.to_string(),
+            values,
+            loc,
+        });
+    }
+    Ok(out)
+}
+
+fn min(a: &Axis) -> f64 {
+    a.values.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+fn max(a: &Axis) -> f64 {
+    a.values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The registry's rules between parameters, over the whole grid, for the parameters a
+/// model of the spec uses.
+pub(super) fn relations(c: &Checker, axes: &[Axis], models: &[ModelKind]) -> Result<(), SpecError> {
+    let axis = |p: Param| &axes[p as usize];
+    for r in RELATIONS {
+        if !models.iter().any(|m| r.left.applies_to(*m)) {
+            continue;
+        }
+        let (l, rt) = (axis(r.left), axis(r.right));
+        let label = |v: f64| match r.right_label {
+            None => format!("{} = {v}", r.right.key()),
+            Some(what) => format!("{what} = {v:.5} {}", r.left.def().unit),
+        };
+        let why = if r.reason.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", r.reason)
+        };
+        let at = l.loc.unwrap_or(Location::UNKNOWN);
+        let key = format!("{}.{}", l.section_written, r.left.key());
+        match r.order {
+            Order::Above => {
+                let bound = r.factor * max(rt);
+                if min(l) <= bound {
+                    return Err(c.invalid(
+                        &at,
+                        &key,
+                        min(l),
+                        format!("{} must exceed {}{why}", r.left.key(), label(bound)),
+                    ));
+                }
+            }
+            Order::AtMost => {
+                let bound = r.factor * min(rt);
+                if max(l) > bound {
+                    return Err(c.invalid(
+                        &at,
+                        &key,
+                        max(l),
+                        format!("{} must not exceed {}{why}", r.left.key(), label(bound)),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The corners of the axes of `params` (every combination of their smallest and largest
+/// values), on top of `base`.
+fn corners(axes: &[Axis], params: &[Param], base: CarParams) -> Vec<CarParams> {
+    let mut out = vec![base];
+    for &p in params {
+        let a = &axes[p as usize];
+        let (lo, hi) = (min(a), max(a));
+        out = out
+            .into_iter()
+            .flat_map(|car| {
+                if lo == hi {
+                    vec![car.with(p, lo)]
+                } else {
+                    vec![car.with(p, lo), car.with(p, hi)]
+                }
+            })
+            .collect();
+    }
+    out
+}
+
+/// Explicit RK4 stability: the fastest mode of the stiffest, lightest car of each model
+/// (the laws give the largest stiffness and damping over the corners of their axes).
+pub(super) fn stability(
+    c: &Checker,
+    axes: &[Axis],
+    models: &[ModelKind],
+    sim: &Simulation,
+    dt_loc: Option<Location>,
+) -> Result<(), SpecError> {
+    let axis = |p: Param| &axes[p as usize];
+    for &model in models {
+        let mut worst = CarParams::default();
+        for a in axes {
+            worst[a.param] = a.values[0];
+        }
+        worst = worst
+            .with(Param::SprungMass, min(axis(Param::SprungMass)))
+            .with(Param::UnsprungMass, min(axis(Param::UnsprungMass)))
+            .with(Param::TireStiffness, max(axis(Param::TireStiffness)));
+        // The masses and the tire are set to their worst values above.
+        let set = [Param::SprungMass, Param::UnsprungMass, Param::TireStiffness];
+        let of = |used: &dyn Fn(Param) -> bool| -> Vec<Param> {
+            Param::ALL
+                .into_iter()
+                .filter(|p| used(*p) && !set.contains(p))
+                .collect()
+        };
+        let spring_params = of(&|p| p.def().applies.springs.contains(&model.spring));
+        let damper_params = of(&|p| p.def().applies.dampers.contains(&model.damper));
+        macro_rules! bounds {
+            ($s:ty, $d:ty) => {{
+                let k = corners(axes, &spring_params, worst)
+                    .iter()
+                    .map(<$s as SpringLaw>::max_stiffness_n_per_m)
+                    .fold(0.0, f64::max);
+                let cd = corners(axes, &damper_params, worst)
+                    .iter()
+                    .map(<$d as DamperLaw>::max_coefficient_n_s_per_m)
+                    .fold(0.0, f64::max);
+                (k, cd)
+            }};
+        }
+        let (k, cd) = with_laws!(model, bounds);
+        let mut lin = LinearQuarterCar::linear(&worst);
+        lin.spring_stiffness_n_per_m = k;
+        lin.damping_n_s_per_m = cd;
+        let fastest = lin
+            .state_matrix()
+            .eigenvalues()
+            .map(|v| v.iter().map(|l| l.norm()).fold(0.0, f64::max))
+            .unwrap_or(0.0);
+        if fastest * sim.dt_s > RK4_STABILITY_LIMIT {
+            return Err(c.invalid(&dt_loc.unwrap_or(Location::UNKNOWN), "simulation.dt_s", sim.dt_s, format!("{model}: the fastest mode has |lambda| = {fastest:.1} 1/s, so explicit RK4 needs dt_s <= {RK4_STABILITY_LIMIT}/|lambda| = {:.6} s", RK4_STABILITY_LIMIT / fastest)));
+        }
+    }
+    Ok(())
+}
