@@ -1,12 +1,15 @@
 //! Throughput benches: car-steps per second per model, 1 vs 2 threads, road generation.
 //!
+//! They call the engine's entry points, the same compiled kernel `sweep run` calls.
+//!
 //! `cargo bench --bench throughput` measures; `cargo test` runs each bench once as a smoke
 //! test (criterion's test mode), never as a timing gate.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use quarter_sweep_analysis::{MetricChunk, MetricConfig};
+use quarter_sweep_analysis::MetricConfig;
+use quarter_sweep_engine::{run_metrics, Job};
 use quarter_sweep_model::{
-    CarBatch, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass, RoadProfile,
+    CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass, RoadProfile,
 };
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -18,19 +21,18 @@ const STEPS: usize = 10_000;
 const BATCH: usize = 64;
 
 /// A P0 x zeta_sky grid of cars, split into batches (built outside the timed closure).
-fn batches() -> Vec<CarBatch> {
+fn batches() -> Vec<Vec<CarParams>> {
     let cars: Vec<CarParams> = (0..CARS)
         .map(|i| {
-            let mut c = CarParams::default();
-            c.air.p0_pa = 0.5e6 + 0.4e6 * (i % 64) as f64 / 63.0;
-            c.skyhook.zeta_sky = 0.1 + 0.9 * (i / 64) as f64 / 63.0;
-            c
+            CarParams::default()
+                .with(Param::P0, 0.5e6 + 0.4e6 * (i % 64) as f64 / 63.0)
+                .with(Param::ZetaSky, 0.1 + 0.9 * (i / 64) as f64 / 63.0)
         })
         .collect();
-    cars.chunks(BATCH).map(CarBatch::from_cars).collect()
+    cars.chunks(BATCH).map(<[CarParams]>::to_vec).collect()
 }
 
-fn run(batches: &[CarBatch], model: ModelKind, road: &RoadProfile) -> f64 {
+fn run(batches: &[Vec<CarParams>], model: ModelKind, road: &RoadProfile) -> f64 {
     let config = MetricConfig {
         dt_s: 1e-3,
         warmup_steps: 0,
@@ -38,13 +40,16 @@ fn run(batches: &[CarBatch], model: ModelKind, road: &RoadProfile) -> f64 {
     };
     batches
         .par_iter()
-        .map(|b| {
-            b.simulate_chunks(model, road, ControlMode::PerStep, |_, _| {
-                MetricChunk::new(&config)
+        .map(|cars| {
+            run_metrics(&Job {
+                model,
+                cars,
+                road,
+                control: ControlMode::PerStep,
+                metrics: &config,
             })
             .iter()
-            .flat_map(|(lanes, m)| (0..lanes.len()).filter_map(|i| m.finish(i)))
-            .map(|m| m.rms_acc_m_s2)
+            .filter_map(|l| l.metrics.map(|m| m.rms_acc_m_s2))
             .sum::<f64>()
         })
         .sum()

@@ -5,7 +5,7 @@ use quarter_sweep_analysis::{
     comfort_class, wk_magnitude, LinearQuarterCar, MetricChunk, MetricConfig, WkFilter,
 };
 use quarter_sweep_model::{
-    CarBatch, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass,
+    simulate_chunks, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass,
 };
 
 /// ISO 2631-1:1997 Table 3, principal weighting Wk, factors x 1000 at the one-third-octave
@@ -127,7 +127,6 @@ fn weighted_rms_matches_the_frequency_domain_integral() {
         warmup_steps: 10_000,
         step: None,
     };
-    let batch = CarBatch::from_cars(&[car]);
     let mut sum_sq = 0.0;
     let replicates = 8;
     for seed in 0..replicates {
@@ -136,8 +135,9 @@ fn weighted_rms_matches_the_frequency_domain_integral() {
             ..base
         })
         .profile(dt, 150_000);
-        let out = batch.simulate_chunks(
+        let out = simulate_chunks(
             ModelKind::LINEAR_PASSIVE,
+            &[car],
             &road,
             ControlMode::PerStep,
             |_, _| MetricChunk::new(&config),

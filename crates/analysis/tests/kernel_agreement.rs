@@ -3,8 +3,8 @@
 
 use quarter_sweep_analysis::{MetricAccumulator, MetricChunk, MetricConfig, Metrics, StepTarget};
 use quarter_sweep_model::{
-    simulate_car, simulate_car_scalar, CarBatch, CarParams, ControlMode, Cutoff, Iso8608,
-    ModelKind, Road, RoadClass, SkyhookParams,
+    simulate, simulate_car, simulate_car_scalar, simulate_chunks, CarParams, ControlMode, Cutoff,
+    Iso8608, ModelKind, Param, Road, RoadClass,
 };
 
 fn roads() -> Vec<(Road, Option<StepTarget>)> {
@@ -41,12 +41,9 @@ fn roads() -> Vec<(Road, Option<StepTarget>)> {
 fn cars() -> Vec<CarParams> {
     let mut v = vec![CarParams::default()];
     for (p0, zeta) in [(0.45e6, 0.2), (0.85e6, 1.0)] {
-        let mut c = CarParams::default();
-        c.air.p0_pa = p0;
-        c.skyhook = SkyhookParams {
-            zeta_sky: zeta,
-            ..SkyhookParams::default()
-        };
+        let c = CarParams::default()
+            .with(Param::P0, p0)
+            .with(Param::ZetaSky, zeta);
         v.push(c);
     }
     v
@@ -127,12 +124,11 @@ fn chunk_accumulator_equals_per_lane_accumulator_bit_for_bit() {
     let cars: Vec<CarParams> = (0..21)
         .map(|i| {
             let mut c = CarParams::default();
-            c.air.p0_pa = 0.5e6 + 2e4 * i as f64;
-            c.skyhook.zeta_sky = 0.1 + 0.04 * i as f64;
+            c[Param::P0] = 0.5e6 + 2e4 * i as f64;
+            c[Param::ZetaSky] = 0.1 + 0.04 * i as f64;
             c
         })
         .collect();
-    let batch = CarBatch::from_cars(&cars);
     for (road, step) in roads() {
         let profile = road.profile(1e-3, 3000);
         let config = MetricConfig {
@@ -141,10 +137,10 @@ fn chunk_accumulator_equals_per_lane_accumulator_bit_for_bit() {
             step,
         };
         for model in ModelKind::ALL {
-            let per_lane = batch.simulate(model, &profile, ControlMode::PerStep, |_| {
+            let per_lane = simulate(model, &cars, &profile, ControlMode::PerStep, |_| {
                 MetricAccumulator::new(&config)
             });
-            let chunks = batch.simulate_chunks(model, &profile, ControlMode::PerStep, |_, _| {
+            let chunks = simulate_chunks(model, &cars, &profile, ControlMode::PerStep, |_, _| {
                 MetricChunk::new(&config)
             });
             let mut i = 0;

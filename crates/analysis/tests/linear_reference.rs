@@ -6,7 +6,8 @@ use faer::linalg::solvers::Solve;
 use faer::Mat;
 use quarter_sweep_analysis::{LinearQuarterCar, MetricAccumulator, MetricConfig, StepTarget};
 use quarter_sweep_model::{
-    simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Recorder, Road, RoadClass,
+    simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Recorder, Road,
+    RoadClass,
 };
 
 fn record(car: &CarParams, model: ModelKind, road: &Road, dt_s: f64, n_steps: usize) -> Recorder {
@@ -264,10 +265,7 @@ fn step_characteristics_match_exact_solution() {
     for (car, model) in [
         (CarParams::default(), ModelKind::LINEAR_PASSIVE),
         (
-            CarParams {
-                damping_n_s_per_m: 3500.0,
-                ..CarParams::default()
-            },
+            CarParams::default().with(Param::Damping, 3500.0),
             ModelKind::LINEAR_PASSIVE,
         ),
     ] {
@@ -319,7 +317,7 @@ fn step_characteristics_match_exact_solution() {
             assert!(
                 (got[i] - want[i]).abs() <= tol,
                 "c_s {}: {}: {} vs exact {}",
-                car.damping_n_s_per_m,
+                car[Param::Damping],
                 names[i],
                 got[i],
                 want[i]

@@ -2,8 +2,7 @@
 
 use quarter_sweep_analysis::{MetricAccumulator, MetricConfig};
 use quarter_sweep_model::{
-    simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass,
-    SkyhookParams,
+    simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
 
 fn rms_acc(car: &CarParams, model: ModelKind, control: ControlMode) -> f64 {
@@ -38,13 +37,7 @@ fn skyhook_lowers_rms_acceleration_below_passive() {
     );
     for control in [ControlMode::PerStep, ControlMode::PerStage] {
         for zeta_sky in [0.3, 0.5, 0.7, 1.0] {
-            let car = CarParams {
-                skyhook: SkyhookParams {
-                    zeta_sky,
-                    ..SkyhookParams::default()
-                },
-                ..CarParams::default()
-            };
+            let car = CarParams::default().with(Param::ZetaSky, zeta_sky);
             let sky = rms_acc(&car, ModelKind::LINEAR_SKYHOOK, control);
             assert!(
                 sky < passive,

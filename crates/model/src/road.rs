@@ -174,6 +174,12 @@ pub enum RoadKind {
     Iso8608,
 }
 
+impl std::fmt::Display for RoadKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl RoadKind {
     /// Every kind, in the order of the spec reference.
     pub const ALL: [Self; 4] = [Self::Step, Self::Bump, Self::Sine, Self::Iso8608];

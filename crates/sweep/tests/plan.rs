@@ -1,7 +1,7 @@
 //! Spec defaults, axis applicability, expansion order and run_id stability.
 
 use quarter_sweep::{road_seed, Plan, Spec};
-use quarter_sweep_model::{CarParams, ModelKind, Road};
+use quarter_sweep_model::{CarParams, ModelKind, Param, Road};
 
 fn plan(yaml: &str) -> Plan {
     Plan::new(Spec::parse("test.yaml", yaml.as_bytes()).unwrap_or_else(|e| panic!("{e}")))
@@ -119,7 +119,7 @@ roads:
     let g = &p.groups[0];
     let seq: Vec<(f64, f64)> = (0..6)
         .map(|i| p.car(g, i))
-        .map(|c| (c.air.p0_pa, c.skyhook.zeta_sky))
+        .map(|c| (c[Param::P0], c[Param::ZetaSky]))
         .collect();
     assert_eq!(
         seq,
@@ -189,7 +189,7 @@ fn run_ids_are_stable_for_a_spec() {
 #[test]
 fn grid_values_reach_both_ends() {
     let p = plan("air_spring: {p0_pa: {start: 0.4e6, stop: 0.9e6, steps: 11}}\nmodels: [air_passive]\nroads:\n  - step: {}\n");
-    let axis = p.spec.axes.iter().find(|a| a.key == "p0_pa").unwrap();
+    let axis = p.spec.axes.iter().find(|a| a.key() == "p0_pa").unwrap();
     assert_eq!(axis.values.len(), 11);
     assert_eq!(axis.values[0], 0.4e6);
     assert_eq!(axis.values[10], 0.9e6);

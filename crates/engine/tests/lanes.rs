@@ -1,8 +1,8 @@
 //! Lane independence and lane health.
 
 use quarter_sweep_model::{
-    CarBatch, CarParams, ControlMode, Cutoff, Iso8608, LaneStatus, ModelKind, Observer, Road,
-    RoadClass, Sample,
+    simulate, CarParams, ControlMode, Cutoff, Iso8608, LaneStatus, ModelKind, Observer, Param,
+    Road, RoadClass, Sample,
 };
 
 /// Folds every bit of every sample into a fingerprint, so two lanes compare bit for bit
@@ -40,11 +40,11 @@ fn varied_car(i: usize) -> CarParams {
         (x >> 11) as f64 / (1u64 << 53) as f64
     };
     let mut car = CarParams::default();
-    car.sprung_mass_kg = 600.0 + 400.0 * u(1);
-    car.damping_n_s_per_m = 800.0 + 1500.0 * u(2);
-    car.spring_stiffness_n_per_m = 18_000.0 + 10_000.0 * u(3);
-    car.air.p0_pa = 0.6e6 + 0.25e6 * u(4);
-    car.skyhook.zeta_sky = 0.1 + 0.9 * u(5);
+    car[Param::SprungMass] = 600.0 + 400.0 * u(1);
+    car[Param::Damping] = 800.0 + 1500.0 * u(2);
+    car[Param::SpringStiffness] = 18_000.0 + 10_000.0 * u(3);
+    car[Param::P0] = 0.6e6 + 0.25e6 * u(4);
+    car[Param::ZetaSky] = 0.1 + 0.9 * u(5);
     car
 }
 
@@ -64,13 +64,11 @@ fn a_car_is_bit_identical_alone_or_anywhere_in_a_batch_of_1000() {
     let probe = CarParams::default();
     for model in ModelKind::ALL {
         for control in [ControlMode::PerStep, ControlMode::PerStage] {
-            let alone = CarBatch::from_cars(&[probe])
-                .simulate(model, &road, control, |_| Fingerprint::default());
+            let alone = simulate(model, &[probe], &road, control, |_| Fingerprint::default());
             for position in [0, 437, 999] {
                 let mut cars: Vec<_> = (0..1000).map(varied_car).collect();
                 cars[position] = probe;
-                let lanes = CarBatch::from_cars(&cars)
-                    .simulate(model, &road, control, |_| Fingerprint::default());
+                let lanes = simulate(model, &cars, &road, control, |_| Fingerprint::default());
                 assert_eq!(
                     lanes[position], alone[0],
                     "{model} {control:?} at {position}"
@@ -94,19 +92,21 @@ fn oversized_step_flags_only_its_own_lane() {
     }
     .profile(1e-3, 5000);
     let mut neighbour = CarParams::default();
-    neighbour.tire_stiffness_n_per_m = 2000.0;
-    neighbour.damping_n_s_per_m = 3000.0;
+    neighbour[Param::TireStiffness] = 2000.0;
+    neighbour[Param::Damping] = 3000.0;
     let cars = [neighbour, CarParams::default(), neighbour];
-    let lanes = CarBatch::from_cars(&cars).simulate(
+    let lanes = simulate(
         ModelKind::AIR_PASSIVE,
+        &cars,
         &road,
         ControlMode::PerStep,
         |_| Fingerprint::default(),
     );
     assert_eq!(lanes[1].0.status, LaneStatus::StrokeExceeded);
     assert!(lanes[1].0.last_step < 5000);
-    let alone = CarBatch::from_cars(&[neighbour]).simulate(
+    let alone = simulate(
         ModelKind::AIR_PASSIVE,
+        &[neighbour],
         &road,
         ControlMode::PerStep,
         |_| Fingerprint::default(),
@@ -126,8 +126,9 @@ fn non_finite_state_is_diverged() {
         t0_s: 0.0,
     }
     .profile(0.1, 5_000);
-    let lanes = CarBatch::from_cars(&[CarParams::default()]).simulate(
+    let lanes = simulate(
         ModelKind::LINEAR_PASSIVE,
+        &[CarParams::default()],
         &road,
         ControlMode::PerStep,
         |_| Fingerprint::default(),
@@ -140,7 +141,7 @@ fn non_finite_state_is_diverged() {
 /// visits the `powf` fallback for the softest cars) and a large step that kills lanes.
 #[test]
 fn every_backend_gives_the_portable_bits() {
-    use quarter_sweep_model::{simulate_chunk_on, Backend, PerLane, LANES};
+    use quarter_sweep_model::{simulate_chunks_on, Backend, PerLane, LANES};
     let roads = [
         random_road(4000),
         Road::Step {
@@ -155,9 +156,10 @@ fn every_backend_gives_the_portable_bits() {
             for control in [ControlMode::PerStep, ControlMode::PerStage] {
                 let cars: [CarParams; LANES] = std::array::from_fn(varied_car);
                 let run = |backend| {
-                    let mut obs = PerLane(vec![Fingerprint::default(); LANES]);
-                    simulate_chunk_on(backend, &cars, model, road, control, &mut obs)
-                        .map(|outcomes| (outcomes, obs.0))
+                    simulate_chunks_on(backend, model, &cars, road, control, |_, lanes| {
+                        PerLane(vec![Fingerprint::default(); lanes])
+                    })
+                    .map(|mut chunks| chunks.pop().map(|(o, obs)| (o, obs.0)))
                 };
                 let portable = run(Backend::Portable).expect("portable always runs");
                 for backend in [Backend::Avx512, Backend::Avx2Fma] {

@@ -1,0 +1,112 @@
+//! The compiled entry points against the generic kernel they wrap: the same bits, on
+//! every back end, for every model, both control timings and a recorded run.
+
+use quarter_sweep_analysis::{MetricChunk, MetricConfig, StepTarget};
+use quarter_sweep_engine::{run_metrics, run_metrics_on, run_recorded, Job, LaneResult};
+use quarter_sweep_model::{
+    simulate_chunks_on, Backend, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road,
+    RoadClass,
+};
+
+fn cars() -> Vec<CarParams> {
+    (0..21)
+        .map(|i| {
+            CarParams::default()
+                .with(Param::P0, 0.5e6 + 2e4 * i as f64)
+                .with(Param::ZetaSky, 0.1 + 0.04 * i as f64)
+                .with(Param::Damping, 900.0 + 50.0 * i as f64)
+        })
+        .collect()
+}
+
+fn roads() -> Vec<(Road, Option<StepTarget>)> {
+    vec![
+        (
+            Road::Iso8608(Iso8608 {
+                gd_n0_m3: RoadClass::D.gd_n0_m3(),
+                speed_mps: 20.0,
+                cutoff: Cutoff::default(),
+                seed: 9,
+            }),
+            None,
+        ),
+        (
+            Road::Step {
+                amplitude_m: 0.1,
+                t0_s: 0.0,
+            },
+            Some(StepTarget {
+                t0_s: 0.0,
+                final_value_m: 0.1,
+            }),
+        ),
+    ]
+}
+
+/// The generic path with the metrics observer, for comparison.
+fn generic(backend: Backend, job: &Job) -> Vec<LaneResult> {
+    let chunks = simulate_chunks_on(
+        backend,
+        job.model,
+        job.cars,
+        job.road,
+        job.control,
+        |_, _| MetricChunk::new(job.metrics),
+    )
+    .expect("back end available");
+    let mut out = Vec::new();
+    for (outcomes, m) in chunks {
+        for (lane, outcome) in outcomes.into_iter().enumerate() {
+            let metrics = outcome.status.is_ok().then(|| m.finish(lane)).flatten();
+            out.push(LaneResult { outcome, metrics });
+        }
+    }
+    out
+}
+
+#[test]
+fn entry_points_equal_the_generic_kernel_on_every_back_end() {
+    let cars = cars();
+    let mut compared = 0;
+    for (road, step) in roads() {
+        let profile = road.profile(1e-3, 3000);
+        let config = MetricConfig {
+            dt_s: 1e-3,
+            warmup_steps: 500,
+            step,
+        };
+        for model in ModelKind::ALL {
+            for control in [ControlMode::PerStep, ControlMode::PerStage] {
+                let job = Job {
+                    model,
+                    cars: &cars,
+                    road: &profile,
+                    control,
+                    metrics: &config,
+                };
+                let portable = generic(Backend::Portable, &job);
+                assert_eq!(portable.len(), cars.len());
+                assert_eq!(run_metrics(&job), portable, "{model} {control:?}");
+                for backend in [Backend::Avx512, Backend::Avx2Fma, Backend::Portable] {
+                    if let Some(got) = run_metrics_on(backend, &job) {
+                        assert_eq!(got, portable, "{backend:?} {model} {control:?}");
+                        compared += 1;
+                    }
+                }
+                // A recorded run gives the same metrics and every step of every car.
+                let recorded = run_recorded(&job);
+                for ((lane, samples), want) in recorded.iter().zip(&portable) {
+                    assert_eq!(lane, want);
+                    let expected = if lane.outcome.status.is_ok() {
+                        profile.n_steps() + 1
+                    } else {
+                        lane.outcome.last_step + 1
+                    };
+                    assert!(samples.len() <= expected && samples.len() + 1 >= expected);
+                }
+            }
+        }
+    }
+    // Portable always runs; on x86-64 hosts at least AVX2 + FMA as well.
+    assert!(compared >= 2 * 4 * 2);
+}
