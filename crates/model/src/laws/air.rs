@@ -247,7 +247,17 @@ impl<W: Wide> AirLanes<W> {
 /// `A_e(dh)` of seed eq. 5 in the same order as [`effective_area_m2`].
 #[inline(always)]
 fn effective_area<W: Wide>(w: W, dh: W::V) -> W::V {
-    let c = AE_COEFFS.map(|a| w.splat(a));
+    // Six explicit splats: an `array::map` here is not always inlined, and a call in the
+    // time loop costs a third of the air kernel's speed (measured 6.0e7 -> 4.1e7).
+    let a = AE_COEFFS;
+    let c = [
+        w.splat(a[0]),
+        w.splat(a[1]),
+        w.splat(a[2]),
+        w.splat(a[3]),
+        w.splat(a[4]),
+        w.splat(a[5]),
+    ];
     let x2 = w.mul(dh, dh);
     let lo = w.fma(c[4], dh, c[5]);
     let mid = w.fma(c[2], dh, c[3]);
