@@ -20,6 +20,9 @@ use arrow_schema::DataType;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
+/// `(file, road, column) -> digest rows type`.
+type Digests = BTreeMap<(String, String, String), String>;
+
 /// FNV-1a over 64-bit words.
 #[derive(Clone, Copy)]
 struct Fnv(u64);
@@ -75,12 +78,7 @@ fn road_of_rows(t: &RecordBatch) -> Vec<String> {
 }
 
 /// `(file, road, column) -> digest` for one table; `road_of(row)` partitions the rows.
-fn digests(
-    file: &str,
-    t: &RecordBatch,
-    road_of: impl Fn(usize) -> String,
-    out: &mut BTreeMap<(String, String, String), String>,
-) {
+fn digests(file: &str, t: &RecordBatch, road_of: impl Fn(usize) -> String, out: &mut Digests) {
     let schema = t.schema();
     let roads: Vec<String> = (0..t.num_rows()).map(&road_of).collect();
     for (field, col) in schema.fields().iter().zip(t.columns()) {
@@ -135,8 +133,8 @@ fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let golden_path = root.join("tests/golden/digests.txt");
     let scratch = Scratch::new();
-    let mut got: BTreeMap<(String, String, String), String> = BTreeMap::new();
-    let mut per_spec: Vec<(String, BTreeMap<(String, String, String), String>)> = Vec::new();
+    let mut got: Digests = BTreeMap::new();
+    let mut per_spec: Vec<(String, Digests)> = Vec::new();
     for spec in specs(root) {
         let name = spec.display().to_string();
         let dir = scratch.path().join(name.replace('/', "_"));
@@ -170,7 +168,7 @@ fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
         }
         per_spec.push((name, d));
     }
-    let render = |m: &BTreeMap<(String, String, String), String>| {
+    let render = |m: &Digests| {
         let mut s = String::from(
             "# spec file road column: digest rows type (tests/golden.rs; do not edit by hand)\n",
         );

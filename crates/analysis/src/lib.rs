@@ -30,7 +30,6 @@
 //! // Its x_s step response overshoots by about 76 % (the damper zero adds to it).
 //! assert!(overshoot > 60.0 && overshoot < 90.0);
 //! ```
-#![deny(missing_docs)]
 
 mod comfort;
 mod linear;

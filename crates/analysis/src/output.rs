@@ -1,7 +1,7 @@
 //! Parquet output: the results table (one row per run) and the long-format time series,
 //! written in row groups as the sweep goes and published atomically.
 //!
-//! Results columns (DESIGN.md section 3): `run_id` (u64), `model`, `spring`, `damper`,
+//! Results columns (docs/design.md section 3): `run_id` (u64), `model`, `spring`, `damper`,
 //! `road`, `road_class` (dictionary-encoded strings), `speed_mps`, `replicate`, one f64
 //! column per swept parameter under its spec key, `status`, then the metrics (f64, null
 //! when the run's status is not `ok` or the metric does not apply), ending with the

@@ -363,3 +363,57 @@ impl CarParams {
         self
     }
 }
+
+/// The README's table of car parameters, rendered from the registry (a test holds the
+/// README equal to it).
+pub fn markdown_table() -> String {
+    let mut s = String::from("| key | default | allowed | applies to |\n|---|---|---|---|\n");
+    for p in Param::ALL {
+        let d = p.def();
+        let r = d.range;
+        let mut allowed = if r.max.is_infinite() {
+            format!("{} {}", if r.min_inclusive { ">=" } else { ">" }, r.min)
+        } else {
+            format!("{}..{}", r.min, r.max)
+        };
+        if !d.unit.is_empty() {
+            allowed.push_str(&format!(" {}", d.unit));
+        }
+        for rel in RELATIONS.iter().filter(|rel| rel.left == p) {
+            let op = match rel.order {
+                Order::Above => ">",
+                Order::AtMost => "<=",
+            };
+            let right = rel
+                .right_label
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("`{}`", rel.right.key()));
+            allowed.push_str(&format!(", {op} {right}"));
+        }
+        if !d.reason.is_empty() {
+            allowed.push_str(&format!(" ({})", d.reason));
+        }
+        let a = d.applies;
+        let applies = if a.springs.len() == crate::SpringKind::ALL.len() {
+            "all".to_string()
+        } else {
+            let mut parts: Vec<String> = a
+                .springs
+                .iter()
+                .map(|k| format!("{} springs", k.name()))
+                .collect();
+            parts.extend(a.dampers.iter().map(|k| format!("{} dampers", k.name())));
+            parts.join(", ")
+        };
+        s.push_str(&format!(
+            "| `{}.{}` | {} | {} | {}: {} |\n",
+            d.section.key(),
+            d.key,
+            d.default,
+            allowed,
+            applies,
+            d.description.trim()
+        ));
+    }
+    s
+}

@@ -10,7 +10,7 @@ fn seed_spring() -> AirSpring {
 fn deviation_force_is_zero_at_equilibrium() {
     let s = seed_spring();
     assert_eq!(s.spring_force_n(0.0), 0.0);
-    // V(0) = V0 exactly, so P(0) = P0 (bag-plus-reservoir volume, DESIGN.md 1).
+    // V(0) = V0 exactly, so P(0) = P0 (bag-plus-reservoir volume, docs/design.md section 1).
     assert!((s.volume_m3(0.0) - 0.095).abs() < 1e-15);
     assert!((s.pressure_pa(0.0) - 0.7e6).abs() < 1e-6);
     // F_air(0) = (P0 - Pa) A_e(0) = 0.6e6 * 0.0451 = 27060 N (seed eq. 4 and eq. 5 at 0).
@@ -44,7 +44,7 @@ fn analytic_stiffness_matches_central_difference_over_stroke() {
 
 #[test]
 fn linearised_stiffness_is_close_to_seed_linear_spring() {
-    // DESIGN.md 1: about 21.96 kN/m, close to the seed's k_s = 23.39 kN/m.
+    // docs/design.md section 1: about 21.96 kN/m, close to the seed's k_s = 23.39 kN/m.
     let k0 = seed_spring().stiffness_n_per_m(0.0);
     assert!((21_500.0..=22_500.0).contains(&k0), "k_air(0) = {k0}");
 }
@@ -53,7 +53,7 @@ fn linearised_stiffness_is_close_to_seed_linear_spring() {
 fn stroke_is_where_stiffness_is_positive() {
     let s = seed_spring();
     let (lo, hi) = s.stroke_m().unwrap();
-    // DESIGN.md 1: about -0.12 m < dh < +0.09 m.
+    // docs/design.md section 1: about -0.12 m < dh < +0.09 m.
     assert!((-0.13..-0.11).contains(&lo), "lower edge {lo}");
     assert!((0.08..0.10).contains(&hi), "upper edge {hi}");
     for dh in [lo + 1e-6, hi - 1e-6, 0.5 * lo, 0.5 * hi] {

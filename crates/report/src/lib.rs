@@ -16,16 +16,15 @@
 //! plot(&results, &PlotRequest {
 //!     kind: PlotKind::Heatmap {
 //!         metric: "rms_acc_m_s2".into(),
-//!         x: "p0_pa".into(),
-//!         y: "zeta_sky".into(),
+//!         x: "sprung_mass_kg".into(),
+//!         y: "damping_n_s_per_m".into(),
 //!     },
-//!     filters: vec![("model".into(), "air_skyhook".into())],
+//!     filters: vec![("model".into(), "linear_passive".into())],
 //!     out: "heatmap.png".into(),
 //!     size: (900, 650),
 //! })?;
 //! # Ok::<(), quarter_sweep_report::ReportError>(())
 //! ```
-#![deny(missing_docs)]
 
 mod data;
 mod plot;

@@ -138,7 +138,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
     if spec.models.iter().any(|m| m.spring == SpringKind::Air) {
         let _ = writeln!(
             s,
-            "\nair spring at dh = 0 (F_air(0) carries the static load by assumption, DESIGN.md 1):"
+            "\nair spring at dh = 0 (F_air(0) carries the static load by assumption, docs/design.md section 1):"
         );
         let _ = writeln!(
             s,
@@ -156,7 +156,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             "stroke dh m"
         );
         let get = |p: Param| spec.axes[p as usize].values.clone();
-        let combos: Vec<(AirSpringParams, f64)> = {
+        let combos: Vec<(CarParams, f64)> = {
             let mut v = Vec::new();
             for &p0 in &get(Param::P0) {
                 for &pa in &get(Param::Pa) {
@@ -170,7 +170,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
                                         .with(Param::V0, v0)
                                         .with(Param::PolytropicN, n)
                                         .with(Param::H0, h0);
-                                    v.push((AirSpringParams::of(&car), ms));
+                                    v.push((car, ms));
                                 }
                             }
                         }
@@ -180,16 +180,10 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             v
         };
         let shown = 12;
-        for (air, ms) in combos.iter().take(shown) {
-            let spring = AirSpring::new(*air);
+        for (air_car, ms) in combos.iter().take(shown) {
+            let spring = AirSpring::new(AirSpringParams::of(air_car));
             let load = ms * GRAVITY_M_S2;
-            let car = CarParams::default()
-                .with(Param::SprungMass, *ms)
-                .with(Param::P0, air.p0_pa)
-                .with(Param::Pa, air.pa_pa)
-                .with(Param::V0, air.v0_m3)
-                .with(Param::PolytropicN, air.polytropic_n)
-                .with(Param::H0, air.h0_m);
+            let car = air_car.with(Param::SprungMass, *ms);
             let f_body = LinearQuarterCar::air_linearised(&car)
                 .modes()
                 .ok()
@@ -205,7 +199,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             let _ = writeln!(
                 s,
                 "  {:>9.4e} {:>9.4e} {:>8.4} {:>6.3} {:>7.4} {:>9.1} {:>9.0} {:>6.2} {:>10.0} {:>8} {:>17}",
-                air.p0_pa, air.pa_pa, air.v0_m3, air.polytropic_n, air.h0_m, ms, spring.static_force_n(),
+                car[Param::P0], car[Param::Pa], car[Param::V0], car[Param::PolytropicN], car[Param::H0], ms, spring.static_force_n(),
                 spring.static_force_n() / load, spring.stiffness_n_per_m(0.0), f_body, stroke
             );
         }
@@ -219,7 +213,11 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         // compression stroke of some air spring in the grid.
         let min_compression = combos
             .iter()
-            .filter_map(|(air, _)| AirSpring::new(*air).stroke_m().map(|(_, hi)| hi))
+            .filter_map(|(c, _)| {
+                AirSpring::new(AirSpringParams::of(c))
+                    .stroke_m()
+                    .map(|(_, hi)| hi)
+            })
             .fold(f64::INFINITY, f64::min);
         let mut worst: Vec<(String, f64)> = Vec::new();
         for case in &spec.road_cases {

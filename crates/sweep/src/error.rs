@@ -66,7 +66,7 @@ pub enum SpecError {
     Invalid {
         /// Where.
         loc: Loc,
-        /// Key path, e.g. `air_spring.p0_pa`.
+        /// Key path, `section.key`.
         key: String,
         /// The offending value.
         value: String,

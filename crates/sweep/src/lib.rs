@@ -8,14 +8,14 @@
 //!
 //! let yaml = "
 //! simulation: {dt_s: 0.001, duration_s: 2.0, warmup_s: 0.5}
-//! air_spring: {p0_pa: [0.6e6, 0.7e6]}
+//! air_spring: {v0_m3: [0.08, 0.095]}
 //! models: [linear_passive, air_passive]
 //! roads:
 //!   - step: {amplitude_m: 0.05}
 //! ";
 //! let spec = Spec::parse("inline.yaml", yaml.as_bytes()).unwrap();
 //! let plan = Plan::new(spec);
-//! // p0_pa multiplies only the air spring: 1 linear run + 2 air runs.
+//! // An air-spring key multiplies only the air spring: 1 linear run + 2 air runs.
 //! assert_eq!(plan.total_runs(), 3);
 //! let out = std::env::temp_dir().join(format!("qs-doc-{}", std::process::id()));
 //! let opts = RunOptions { threads: 1, ..RunOptions::new(&out) };
@@ -24,7 +24,6 @@
 //! assert!(out.join("results.parquet").exists());
 //! # std::fs::remove_dir_all(out).unwrap();
 //! ```
-#![deny(missing_docs)]
 // Spec errors carry their location and values by value; they are built once per failed
 // parse, so boxing them to shrink `Result` buys nothing.
 #![allow(clippy::result_large_err)]

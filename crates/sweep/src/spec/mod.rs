@@ -271,7 +271,7 @@ impl Spec {
                             &m.referenced,
                             "models",
                             format!("{:?}", m.value),
-                            &model_names(),
+                            model_names(),
                         )
                     })?;
                     if out.contains(&kind) {
@@ -313,7 +313,7 @@ impl Spec {
             let model = match &v.model {
                 None => None,
                 Some(m) => Some(ModelKind::from_name(m).ok_or_else(|| {
-                    c.invalid(l, "record.model", format!("{m:?}"), &model_names())
+                    c.invalid(l, "record.model", format!("{m:?}"), model_names())
                 })?),
             };
             if let Some(road) = &v.road {
