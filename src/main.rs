@@ -32,7 +32,7 @@ struct Cli {
 enum Command {
     /// Simulate every run of a spec and write DIR/results.parquet.
     #[command(
-        after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n  sweep run sweeps/paper.yaml --out out/paper --shard 2/3\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR/timeseries.parquet. Files appear only when complete.\n\nProgress is sealed as the sweep goes in a hidden checkpoint beside DIR\n(PARENT/.NAME.sweep-partial, outside DIR so readers never see it). After a crash,\nkill or Ctrl-C, the same command with --resume simulates only the missing runs."
+        after_help = "Examples:\n  sweep run sweeps/pressure_vs_zeta.yaml\n  sweep run sweeps/smoke.yaml --out /tmp/smoke --threads 1 --quiet\n  sweep run sweeps/paper.yaml --out out/paper --shard 2/3\n\nOutput: DIR/results.parquet (one row per run) and, when the spec has `record`\nfilters, DIR.timeseries/results.parquet beside DIR (DIR holds only results tables, so\nevery Parquet reader reads it as one table). Files appear only when complete.\n\nProgress is sealed as the sweep goes in a hidden checkpoint beside DIR\n(PARENT/.NAME.sweep-partial, outside DIR so readers never see it). After a crash,\nkill or Ctrl-C, the same command with --resume simulates only the missing runs."
     )]
     Run {
         /// The YAML spec.
@@ -97,7 +97,7 @@ enum Command {
         /// Keep only rows where COLUMN equals VALUE (repeatable).
         #[arg(long, value_name = "COLUMN=VALUE")]
         filter: Vec<String>,
-        /// The figure file, .png or .svg [default: DIR/figures/KIND.png].
+        /// The figure file, .png or .svg [default: DIR.report/figures/KIND.png].
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
         /// Width in pixels.
@@ -107,7 +107,8 @@ enum Command {
         #[arg(long, default_value_t = 650)]
         height: u32,
     },
-    /// Write DIR/report.md with the seed study's tables and figures (DIR/figures/).
+    /// Write DIR.report/report.md with the seed study's tables and figures
+    /// (DIR.report/figures/).
     #[command(
         after_help = "Example:\n  sweep run sweeps/paper.yaml --out out/paper && sweep report out/paper"
     )]
@@ -211,7 +212,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         .with_context(|| format!("--filter {f}: expected COLUMN=VALUE"))
                 })
                 .collect::<anyhow::Result<Vec<_>>>()?;
-            let out = out.unwrap_or_else(|| dir.join("figures").join(format!("{kind}.png")));
+            let out = out.unwrap_or_else(|| {
+                quarter_sweep_io::Layout::new(&dir, None)
+                    .figures_dir()
+                    .join(format!("{kind}.png"))
+            });
             let written = plot(
                 &results,
                 &PlotRequest {
@@ -233,7 +238,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 "wrote {} and {} figure file(s) in {}",
                 summary.report.display(),
                 summary.figures.len(),
-                dir.join("figures").display()
+                quarter_sweep_io::Layout::new(&dir, None)
+                    .figures_dir()
+                    .display()
             )?;
         }
         Command::Check { spec, threads } => {

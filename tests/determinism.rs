@@ -12,13 +12,13 @@ fn threads_and_batch_sizes_give_identical_results() {
     let reference_dir = s.path().join("t1");
     run_ok(&spec, &reference_dir, &["--threads", "1"]);
     let reference = concat(&read_parquet(&reference_dir.join("results.parquet")).0);
-    let series = concat(&read_parquet(&reference_dir.join("timeseries.parquet")).0);
+    let series = concat(&read_parquet(&crate::util::timeseries_of(&reference_dir)).0);
     for (threads, batch) in [("2", "64"), ("8", "64"), ("2", "1"), ("8", "5")] {
         let dir = s.path().join(format!("t{threads}-b{batch}"));
         run_ok(&spec, &dir, &["--threads", threads, "--batch-size", batch]);
         let got = concat(&read_parquet(&dir.join("results.parquet")).0);
         assert_eq!(got, reference, "threads {threads}, batch size {batch}");
-        let got_series = concat(&read_parquet(&dir.join("timeseries.parquet")).0);
+        let got_series = concat(&read_parquet(&crate::util::timeseries_of(&dir)).0);
         assert_eq!(
             got_series, series,
             "time series, threads {threads}, batch size {batch}"

@@ -114,10 +114,15 @@ fn small_spec_writes_the_documented_table() {
         .unwrap()
         .as_primitive::<Float64Type>();
     assert!(rms.iter().flatten().all(|v| v.is_finite() && v > 0.0));
-    // Nothing but the two results files in the directory, and no temp file beside it.
+    // DIR is a dataset of results: one Parquet file, the time series beside it in `DIR.timeseries/`,
+    // and no temp file beside it.
     let mut files = parquet_files(&out);
     files.sort();
-    assert_eq!(files, vec!["results.parquet", "timeseries.parquet"]);
+    assert_eq!(files, vec!["results.parquet"]);
+    assert_eq!(
+        parquet_files(crate::util::timeseries_of(&out).parent().unwrap()),
+        vec!["results.parquet"]
+    );
     let stray: Vec<_> = std::fs::read_dir(s.path())
         .unwrap()
         .filter_map(|e| e.ok())
@@ -133,7 +138,7 @@ fn recorded_runs_have_full_time_series() {
     let spec = s.spec("small.yaml", SMALL);
     let out = s.path().join("out");
     run_ok(&spec, &out, &[]);
-    let (batches, _) = read_parquet(&out.join("timeseries.parquet"));
+    let (batches, _) = read_parquet(&crate::util::timeseries_of(&out));
     let t = concat(&batches);
     // air_skyhook on the step road: 2 p0 x 3 zeta = 6 runs of 2001 samples.
     assert_eq!(t.num_rows(), 6 * 2001);

@@ -120,7 +120,7 @@ fn specs(root: &Path) -> Vec<PathBuf> {
 fn outputs(dir: &Path) -> (PathBuf, Option<PathBuf>) {
     let results = dir.join("results.parquet");
     let series = [
-        dir.join("_timeseries").join("results.parquet"),
+        quarter_sweep_io::Layout::new(dir, None).timeseries(),
         dir.join("timeseries.parquet"),
     ]
     .into_iter()

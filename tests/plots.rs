@@ -192,7 +192,7 @@ fn report_tables_equal_the_parquet_values() {
     let out = smoke(&scratch);
     let o = sweep(["report", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let md = std::fs::read_to_string(crate::util::report_of(&out).join("report.md")).unwrap();
 
     // Means straight from the Parquet file, per (road label, model), over ok runs.
     let (batches, _) = read_parquet(&out.join("results.parquet"));
@@ -284,7 +284,8 @@ fn report_tables_equal_the_parquet_values() {
     // Figures it links exist; the spec is included.
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = line.split("](").nth(1).unwrap().trim_end_matches(')');
-        let meta = std::fs::metadata(out.join(file)).unwrap_or_else(|_| panic!("{file}"));
+        let meta = std::fs::metadata(crate::util::report_of(&out).join(file))
+            .unwrap_or_else(|_| panic!("{file}"));
         assert!(meta.len() > 8_000, "{file}");
     }
     assert!(
@@ -293,11 +294,12 @@ fn report_tables_equal_the_parquet_values() {
             && md.contains("pareto.png")
     );
     assert!(md.contains("```yaml\n# Tiny sweep for CI"));
-    // The directory still reads as the sweep: no new Parquet file.
-    assert_eq!(
-        crate::util::parquet_files(&out),
-        ["results.parquet", "timeseries.parquet"]
-    );
+    // The directory still reads as the sweep: no new file, the report beside it in
+    // `DIR.report/`.
+    assert_eq!(crate::util::parquet_files(&out), ["results.parquet"]);
+    assert!(crate::util::report_of(&out)
+        .join("figures/pareto.png")
+        .exists());
 }
 
 fn arrow_cast(a: &arrow_array::ArrayRef) -> Vec<Option<String>> {
@@ -322,10 +324,13 @@ fn report_reads_a_sharded_directory_as_the_whole_sweep() {
         let o = sweep(["report", d.to_str().unwrap()]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let read = |d: &Path| std::fs::read_to_string(d.join("report.md")).unwrap();
+    let read =
+        |d: &Path| std::fs::read_to_string(crate::util::report_of(d).join("report.md")).unwrap();
     let (a, b) = (read(&full), read(&sharded));
     // Same tables and figures; only the directory named in the header differs.
     let body = |s: &str| s.lines().skip(3).collect::<Vec<_>>().join("\n");
     assert_eq!(body(&a), body(&b));
-    assert!(sharded.join("figures/timeseries_step.png").exists());
+    assert!(crate::util::report_of(&sharded)
+        .join("figures/timeseries_step.png")
+        .exists());
 }

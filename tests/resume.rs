@@ -90,7 +90,7 @@ fn reference(s: &Scratch, spec: &Path) -> (RecordBatch, RecordBatch) {
     assert!(!checkpoint_of(&dir).exists(), "checkpoint left behind");
     (
         table(&dir.join("results.parquet")),
-        table(&dir.join("timeseries.parquet")),
+        table(&crate::util::timeseries_of(&dir)),
     )
 }
 
@@ -101,7 +101,7 @@ fn assert_equals_reference(out: &Path, want: &(RecordBatch, RecordBatch), what: 
         "{what}: results"
     );
     assert_eq!(
-        table(&out.join("timeseries.parquet")),
+        table(&crate::util::timeseries_of(out)),
         want.1,
         "{what}: time series"
     );
@@ -139,7 +139,7 @@ fn kill_9_at_chosen_moments_then_resume_equals_an_uninterrupted_run() {
                 assert_eq!(saved, 14, "{point}");
                 // The time series is published first; the results are not yet.
                 assert!(!out.join("results.parquet").exists());
-                assert!(out.join("timeseries.parquet").exists());
+                assert!(crate::util::timeseries_of(&out).exists());
             }
             "published" => assert!(out.join("results.parquet").exists()),
             _ => {}

@@ -106,3 +106,13 @@ pub fn parquet_files(dir: &Path) -> Vec<String> {
             .collect(),
     }
 }
+
+/// The time series of an output directory (`DIR.timeseries/results.parquet`).
+pub fn timeseries_of(out: &Path) -> PathBuf {
+    quarter_sweep_io::Layout::new(out, None).timeseries()
+}
+
+/// The report directory of an output directory (`DIR.report/`).
+pub fn report_of(out: &Path) -> PathBuf {
+    quarter_sweep_io::Layout::new(out, None).report_dir()
+}

@@ -2,8 +2,9 @@
 
     python scripts/slurm/compare_union.py LOCAL_DIR ARRAY_DIR N
 
-LOCAL_DIR holds results.parquet (and maybe timeseries.parquet) of `sweep run`; ARRAY_DIR
-holds results-shard-K-of-N.parquet for K = 1..N. The shards, in K order, must equal the
+LOCAL_DIR holds results.parquet of `sweep run` (and LOCAL_DIR.timeseries/ its time
+series); ARRAY_DIR holds results-shard-K-of-N.parquet (and ARRAY_DIR.timeseries/
+shard-K-of-N.parquet) for K = 1..N. The shards, in K order, must equal the
 local table exactly (every column, every bit), and the directory must read in Polars as
 one table with the same rows. Exits 1 with the first difference otherwise.
 """
@@ -16,11 +17,18 @@ import polars as pl
 
 
 def main(local_dir: str, array_dir: str, n: int) -> int:
-    for kind in ("results", "timeseries"):
-        local_path = os.path.join(local_dir, f"{kind}.parquet")
+    local_dir, array_dir = local_dir.rstrip("/"), array_dir.rstrip("/")
+    layouts = {
+        # kind: (suffix of the dataset directory, local file, shard file pattern)
+        "results": ("", "results.parquet", "results-shard-{k}-of-{n}.parquet"),
+        "timeseries": (".timeseries", "results.parquet", "shard-{k}-of-{n}.parquet"),
+    }
+    for kind, (suffix, local_name, shard_name) in layouts.items():
+        local_path = os.path.join(local_dir + suffix, local_name)
         shard_paths = [
-            os.path.join(array_dir, f"{kind}-shard-{k}-of-{n}.parquet") for k in range(1, n + 1)
+            os.path.join(array_dir + suffix, shard_name.format(k=k, n=n)) for k in range(1, n + 1)
         ]
+        glob = os.path.join(array_dir + suffix, "*.parquet")
         if not os.path.exists(local_path):
             continue
         present = [p for p in shard_paths if os.path.exists(p)]
@@ -34,9 +42,9 @@ def main(local_dir: str, array_dir: str, n: int) -> int:
             print(f"local {local.shape}, union {union.shape}")
             return 1
         # What users do: the whole directory as one table.
-        directory = pl.read_parquet(os.path.join(array_dir, f"{kind}*.parquet"))
+        directory = pl.read_parquet(glob)
         if not directory.sort("run_id", maintain_order=True).equals(local):
-            print(f"{kind}: {array_dir}/{kind}*.parquet read as one table differs")
+            print(f"{kind}: {glob} read as one table differs")
             return 1
         print(f"{kind}: {len(present)} shards, {union.height} rows, equal to the local run")
     return 0

@@ -65,6 +65,12 @@ pub enum OutputError {
         #[source]
         source: parquet::errors::ParquetError,
     },
+    /// A footer could not be read.
+    #[error(transparent)]
+    Footer(quarter_sweep_io::IoError),
+    /// Publishing a finished file failed.
+    #[error(transparent)]
+    Publish(quarter_sweep_io::IoError),
     /// Building an Arrow batch failed (a bug: the columns are built together).
     #[error("building an Arrow batch for {path}: {source}")]
     Arrow {
@@ -335,28 +341,9 @@ pub fn timeseries_batch(
     RecordBatch::try_new(timeseries_schema(), columns)
 }
 
-/// The footer key-value metadata of a Parquet file.
+/// The footer key-value metadata of a Parquet file (the I/O layer's one reader).
 pub fn footer_metadata(path: &Path) -> Result<HashMap<String, String>, OutputError> {
-    let file = File::open(path).map_err(|source| OutputError::Io {
-        op: "opening",
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let builder =
-        ParquetRecordBatchReaderBuilder::try_new(file).map_err(|source| OutputError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-    Ok(builder
-        .metadata()
-        .file_metadata()
-        .key_value_metadata()
-        .map(|kv| {
-            kv.iter()
-                .map(|kv| (kv.key.clone(), kv.value.clone().unwrap_or_default()))
-                .collect()
-        })
-        .unwrap_or_default())
+    quarter_sweep_io::read_footer(path).map_err(OutputError::Footer)
 }
 
 /// Writer properties shared by every file: zstd, bounded row groups, footer metadata.
@@ -500,22 +487,10 @@ impl AtomicParquetWriter {
             path: self.temp_path.clone(),
             source,
         })?;
-        file.sync_all().map_err(|source| OutputError::Io {
-            op: "syncing",
-            path: self.temp_path.clone(),
-            source,
-        })?;
         drop(file);
-        std::fs::rename(&self.temp_path, &self.final_path).map_err(|source| OutputError::Io {
-            op: "renaming into place",
-            path: self.final_path.clone(),
-            source,
-        })?;
-        if let Some(dir) = self.final_path.parent() {
-            if let Ok(d) = File::open(dir) {
-                let _ = d.sync_all();
-            }
-        }
+        // fsync, rename into place, fsync the directory: the one publishing helper.
+        quarter_sweep_io::publish(&self.temp_path, &self.final_path)
+            .map_err(OutputError::Publish)?;
         Ok(self.final_path.clone())
     }
 }

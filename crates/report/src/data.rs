@@ -248,7 +248,7 @@ pub struct Results {
     pub dir: PathBuf,
     /// All `results*.parquet` files as one table.
     pub table: Table,
-    /// `timeseries.parquet` (or all `timeseries-shard-*.parquet`), if the sweep recorded
+    /// Every `DIR.timeseries/*.parquet` (one file, or one per shard), if the sweep recorded
     /// any.
     pub timeseries: Option<Table>,
     /// The spec text from the footer (`quarter_sweep.spec`).
@@ -267,16 +267,10 @@ fn read_table(path: &Path) -> Result<(Table, Vec<(String, String)>), ReportError
         source,
     })?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
-    let meta: Vec<(String, String)> = builder
-        .metadata()
-        .file_metadata()
-        .key_value_metadata()
-        .map(|kv| {
-            kv.iter()
-                .map(|e| (e.key.clone(), e.value.clone().unwrap_or_default()))
-                .collect()
-        })
-        .unwrap_or_default();
+    let meta: Vec<(String, String)> = quarter_sweep_io::read_footer(path)
+        .map_err(|e| ReportError::Footer(e.to_string()))?
+        .into_iter()
+        .collect();
     let mut table = Table::default();
     for batch in builder.build().map_err(pq)? {
         let batch = batch.map_err(|e| pq(e.into()))?;
@@ -319,7 +313,7 @@ fn parquet_files(dir: &Path, prefix: &str) -> Result<Vec<PathBuf>, ReportError> 
 
 impl Results {
     /// Reads `dir`: every `results*.parquet` (sorted by name, e.g. shards) as one table,
-    /// and every `timeseries*.parquet` (`timeseries.parquet`, or the shards') as another.
+    /// and every `DIR.timeseries/*.parquet` (one file, or the shards') as another.
     pub fn load(dir: &Path) -> Result<Self, ReportError> {
         let files = parquet_files(dir, "results")?;
         if files.is_empty() {
@@ -333,15 +327,21 @@ impl Results {
             let (t, meta) = read_table(f)?;
             for (k, v) in meta {
                 match k.as_str() {
-                    "quarter_sweep.spec" => spec = Some(v),
-                    "quarter_sweep.version" => version = Some(v),
+                    k if k == quarter_sweep_io::SPEC_KEY => spec = Some(v),
+                    k if k == quarter_sweep_io::VERSION_KEY => version = Some(v),
                     _ => {}
                 }
             }
             table.append(t, f)?;
         }
         let mut timeseries: Option<Table> = None;
-        for f in &parquet_files(dir, "timeseries")? {
+        let ts_dir = quarter_sweep_io::Layout::new(dir, None).timeseries_dir();
+        let ts_files = if ts_dir.is_dir() {
+            parquet_files(&ts_dir, "")?
+        } else {
+            Vec::new()
+        };
+        for f in &ts_files {
             let (t, _) = read_table(f)?;
             timeseries.get_or_insert_with(Table::default).append(t, f)?;
         }

@@ -1,9 +1,10 @@
 //! Pictures and the reproduction report of a quarter-sweep results directory.
 //!
 //! [`Results::load`] reads every `results*.parquet` of a directory as one table (shards
-//! included) plus the optional `timeseries.parquet`; [`plot`] draws one of five figure
+//! included) plus the optional `DIR.timeseries/*.parquet`; [`plot`] draws one of five figure
 //! kinds to PNG or SVG with plotters and an embedded DejaVu font (no system font library);
-//! [`write_report`] writes `DIR/report.md` with its tables and `DIR/figures/`.
+//! [`write_report`] writes `DIR.report/report.md` with its tables and
+//! `DIR.report/figures/`.
 //!
 //! Every number in a figure or the report is read from the Parquet files; where several
 //! runs share a point (replicates of a random road), their mean is shown and said so.
@@ -63,6 +64,12 @@ pub enum ReportError {
         /// The directory.
         dir: PathBuf,
     },
+    /// A footer could not be read.
+    #[error("{0}")]
+    Footer(String),
+    /// Publishing a finished file failed.
+    #[error(transparent)]
+    Publish(#[from] quarter_sweep_io::IoError),
     /// A column type the reader does not know.
     #[error("{file}: column {column} has unsupported type {data_type}")]
     Unsupported {

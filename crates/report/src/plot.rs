@@ -146,22 +146,11 @@ pub fn plot(results: &Results, req: &PlotRequest) -> Result<Vec<PathBuf>, Report
             })
         }
     }
-    std::fs::rename(&tmp, &req.out).map_err(|source| ReportError::Io {
-        path: req.out.clone(),
-        source,
-    })?;
+    quarter_sweep_io::publish(&tmp, &req.out)?;
     let mut written = vec![req.out.clone()];
     if let Figure::Pareto { table, .. } = &figure {
         let csv = req.out.with_extension("csv");
-        let tmp = temp_name(&csv);
-        std::fs::write(&tmp, table).map_err(|source| ReportError::Io {
-            path: csv.clone(),
-            source,
-        })?;
-        std::fs::rename(&tmp, &csv).map_err(|source| ReportError::Io {
-            path: csv.clone(),
-            source,
-        })?;
+        quarter_sweep_io::write_atomic(&csv, table.as_bytes())?;
         written.push(csv);
     }
     Ok(written)

@@ -45,7 +45,7 @@ const BASELINE: &str = "linear_passive";
 /// What [`write_report`] wrote.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReportSummary {
-    /// `DIR/report.md`.
+    /// `DIR.report/report.md`.
     pub report: PathBuf,
     /// Figures (and tables) under `DIR/figures/`.
     pub figures: Vec<PathBuf>,
@@ -112,11 +112,12 @@ fn mean_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, Repor
     Ok(mean(&rows.iter().filter_map(|&r| v[r]).collect::<Vec<_>>()))
 }
 
-/// Writes `DIR/report.md` and its figures under `DIR/figures/`.
+/// Writes `DIR.report/report.md` and its figures under `DIR.report/figures/`.
 pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
     let t = &results.table;
     let g = groups(t)?;
-    let fig_dir = results.dir.join("figures");
+    let layout = quarter_sweep_io::Layout::new(&results.dir, None);
+    let fig_dir = layout.figures_dir();
     let mut figures = Vec::new();
     let mut md = String::new();
     let name = results
@@ -396,16 +397,8 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
     if let Some(spec) = &results.spec {
         let _ = writeln!(md, "## Spec\n\n```yaml\n{}\n```", spec.trim_end());
     }
-    let path = results.dir.join("report.md");
-    let tmp = results.dir.join(".report.md.partial");
-    std::fs::write(&tmp, md).map_err(|source| ReportError::Io {
-        path: path.clone(),
-        source,
-    })?;
-    std::fs::rename(&tmp, &path).map_err(|source| ReportError::Io {
-        path: path.clone(),
-        source,
-    })?;
+    let path = layout.report_dir().join("report.md");
+    quarter_sweep_io::write_atomic(&path, md.as_bytes())?;
     Ok(ReportSummary {
         report: path,
         figures,

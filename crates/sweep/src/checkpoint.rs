@@ -77,22 +77,13 @@ fn io_err<'a>(op: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -
     }
 }
 
-/// Writes `text` to `path` atomically (temporary file, fsync, rename).
+/// Writes `text` to `path` atomically (the I/O layer's helper: temporary file, fsync,
+/// rename, fsync of the directory).
 fn write_atomic(path: &Path, text: &str) -> Result<(), RunError> {
-    use std::io::Write;
-    let temp = path.with_extension("partial");
-    let mut f = std::fs::File::create(&temp).map_err(io_err("creating", &temp))?;
-    f.write_all(text.as_bytes())
-        .and_then(|_| f.sync_all())
-        .map_err(io_err("writing", &temp))?;
-    std::fs::rename(&temp, path).map_err(io_err("renaming into place", path))
+    quarter_sweep_io::write_atomic(path, text.as_bytes()).map_err(RunError::Io)
 }
 
-fn sync_dir(dir: &Path) {
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-}
+use quarter_sweep_io::sync_dir;
 
 /// `part-START-END.KIND.parquet`, zero-padded so names sort in run order.
 fn part_name(runs: &Range<u64>, kind: &str) -> String {

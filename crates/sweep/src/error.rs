@@ -110,6 +110,9 @@ pub enum RunError {
         /// The cause.
         message: String,
     },
+    /// A file operation of the I/O layer failed.
+    #[error(transparent)]
+    Io(#[from] quarter_sweep_io::IoError),
     /// A checkpoint file operation failed.
     #[error("{op} {path}: {source}")]
     Checkpoint {

@@ -1,21 +1,19 @@
-//! Running a plan: batches over a rayon pool, rows streamed to Parquet in run order.
+//! Running a plan: batches over a rayon pool, rows streamed to Parquet in run order
+//! ([`publish`] writes them).
 
-use crate::checkpoint::{Checkpoint, Identity, Part};
+mod publish;
+
+use publish::{part_counts, run_batch, test_pause, BatchOutput, Output};
+
+use crate::checkpoint::{Checkpoint, Identity};
 use crate::error::RunError;
-use crate::plan::{Batch, Plan};
-use arrow_array::RecordBatch;
-use arrow_select::concat::concat_batches;
+use crate::plan::Plan;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use quarter_sweep_analysis::{
-    footer_metadata, timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricConfig,
-    ResultRow, ResultsSchema, StepTarget,
-};
-use quarter_sweep_engine::{run_metrics, run_recorded, Job};
-use quarter_sweep_model::{LaneStatus, Road, RoadProfile, Sample};
+use quarter_sweep_analysis::{footer_metadata, ResultsSchema};
+use quarter_sweep_model::RoadProfile;
 use rayon::prelude::*;
-use std::ops::Range;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -160,268 +158,6 @@ impl RunSummary {
     }
 }
 
-/// Output of one batch.
-struct BatchOutput {
-    rows: Vec<ResultRow>,
-    /// The rows as Arrow columns, built by the worker (in parallel).
-    table: Result<RecordBatch, arrow_schema::ArrowError>,
-    series: Vec<(u64, Vec<Sample>)>,
-}
-
-/// Simulates one batch: one road realisation shared by all its cars.
-fn run_batch(
-    plan: &Plan,
-    schema: &ResultsSchema,
-    batch: &Batch,
-    profile: &RoadProfile,
-) -> BatchOutput {
-    let group = &plan.groups[batch.group];
-    let case = plan.case(group);
-    let sim = &plan.spec.simulation;
-    let config = MetricConfig {
-        dt_s: sim.dt_s,
-        warmup_steps: sim.warmup_steps,
-        step: match case.road {
-            Road::Step { amplitude_m, t0_s } => Some(StepTarget {
-                t0_s,
-                final_value_m: amplitude_m,
-            }),
-            _ => None,
-        },
-    };
-    let cars: Vec<_> = (batch.start..batch.start + batch.len)
-        .map(|i| plan.car(group, i))
-        .collect();
-    let job = Job {
-        model: group.model,
-        cars: &cars,
-        road: profile,
-        control: sim.control,
-        metrics: &config,
-    };
-    let mut rows = Vec::with_capacity(cars.len());
-    let mut series = Vec::new();
-    let mut push = |index: usize, lane: quarter_sweep_engine::LaneResult| {
-        let run_id = group.first_run_id + batch.start + index as u64;
-        rows.push(ResultRow {
-            run_id,
-            model: group.model,
-            road: case.kind.name(),
-            road_class: case.class.map(|c| c.letter()),
-            speed_mps: case.speed_mps,
-            replicate: case.replicate,
-            params: plan.param_values(group, &cars[index]),
-            status: lane.outcome.status,
-            metrics: lane.metrics,
-        });
-        run_id
-    };
-    // Without recorders the observer is the metrics alone: a simpler time loop.
-    if group.record {
-        for (index, (lane, samples)) in run_recorded(&job).into_iter().enumerate() {
-            let run_id = push(index, lane);
-            series.push((run_id, samples));
-        }
-    } else {
-        for (index, lane) in run_metrics(&job).into_iter().enumerate() {
-            push(index, lane);
-        }
-    }
-    BatchOutput {
-        table: schema.record_batch(&rows),
-        rows,
-        series,
-    }
-}
-
-/// Test hook: `QUARTER_SWEEP_TEST_PAUSE_AT=POINT[:N]` makes the process stop for good at
-/// the `N`th (default first) time it reaches `POINT`, after saying so on stderr, so that a
-/// test can `kill -9` it at an exact moment. Points: `part-written` (a part's rows are in
-/// its temporary file), `between-seals` (a part's time series is sealed, its results are
-/// not), `merged` (the merged results are in their temporary file, the merged time series
-/// already published), `published` (results published, checkpoint not yet removed).
-fn test_pause(point: &str) {
-    static SEEN: AtomicU64 = AtomicU64::new(0);
-    let Ok(want) = std::env::var("QUARTER_SWEEP_TEST_PAUSE_AT") else {
-        return;
-    };
-    let (name, nth) = match want.split_once(':') {
-        Some((n, k)) => (n.to_string(), k.parse().unwrap_or(1)),
-        None => (want, 1),
-    };
-    if name == point && SEEN.fetch_add(1, Ordering::SeqCst) + 1 == nth {
-        eprintln!("quarter-sweep: paused at {point}");
-        loop {
-            std::thread::sleep(std::time::Duration::from_secs(3600));
-        }
-    }
-}
-
-/// Footer key of a part's status counts (`ok stroke_exceeded diverged`).
-const PART_STATUS_KEY: &str = "quarter_sweep.part_status";
-
-fn status_index(status: LaneStatus) -> usize {
-    match status {
-        LaneStatus::Ok => 0,
-        LaneStatus::StrokeExceeded => 1,
-        LaneStatus::Diverged => 2,
-    }
-}
-
-/// Everything a run writes with: the shared pieces of [`run`].
-struct Output<'a> {
-    schema: ResultsSchema,
-    metadata: Vec<(String, String)>,
-    results_path: PathBuf,
-    ts_path: PathBuf,
-    checkpoint: &'a Checkpoint,
-}
-
-impl Output<'_> {
-    fn arrow_err(path: &Path) -> impl FnOnce(arrow_schema::ArrowError) -> RunError + '_ {
-        move |source| {
-            quarter_sweep_analysis::OutputError::Arrow {
-                path: path.to_path_buf(),
-                source,
-            }
-            .into()
-        }
-    }
-
-    /// Writes the rows (and time series) of `outputs` (runs `runs`) into temporary files
-    /// and publishes them: as sealed parts, or, when `summary` is given, straight into
-    /// the output directory as the whole result.
-    fn write_wave(
-        &self,
-        runs: Range<u64>,
-        outputs: &[BatchOutput],
-        summary: Option<&dyn Fn([u64; 3]) -> RunSummary>,
-    ) -> Result<(Part, [u64; 3]), RunError> {
-        let mut counts = [0u64; 3];
-        for row in outputs.iter().flat_map(|o| &o.rows) {
-            counts[status_index(row.status)] += 1;
-        }
-        let mut metadata = self.metadata.clone();
-        if summary.is_none() {
-            // A sealed part's counts, for the summary of a resumed run.
-            metadata.push((
-                PART_STATUS_KEY.to_string(),
-                format!("{} {} {}", counts[0], counts[1], counts[2]),
-            ));
-        }
-        let ck = self.checkpoint;
-        let part = Part {
-            runs: runs.clone(),
-            results: ck.part_path(&runs, "results"),
-            timeseries: outputs
-                .iter()
-                .any(|o| !o.series.is_empty())
-                .then(|| ck.part_path(&runs, "timeseries")),
-        };
-        let summary = summary.map(|f| f(counts).to_json());
-        let finals = |part_path: &Path, whole: &Path| match summary {
-            Some(_) => whole.to_path_buf(),
-            None => part_path.to_path_buf(),
-        };
-        if let Some(ts_part) = &part.timeseries {
-            let mut w = AtomicParquetWriter::create_at(
-                &ck.temp_path("timeseries"),
-                &finals(ts_part, &self.ts_path),
-                timeseries_schema(),
-                &metadata,
-            )?;
-            for (run_id, samples) in outputs.iter().flat_map(|o| &o.series) {
-                let b =
-                    timeseries_batch(*run_id, samples).map_err(Self::arrow_err(&self.ts_path))?;
-                w.write(&b)?;
-            }
-            if let Some(json) = &summary {
-                w.append_metadata("quarter_sweep.summary", json.clone());
-            }
-            w.finish()?;
-            test_pause("between-seals");
-        }
-        let mut w = AtomicParquetWriter::create_at(
-            &ck.temp_path("results"),
-            &finals(&part.results, &self.results_path),
-            self.schema.arrow_schema(),
-            &metadata,
-        )?;
-        // One write of the whole wave: far cheaper than one per batch.
-        let tables = outputs
-            .iter()
-            .map(|o| {
-                o.table
-                    .as_ref()
-                    .map_err(|e| arrow_schema::ArrowError::ComputeError(e.to_string()))
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .and_then(|t| concat_batches(&self.schema.arrow_schema(), t))
-            .map_err(Self::arrow_err(&self.results_path))?;
-        w.write(&tables)?;
-        if let Some(json) = summary {
-            w.append_metadata("quarter_sweep.summary", json);
-        }
-        test_pause("part-written");
-        w.finish()?;
-        Ok((part, counts))
-    }
-
-    /// Publishes the concatenation of the sealed parts (time series first, so published
-    /// results always mean a finished sweep).
-    fn merge(&self, parts: &[Part], summary: &RunSummary) -> Result<(), RunError> {
-        let json = summary.to_json();
-        if parts.iter().any(|p| p.timeseries.is_some()) {
-            let mut w = AtomicParquetWriter::create_at(
-                &self.checkpoint.temp_path("merged.timeseries"),
-                &self.ts_path,
-                timeseries_schema(),
-                &self.metadata,
-            )?;
-            for p in parts.iter().filter_map(|p| p.timeseries.as_ref()) {
-                w.copy_from(p)?;
-            }
-            w.append_metadata("quarter_sweep.summary", json.clone());
-            w.finish()?;
-        }
-        let mut w = AtomicParquetWriter::create_at(
-            &self.checkpoint.temp_path("merged.results"),
-            &self.results_path,
-            self.schema.arrow_schema(),
-            &self.metadata,
-        )?;
-        for p in parts {
-            w.copy_from(&p.results)?;
-        }
-        w.append_metadata("quarter_sweep.summary", json);
-        test_pause("merged");
-        w.finish()?;
-        Ok(())
-    }
-}
-
-/// The saved status counts of sealed parts.
-fn part_counts(parts: &[Part]) -> Result<[u64; 3], RunError> {
-    let mut counts = [0u64; 3];
-    for p in parts {
-        let kv = footer_metadata(&p.results)?;
-        let parsed: Option<Vec<u64>> = kv
-            .get(PART_STATUS_KEY)
-            .map(|v| v.split(' ').map(|x| x.parse().ok()).collect())
-            .and_then(|v: Option<Vec<u64>>| v.filter(|v| v.len() == 3));
-        let Some(v) = parsed else {
-            return Err(RunError::BadCheckpoint {
-                path: p.results.clone(),
-                message: format!("the part has no valid {PART_STATUS_KEY} footer entry"),
-            });
-        };
-        for (c, x) in counts.iter_mut().zip(v) {
-            *c += x;
-        }
-    }
-    Ok(counts)
-}
-
 /// Runs the plan (or its shard) and publishes `results.parquet` (and
 /// `timeseries.parquet`) in `opts.out_dir`; files there appear only when complete.
 /// Finished waves are sealed in a checkpoint beside the directory as the sweep goes
@@ -466,8 +202,9 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         version: TOOL_VERSION.to_string(),
         runs: run_range.clone(),
     };
-    let results_path = opts.out_dir.join(format!("results{suffix}.parquet"));
-    let ts_path = opts.out_dir.join(format!("timeseries{suffix}.parquet"));
+    let layout = quarter_sweep_io::Layout::new(&opts.out_dir, opts.shard.map(|s| (s.k, s.n)));
+    let results_path = layout.results();
+    let ts_path = layout.timeseries();
     let ckpt_path = Checkpoint::path_for(&opts.out_dir, &suffix)?;
     let summary_of = |counts: [u64; 3], resumed_runs: u64, already_complete: bool| RunSummary {
         runs: total,
@@ -488,8 +225,8 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     if opts.resume && results_path.exists() {
         // Published results are only ever complete: done if they are this sweep's.
         let kv = footer_metadata(&results_path)?;
-        let stored = kv.get("quarter_sweep.spec").map(String::as_str);
-        let version = kv.get("quarter_sweep.version").map(String::as_str);
+        let stored = kv.get(quarter_sweep_io::SPEC_KEY).map(String::as_str);
+        let version = kv.get(quarter_sweep_io::VERSION_KEY).map(String::as_str);
         if stored == Some(plan.spec.text.as_str()) && version == Some(TOOL_VERSION) {
             // A leftover checkpoint of this same sweep is redundant; one of another
             // spec is somebody's saved work and stays.
@@ -541,13 +278,16 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             param_columns: plan.param_columns.clone(),
         },
         metadata: vec![
-            ("quarter_sweep.spec".to_string(), plan.spec.text.clone()),
             (
-                "quarter_sweep.spec_file".to_string(),
+                quarter_sweep_io::SPEC_KEY.to_string(),
+                plan.spec.text.clone(),
+            ),
+            (
+                quarter_sweep_io::SPEC_FILE_KEY.to_string(),
                 plan.spec.file.clone(),
             ),
             (
-                "quarter_sweep.version".to_string(),
+                quarter_sweep_io::VERSION_KEY.to_string(),
                 TOOL_VERSION.to_string(),
             ),
         ],
