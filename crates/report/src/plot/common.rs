@@ -1,0 +1,164 @@
+//! Pieces every figure kind uses: colours, rows, axes checks, ticks, bounds, lines and
+//! legends.
+
+use crate::data::{Results, Table};
+use crate::ReportError;
+use plotters::prelude::*;
+
+pub(super) type DrawResult<T> = Result<T, String>;
+
+pub(super) fn err<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+/// Series colours: distinct, readable on white.
+pub(super) const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+    RGBColor(127, 127, 127),
+];
+
+pub(super) fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+/// Named polylines: a legend entry and its points.
+pub(super) type Lines = Vec<(String, Vec<(f64, f64)>)>;
+/// Per road: its name and `values[model][metric]` of the improvement figure.
+pub(super) type ImprovementRoads = Vec<(String, Vec<Vec<Option<f64>>>)>;
+
+/// Rows that pass the filters and have status `ok`.
+pub(super) fn ok_rows(t: &Table, filters: &[(String, String)]) -> Result<Vec<usize>, ReportError> {
+    let rows = t.select(filters)?;
+    let status = t.str("status")?;
+    Ok(rows
+        .into_iter()
+        .filter(|&r| status[r].as_deref() == Some("ok"))
+        .collect())
+}
+
+/// Road label of a row: `iso8608 C` for classes, else the road kind.
+pub fn road_label(t: &Table, row: usize) -> Result<String, ReportError> {
+    let road = t.str("road")?[row].clone().unwrap_or_default();
+    let class = t.str("road_class")?[row].clone();
+    Ok(match class {
+        Some(c) => format!("{road} {c}"),
+        None => road,
+    })
+}
+
+pub(super) fn check_axis(results: &Results, axis: &str) -> Result<(), ReportError> {
+    let swept = results.swept_axes();
+    if swept.iter().any(|a| a == axis) {
+        Ok(())
+    } else {
+        Err(ReportError::NotSwept {
+            axis: axis.to_string(),
+            available: swept,
+        })
+    }
+}
+
+pub(super) fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+pub(super) fn filters_text(filters: &[(String, String)]) -> String {
+    if filters.is_empty() {
+        String::new()
+    } else {
+        let f: Vec<String> = filters.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        format!(" [{}]", f.join(", "))
+    }
+}
+/// One coloured, labelled line per entry (with point markers if `markers`), then the
+/// legend.
+pub(super) fn draw_lines<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    lines: &Lines,
+    markers: bool,
+) -> DrawResult<()> {
+    for (i, (name, pts)) in lines.iter().enumerate() {
+        let c = colour(i);
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .map_err(err)?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        if markers {
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                .map_err(err)?;
+        }
+    }
+    legend(chart)
+}
+
+pub(super) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> DrawResult<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)
+}
+
+/// Tick text: at most four significant digits, exponent notation for large or small.
+pub(super) fn tick(v: &f64) -> String {
+    let v = *v;
+    if v == 0.0 || !v.is_finite() {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e4).contains(&a) {
+        let s = format!("{v:.2e}");
+        return s.replace(".00e", "e");
+    }
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+/// `[min, max]` padded by 5 % (and widened when flat).
+pub(super) fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1e-12)
+    };
+    (lo - pad, hi + pad)
+}
+
+/// Cell edges: midpoints between sorted values, extended half a step at the ends.
+pub(super) fn edges(v: &[f64]) -> Vec<f64> {
+    if v.len() == 1 {
+        let h = 0.5 * v[0].abs().max(1e-12);
+        return vec![v[0] - h, v[0] + h];
+    }
+    let mut e = vec![v[0] - 0.5 * (v[1] - v[0])];
+    for w in v.windows(2) {
+        e.push(0.5 * (w[0] + w[1]));
+    }
+    let n = v.len();
+    e.push(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2]));
+    e
+}

@@ -1,0 +1,147 @@
+//! Heat map: a metric over two swept axes (mean of the runs per cell), with a colour bar.
+
+use super::common::DrawResult;
+use super::common::*;
+use super::{label, Figure, PlotRequest};
+use crate::data::Results;
+use crate::ReportError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The heat map's data.
+pub(super) fn build(
+    results: &Results,
+    req: &PlotRequest,
+    metric: &str,
+    x: &str,
+    y: &str,
+) -> Result<Figure, ReportError> {
+    let t = &results.table;
+    let ftext = filters_text(&req.filters);
+    check_axis(results, x)?;
+    check_axis(results, y)?;
+    let m = t.num(metric)?;
+    let (xv, yv) = (t.num(x)?, t.num(y)?);
+    let rows = ok_rows(t, &req.filters)?;
+    let xs = t.distinct_num(x, &rows)?;
+    let ys = t.distinct_num(y, &rows)?;
+    let mut acc = vec![vec![Vec::new(); xs.len()]; ys.len()];
+    for &r in &rows {
+        if let (Some(a), Some(b), Some(v)) = (xv[r], yv[r], m[r]) {
+            let i = xs.iter().position(|&q| q == a).expect("distinct");
+            let j = ys.iter().position(|&q| q == b).expect("distinct");
+            acc[j][i].push(v);
+        }
+    }
+    let per_cell = acc.iter().flatten().map(Vec::len).max().unwrap_or(0);
+    if per_cell == 0 {
+        return Err(ReportError::NoData {
+            what: format!("{metric} over {x} x {y}{ftext}"),
+        });
+    }
+    let cells = acc
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|v| (!v.is_empty()).then(|| mean(v)))
+                .collect()
+        })
+        .collect();
+    let note = if per_cell > 1 {
+        format!(", mean of up to {per_cell} runs per cell")
+    } else {
+        String::new()
+    };
+    Ok(Figure::Heatmap {
+        title: format!("{}{ftext}{note}", label(metric)),
+        x_label: label(x),
+        y_label: label(y),
+        metric_label: label(metric),
+        xs,
+        ys,
+        cells,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(super) fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    metric_label: &str,
+    xs: &[f64],
+    ys: &[f64],
+    cells: &[Vec<Option<f64>>],
+) -> DrawResult<()> {
+    let (w, _) = root.dim_in_pixel();
+    let (main, bar) = root.split_horizontally(w.saturating_sub(130));
+    let (xe, ye) = (edges(xs), edges(ys));
+    let (lo, hi) = {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for v in cells.iter().flatten().flatten() {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+        if hi <= lo {
+            (lo - 0.5, hi + 0.5)
+        } else {
+            (lo, hi)
+        }
+    };
+    let map = |v: f64| ViridisRGB::get_color_normalized(v, lo, hi);
+    let mut chart = ChartBuilder::on(&main)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_labels(8)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    let mut rects = Vec::new();
+    for (j, row) in cells.iter().enumerate() {
+        for (i, v) in row.iter().enumerate() {
+            if let Some(v) = v {
+                rects.push(Rectangle::new(
+                    [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
+                    map(*v).filled(),
+                ));
+            }
+        }
+    }
+    chart.draw_series(rects).map_err(err)?;
+    // Colour bar with the metric's unit.
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(50)
+        .margin_bottom(65)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(err)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(metric_label)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    let steps = 100;
+    cb.draw_series((0..steps).map(|k| {
+        let a = lo + (hi - lo) * k as f64 / steps as f64;
+        let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
+        Rectangle::new([(0.0, a), (1.0, b)], map(0.5 * (a + b)).filled())
+    }))
+    .map_err(err)?;
+    Ok(())
+}

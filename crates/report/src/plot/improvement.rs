@@ -1,0 +1,152 @@
+//! Improvement bars: percent reduction of metrics relative to a baseline model, per road.
+
+use super::common::DrawResult;
+use super::common::*;
+use super::{label, Figure, PlotRequest};
+use crate::data::Results;
+use crate::ReportError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The bars' data.
+pub(super) fn build(
+    results: &Results,
+    req: &PlotRequest,
+    baseline: &str,
+    metrics: &[String],
+) -> Result<Figure, ReportError> {
+    let t = &results.table;
+    let ftext = filters_text(&req.filters);
+    for m in metrics {
+        t.num(m)?;
+    }
+    let rows = ok_rows(t, &req.filters)?;
+    let models_col = t.str("model")?;
+    let models = t.distinct_str("model", &rows)?;
+    if !models.iter().any(|m| m == baseline) {
+        return Err(ReportError::NoData {
+            what: format!(
+                "baseline model {baseline}; models with ok runs: {}",
+                models.join(", ")
+            ),
+        });
+    }
+    let others: Vec<String> = models.into_iter().filter(|m| m != baseline).collect();
+    let mut road_names: Vec<String> = Vec::new();
+    for &r in &rows {
+        let l = road_label(t, r)?;
+        if !road_names.contains(&l) {
+            road_names.push(l);
+        }
+    }
+    let mut roads = Vec::new();
+    for road in &road_names {
+        let in_road: Vec<usize> = rows
+            .iter()
+            .copied()
+            .filter(|&r| road_label(t, r).is_ok_and(|l| &l == road))
+            .collect();
+        let mean_of = |model: &str, metric: &str| -> Option<f64> {
+            let v = t.num(metric).ok()?;
+            let xs: Vec<f64> = in_road
+                .iter()
+                .filter(|&&r| models_col[r].as_deref() == Some(model))
+                .filter_map(|&r| v[r])
+                .collect();
+            (!xs.is_empty()).then(|| mean(&xs))
+        };
+        let values = others
+            .iter()
+            .map(|model| {
+                metrics
+                    .iter()
+                    .map(|metric| {
+                        let base = mean_of(baseline, metric)?;
+                        let v = mean_of(model, metric)?;
+                        (base != 0.0).then(|| 100.0 * (base - v) / base)
+                    })
+                    .collect()
+            })
+            .collect();
+        roads.push((road.clone(), values));
+    }
+    Ok(Figure::Improvement {
+        title: format!("Reduction relative to {baseline} (%), positive is better{ftext}"),
+        metrics: metrics.iter().map(|m| label(m)).collect(),
+        models: others,
+        roads,
+    })
+}
+
+/// Draws it.
+pub(super) fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    metrics: &[String],
+    models: &[String],
+    roads: &ImprovementRoads,
+) -> DrawResult<()> {
+    let (top, rest) = root.split_vertically(70);
+    let top = top.titled(title, ("sans-serif", 20)).map_err(err)?;
+    // One legend for all panels, in a row under the title.
+    let font = ("sans-serif", 15).into_font();
+    let mut x = 20;
+    for (k, model) in models.iter().enumerate() {
+        let c = colour(k + 1);
+        top.draw(&Rectangle::new([(x, 8), (x + 16, 22)], c.filled()))
+            .map_err(err)?;
+        top.draw(&Text::new(model.clone(), (x + 22, 7), font.clone()))
+            .map_err(err)?;
+        x += 40 + 9 * model.len() as i32;
+    }
+    let areas = rest.split_evenly((1, roads.len().max(1)));
+    let n_m = metrics.len();
+    for (area, (road, values)) in areas.iter().zip(roads) {
+        // Each road on its own scale: a large change on one road must not
+        // flatten the others.
+        let (lo, hi) = bounds(values.iter().flatten().flatten().copied().chain([0.0]));
+        let mut chart = ChartBuilder::on(area)
+            .caption(road, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..n_m as f64, lo..hi)
+            .map_err(err)?;
+        let names = metrics.to_vec();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n_m * 2 + 1)
+            .x_label_formatter(&move |v| {
+                let i = v.floor() as usize;
+                if (v - i as f64 - 0.5).abs() < 1e-9 && i < names.len() {
+                    names[i].split(' ').next().unwrap_or("").to_string()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc("reduction (%)")
+            .y_label_formatter(&tick)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(err)?;
+        let width = 0.8 / models.len().max(1) as f64;
+        for (k, (model, vals)) in models.iter().zip(values).enumerate() {
+            let c = colour(k + 1);
+            let bars = vals.iter().enumerate().filter_map(|(i, v)| {
+                let v = (*v)?;
+                let x0 = i as f64 + 0.1 + k as f64 * width;
+                Some(Rectangle::new([(x0, 0.0), (x0 + width, v)], c.filled()))
+            });
+            let _ = model;
+            chart.draw_series(bars).map_err(err)?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                [(0.0, 0.0), (n_m as f64, 0.0)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! Line plot: a metric against one swept axis, one line per value of a column.
+
+use super::common::DrawResult;
+use super::common::*;
+use super::{label, Figure, PlotRequest};
+use crate::data::Results;
+use crate::ReportError;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The line plot's data.
+pub(super) fn build(
+    results: &Results,
+    req: &PlotRequest,
+    metric: &str,
+    x: &str,
+    by: &str,
+) -> Result<Figure, ReportError> {
+    let t = &results.table;
+    let ftext = filters_text(&req.filters);
+    check_axis(results, x)?;
+    let m = t.num(metric)?;
+    let xv = t.num(x)?;
+    let groups = t.str(by)?;
+    let rows = ok_rows(t, &req.filters)?;
+    let names = t.distinct_str(by, &rows)?;
+    let xs = t.distinct_num(x, &rows)?;
+    let mut series = Vec::new();
+    for name in names {
+        let mut pts = Vec::new();
+        for &xq in &xs {
+            let v: Vec<f64> = rows
+                .iter()
+                .filter(|&&r| groups[r].as_deref() == Some(name.as_str()) && xv[r] == Some(xq))
+                .filter_map(|&r| m[r])
+                .collect();
+            if !v.is_empty() {
+                pts.push((xq, mean(&v)));
+            }
+        }
+        if !pts.is_empty() {
+            series.push((name, pts));
+        }
+    }
+    if series.is_empty() {
+        return Err(ReportError::NoData {
+            what: format!("{metric} against {x}{ftext}"),
+        });
+    }
+    Ok(Figure::Line {
+        title: format!("{} by {by}{ftext}", label(metric)),
+        x_label: label(x),
+        y_label: label(metric),
+        series,
+    })
+}
+
+/// Draws it.
+pub(super) fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &Lines,
+) -> DrawResult<()> {
+    let (x0, x1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
+    let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_labels(8)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    draw_lines(&mut chart, series, true)
+}

@@ -1,0 +1,258 @@
+//! The five plot kinds, drawn with plotters to PNG or SVG (by the file's extension) with
+//! an embedded DejaVu font, so no system font library is needed. One file per kind
+//! gathers its data ([`Figure`]) and draws it; [`common`] holds the shared pieces.
+
+mod common;
+mod heatmap;
+mod improvement;
+mod line;
+mod pareto;
+mod timeseries;
+
+pub use common::road_label;
+pub use pareto::pareto_front;
+
+use common::{err, DrawResult, ImprovementRoads, Lines};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use crate::data::Results;
+use crate::ReportError;
+
+/// Registers the embedded font once per process.
+fn fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
+    });
+}
+
+/// `rms_acc_m_s2` -> `rms_acc (m/s^2)`: the unit from the column's suffix.
+pub fn label(column: &str) -> String {
+    const UNITS: [(&str, &str); 16] = [
+        ("_m_s1_75", "m/s^1.75"),
+        ("_m_s2", "m/s^2"),
+        ("_n_s_per_m", "N s/m"),
+        ("_n_per_m", "N/m"),
+        ("_m_s", "m/s"),
+        ("_mps", "m/s"),
+        ("_m3", "m^3"),
+        ("_pct", "%"),
+        ("_pa", "Pa"),
+        ("_kg", "kg"),
+        ("_hz", "Hz"),
+        ("_m", "m"),
+        ("_n", "N"),
+        ("_s", "s"),
+        ("_m3_per_cycle", "m^3"),
+        ("_m2", "m^2"),
+    ];
+    for (suffix, unit) in UNITS {
+        if let Some(stem) = column.strip_suffix(suffix) {
+            return format!("{stem} ({unit})");
+        }
+    }
+    column.to_string()
+}
+
+/// What to draw.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlotKind {
+    /// `metric` over two swept axes (mean of the runs per cell), with a colour bar.
+    Heatmap {
+        /// Colour.
+        metric: String,
+        /// Horizontal axis.
+        x: String,
+        /// Vertical axis.
+        y: String,
+    },
+    /// `metric` against one axis, one line per value of `by` (mean of the runs per point).
+    Line {
+        /// Vertical axis.
+        metric: String,
+        /// Horizontal axis.
+        x: String,
+        /// Series column (`model`, `road_class`, ...).
+        by: String,
+    },
+    /// Recorded time series (x_s, a_s, tire force) of one road, one line per run.
+    Timeseries {
+        /// Road kind to show (`step`, `bump`, `sine`, `iso8608`); the first recorded one
+        /// if `None`.
+        road: Option<String>,
+    },
+    /// Percent reduction of each metric relative to `baseline`, grouped by road.
+    Improvement {
+        /// Baseline model.
+        baseline: String,
+        /// Metrics to compare.
+        metrics: Vec<String>,
+    },
+    /// rms_acc against rms_tire_force over all ok runs, the non-dominated set highlighted
+    /// and written to `<figure stem>.csv`.
+    Pareto,
+}
+
+/// A plot request.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotRequest {
+    /// The kind and its columns.
+    pub kind: PlotKind,
+    /// `(column, value)` filters applied to the results rows first.
+    pub filters: Vec<(String, String)>,
+    /// Output file: `.png` or `.svg`.
+    pub out: PathBuf,
+    /// Size in pixels.
+    pub size: (u32, u32),
+}
+/// Draws `req` from `results`; returns the files written (the figure, and for a Pareto
+/// plot its table).
+pub fn plot(results: &Results, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportError> {
+    fonts();
+    let figure = Figure::build(results, req)?;
+    let ext = req
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let draw_err = |why: String| ReportError::Draw {
+        file: req.out.clone(),
+        why,
+    };
+    if let Some(parent) = req.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|source| ReportError::Io {
+            path: parent.to_path_buf(),
+            source,
+        })?;
+    }
+    let tmp = temp_name(&req.out);
+    match ext.as_deref() {
+        Some("png") => {
+            let root = BitMapBackend::new(&tmp, req.size).into_drawing_area();
+            figure.draw(&root).map_err(draw_err)?;
+            root.present().map_err(|e| draw_err(err(e)))?;
+        }
+        Some("svg") => {
+            let root = SVGBackend::new(&tmp, req.size).into_drawing_area();
+            figure.draw(&root).map_err(draw_err)?;
+            root.present().map_err(|e| draw_err(err(e)))?;
+        }
+        _ => {
+            return Err(ReportError::BadOutput {
+                file: req.out.clone(),
+            })
+        }
+    }
+    quarter_sweep_io::publish(&tmp, &req.out)?;
+    let mut written = vec![req.out.clone()];
+    if let Figure::Pareto { table, .. } = &figure {
+        let csv = req.out.with_extension("csv");
+        quarter_sweep_io::write_atomic(&csv, table.as_bytes())?;
+        written.push(csv);
+    }
+    Ok(written)
+}
+
+/// `dir/.name.partial`: written first, renamed into place.
+fn temp_name(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("figure");
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("png");
+    path.with_file_name(format!(".{name}.partial.{ext}"))
+}
+/// A figure with its data gathered and checked, ready to draw on any backend.
+enum Figure {
+    Heatmap {
+        title: String,
+        x_label: String,
+        y_label: String,
+        metric_label: String,
+        xs: Vec<f64>,
+        ys: Vec<f64>,
+        /// `cells[j][i]` at `(xs[i], ys[j])`.
+        cells: Vec<Vec<Option<f64>>>,
+    },
+    Line {
+        title: String,
+        x_label: String,
+        y_label: String,
+        series: Lines,
+    },
+    Timeseries {
+        title: String,
+        /// Per panel: label, and per run: legend and points.
+        panels: Vec<(String, Lines)>,
+    },
+    Improvement {
+        title: String,
+        metrics: Vec<String>,
+        models: Vec<String>,
+        /// Per road: name and `values[model][metric]`.
+        roads: ImprovementRoads,
+    },
+    Pareto {
+        title: String,
+        points: Vec<(f64, f64)>,
+        front: Vec<(f64, f64)>,
+        table: String,
+    },
+}
+
+impl Figure {
+    fn build(results: &Results, req: &PlotRequest) -> Result<Self, ReportError> {
+        match &req.kind {
+            PlotKind::Heatmap { metric, x, y } => heatmap::build(results, req, metric, x, y),
+            PlotKind::Line { metric, x, by } => line::build(results, req, metric, x, by),
+            PlotKind::Timeseries { road } => timeseries::build(results, req, road),
+            PlotKind::Improvement { baseline, metrics } => {
+                improvement::build(results, req, baseline, metrics)
+            }
+            PlotKind::Pareto => pareto::build(results, req),
+        }
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<()> {
+        root.fill(&WHITE).map_err(err)?;
+        match self {
+            Figure::Heatmap {
+                title,
+                x_label,
+                y_label,
+                metric_label,
+                xs,
+                ys,
+                cells,
+            } => heatmap::draw(root, title, x_label, y_label, metric_label, xs, ys, cells),
+            Figure::Line {
+                title,
+                x_label,
+                y_label,
+                series,
+            } => line::draw(root, title, x_label, y_label, series),
+            Figure::Timeseries { title, panels } => timeseries::draw(root, title, panels),
+            Figure::Improvement {
+                title,
+                metrics,
+                models,
+                roads,
+            } => improvement::draw(root, title, metrics, models, roads),
+            Figure::Pareto {
+                title,
+                points,
+                front,
+                ..
+            } => pareto::draw(root, title, points, front),
+        }
+    }
+}
