@@ -1,5 +1,5 @@
 //! A results directory read into memory: every `results*.parquet` as one table, plus the
-//! optional `timeseries.parquet` and the spec from the footer.
+//! optional time series (`DIR.timeseries/*.parquet`) and the spec from the footer.
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, Int32Type, UInt32Type, UInt64Type};

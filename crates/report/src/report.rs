@@ -1,4 +1,4 @@
-//! `DIR/report.md`: the seed study's tables and figures, from a results directory.
+//! `DIR.report/report.md`: the seed study's tables and figures, from a results directory.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -47,7 +47,7 @@ const BASELINE: &str = "linear_passive";
 pub struct ReportSummary {
     /// `DIR.report/report.md`.
     pub report: PathBuf,
-    /// Figures (and tables) under `DIR/figures/`.
+    /// Figures (and tables) under `DIR.report/figures/`.
     pub figures: Vec<PathBuf>,
 }
 

@@ -21,7 +21,7 @@ pub(super) fn build(
         .as_ref()
         .ok_or_else(|| ReportError::NoData {
             what: format!(
-                "time series: {} has no timeseries.parquet (add a `record` filter to the spec)",
+                "time series: {} has no recorded runs in DIR.timeseries/ (add a `record` filter to the spec)",
                 results.dir.display()
             ),
         })?;

@@ -159,7 +159,7 @@ impl RunSummary {
 }
 
 /// Runs the plan (or its shard) and publishes `results.parquet` (and
-/// `timeseries.parquet`) in `opts.out_dir`; files there appear only when complete.
+/// `DIR.timeseries/results.parquet`) for `opts.out_dir`; files appear only when complete.
 /// Finished waves are sealed in a checkpoint beside the directory as the sweep goes
 /// ([`crate::checkpoint`]); `opts.resume` continues from it.
 pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
