@@ -54,16 +54,21 @@ pub struct LaneResult {
     pub metrics: Option<Metrics>,
 }
 
+/// Lane `lane` of a chunk: its outcome and, when `ok`, its metrics.
+fn lane_result(outcome: LaneOutcome, m: &MetricChunk, lane: usize) -> LaneResult {
+    let metrics = if outcome.status.is_ok() {
+        m.finish(lane)
+    } else {
+        None
+    };
+    LaneResult { outcome, metrics }
+}
+
 fn collect_metrics(chunks: Vec<(Vec<LaneOutcome>, MetricChunk)>) -> Vec<LaneResult> {
     let mut out = Vec::new();
     for (outcomes, m) in chunks {
         for (lane, outcome) in outcomes.into_iter().enumerate() {
-            let metrics = if outcome.status.is_ok() {
-                m.finish(lane)
-            } else {
-                None
-            };
-            out.push(LaneResult { outcome, metrics });
+            out.push(lane_result(outcome, &m, lane));
         }
     }
     out
@@ -75,12 +80,7 @@ fn collect_recorded(chunks: Vec<(Vec<LaneOutcome>, Recorded)>) -> Vec<(LaneResul
     let mut out = Vec::new();
     for (outcomes, (m, recorders)) in chunks {
         for ((lane, outcome), rec) in outcomes.into_iter().enumerate().zip(recorders.0) {
-            let metrics = if outcome.status.is_ok() {
-                m.finish(lane)
-            } else {
-                None
-            };
-            out.push((LaneResult { outcome, metrics }, rec.samples));
+            out.push((lane_result(outcome, &m, lane), rec.samples));
         }
     }
     out
@@ -125,10 +125,9 @@ macro_rules! entry_points {
         /// [`run_metrics`] on a chosen back end; `None` if this CPU cannot run it.
         pub fn run_metrics_on(backend: Backend, job: &Job) -> Option<Vec<LaneResult>> {
             macro_rules! go {
-                ($ss:ty, $dd:ty) => {{
-                    type Pair = ($ss, $dd);
-                    dispatch_metrics::<Pair>(backend, job)
-                }};
+                ($ss:ty, $dd:ty) => {
+                    <($ss, $dd) as Entry>::metrics(backend, job)
+                };
             }
             quarter_sweep_model::with_laws!(job.model, go)
         }
@@ -136,10 +135,9 @@ macro_rules! entry_points {
         /// [`run_recorded`] on a chosen back end; `None` if this CPU cannot run it.
         pub fn run_recorded_on(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>> {
             macro_rules! go {
-                ($ss:ty, $dd:ty) => {{
-                    type Pair = ($ss, $dd);
-                    dispatch_recorded::<Pair>(backend, job)
-                }};
+                ($ss:ty, $dd:ty) => {
+                    <($ss, $dd) as Entry>::recorded(backend, job)
+                };
             }
             quarter_sweep_model::with_laws!(job.model, go)
         }
@@ -159,12 +157,6 @@ macro_rules! entry_points {
                 }
             }
         )+
-        fn dispatch_metrics<E: Entry>(backend: Backend, job: &Job) -> Option<Vec<LaneResult>> {
-            E::metrics(backend, job)
-        }
-        fn dispatch_recorded<E: Entry>(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>> {
-            E::recorded(backend, job)
-        }
     };
 }
 
