@@ -160,7 +160,8 @@ fn recorded_runs_have_full_time_series() {
             "a_s_m_s2",
             "z_m",
             "tire_force_n",
-            "valve_on"
+            "valve_on",
+            "contact_force_n"
         ]
     );
     let z = t

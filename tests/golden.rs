@@ -2,6 +2,16 @@
 //! architecture was rebuilt (commit 101aaa4, the 2026-12-14 landing): the refactor must
 //! not change a bit.
 //!
+//! Since the unilateral tire became the default (issue 12), the `sine` and `iso8608`
+//! lines are checked on each spec run with `tire: {contact: bilateral}`, the seed's
+//! tire, which must still give the 101aaa4 bits. With the warm-up set to 0, so that the
+//! window is the whole run, every such row of the spec as written whose wheel kept a
+//! margin of contact at every sample (`min_contact_force_n > 0.1 W`: the RK4 stages
+//! between samples must not touch zero either) must equal its bilateral twin in every
+//! column. The
+//! `step` and `bump` lines are the spec as written (their window ignores the warm-up):
+//! they changed once, when that window became `[0, duration_s]` (issue 12).
+//!
 //! `tests/golden/digests.txt` holds one line per (spec, file, road kind, column): an
 //! FNV-1a digest of every value's bits (nulls included) in row order, over the rows of
 //! that road kind. Keying by road kind lets a later change that rightly alters only some
@@ -128,6 +138,100 @@ fn outputs(dir: &Path) -> (PathBuf, Option<PathBuf>) {
     (results, series)
 }
 
+/// A spec's text with the seed's two-way tire.
+fn bilateral(text: &str) -> String {
+    assert!(
+        !text.lines().any(|l| l.starts_with("tire:")),
+        "a spec in sweeps/ sets tire: the golden test needs another way to pin it"
+    );
+    format!("{text}\ntire: {{contact: bilateral}}\n")
+}
+
+/// A spec's text with `warmup_s: 0` (every spec in sweeps/ writes `warmup_s: NUMBER`).
+fn no_warmup(text: &str) -> String {
+    let at = text
+        .find("warmup_s: ")
+        .expect("a spec in sweeps/ writes warmup_s")
+        + 10;
+    let end = at
+        + text[at..]
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .expect("a number");
+    assert_eq!(text.matches("warmup_s: ").count(), 1);
+    format!("{}0.0{}", &text[..at], &text[end..])
+}
+
+/// The digests of one run directory; returns them and the results table.
+fn run_digests(spec: &Path, dir: &Path) -> (Digests, RecordBatch) {
+    run_ok(spec, dir, &[]);
+    let (results, series) = outputs(dir);
+    let t = concat(&read_parquet(&results).0);
+    let roads = road_of_rows(&t);
+    let mut d = BTreeMap::new();
+    digests("results", &t, |r| roads[r].clone(), &mut d);
+    if let Some(series) = series {
+        let ids = t.column_by_name("run_id").unwrap();
+        let ids = ids.as_primitive::<UInt64Type>();
+        let road_of_run: HashMap<u64, String> = (0..t.num_rows())
+            .map(|r| (ids.value(r), roads[r].clone()))
+            .collect();
+        let ts = concat(&read_parquet(&series).0);
+        let ts_ids = ts.column_by_name("run_id").unwrap();
+        let ts_ids = ts_ids.as_primitive::<UInt64Type>();
+        digests(
+            "timeseries",
+            &ts,
+            |r| road_of_run[&ts_ids.value(r)].clone(),
+            &mut d,
+        );
+    }
+    (d, t)
+}
+
+/// Rows of stationary roads whose wheel stayed on the road with a margin must equal the
+/// bilateral run's rows in every column; returns how many were compared.
+fn grounded_rows_equal(spec: &str, uni: &RecordBatch, bi: &RecordBatch) -> usize {
+    assert_eq!(uni.num_rows(), bi.num_rows(), "{spec}");
+    let roads = road_of_rows(uni);
+    let f64s = |name: &str| {
+        uni.column_by_name(name)
+            .unwrap_or_else(|| panic!("{name}"))
+            .as_primitive::<Float64Type>()
+            .clone()
+    };
+    let (min_contact, rms_tire, dlc) = (
+        f64s("min_contact_force_n"),
+        f64s("rms_tire_force_n"),
+        f64s("dlc"),
+    );
+    let mut compared = 0;
+    for row in 0..uni.num_rows() {
+        let stationary = roads[row] == "sine" || roads[row] == "iso8608";
+        if !stationary || min_contact.is_null(row) {
+            continue;
+        }
+        // W = rms_tire_force_n / dlc.
+        let static_load_n = rms_tire.value(row) / dlc.value(row);
+        if min_contact.value(row) <= 0.1 * static_load_n {
+            continue;
+        }
+        for (field, col) in uni.schema().fields().iter().zip(uni.columns()) {
+            let other = bi.column_by_name(field.name()).expect("same columns");
+            let (mut a, mut b) = (Fnv::new(), Fnv::new());
+            hash_value(&mut a, col.as_ref(), row);
+            hash_value(&mut b, other.as_ref(), row);
+            assert_eq!(
+                a.0,
+                b.0,
+                "{spec} row {row} column {}: unilateral and bilateral differ though the wheel never left the road",
+                field.name()
+            );
+        }
+        compared += 1;
+    }
+    compared
+}
+
 #[test]
 fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -135,30 +239,30 @@ fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
     let scratch = Scratch::new();
     let mut got: Digests = BTreeMap::new();
     let mut per_spec: Vec<(String, Digests)> = Vec::new();
+    let mut grounded = 0;
     for spec in specs(root) {
         let name = spec.display().to_string();
         let dir = scratch.path().join(name.replace('/', "_"));
-        run_ok(&root.join(&spec), &dir, &[]);
-        let (results, series) = outputs(&dir);
-        let t = concat(&read_parquet(&results).0);
-        let roads = road_of_rows(&t);
+        let text = std::fs::read_to_string(root.join(&spec)).unwrap();
+        let stem = name.replace('/', "_");
+        let variant = |what: &str, text: String| {
+            let spec = scratch.spec(&format!("{stem}.{what}.yaml"), text);
+            run_digests(&spec, &dir.with_extension(what))
+        };
+        let (written, uni) = variant("whole", no_warmup(&text));
+        let (_, bi) = variant("whole-bilateral", bilateral(&no_warmup(&text)));
+        let (seed_tire, _) = variant("bilateral", bilateral(&text));
+        grounded += grounded_rows_equal(&name, &uni, &bi);
         let mut d = BTreeMap::new();
-        digests("results", &t, |r| roads[r].clone(), &mut d);
-        if let Some(series) = series {
-            let ids = t.column_by_name("run_id").unwrap();
-            let ids = ids.as_primitive::<UInt64Type>();
-            let road_of_run: HashMap<u64, String> = (0..t.num_rows())
-                .map(|r| (ids.value(r), roads[r].clone()))
-                .collect();
-            let ts = concat(&read_parquet(&series).0);
-            let ts_ids = ts.column_by_name("run_id").unwrap();
-            let ts_ids = ts_ids.as_primitive::<UInt64Type>();
-            digests(
-                "timeseries",
-                &ts,
-                |r| road_of_run[&ts_ids.value(r)].clone(),
-                &mut d,
-            );
+        for (k, v) in written {
+            if k.1 == "step" || k.1 == "bump" {
+                d.insert(k, v);
+            }
+        }
+        for (k, v) in seed_tire {
+            if k.1 == "sine" || k.1 == "iso8608" {
+                d.insert(k, v);
+            }
         }
         for (k, v) in &d {
             got.insert(
@@ -168,6 +272,7 @@ fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
         }
         per_spec.push((name, d));
     }
+    assert!(grounded > 100, "only {grounded} grounded rows compared");
     let render = |m: &Digests| {
         let mut s = String::from(
             "# spec file road column: digest rows type (tests/golden.rs; do not edit by hand)\n",

@@ -39,8 +39,8 @@ mod output;
 pub use comfort::{comfort_class, wk_magnitude, Biquad, WkFilter, COMFORT_CLASSES};
 pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
 pub use metrics::{
-    MetricAccumulator, MetricChunk, MetricConfig, MetricRegs, Metrics, StepCharacteristics,
-    StepTarget,
+    MetricAccumulator, MetricChunk, MetricConfig, MetricRegs, Metrics, RoadHolding,
+    StepCharacteristics, StepTarget,
 };
 pub use output::{
     footer_metadata, temp_path_for, timeseries_batch, timeseries_schema, writer_properties,

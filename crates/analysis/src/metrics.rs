@@ -6,7 +6,18 @@
 //! - `rms_acc_m_s2 = sqrt(mean(a_s^2))` (seed eq. 14), `a_s` the right-hand side at `t_k`;
 //! - `rms_disp_m = sqrt(mean(x_s^2))` (seed eq. 15);
 //! - `rms_tire_force_n = sqrt(mean((k_u (x_u - z))^2))` (seed eq. 16);
-//! - `peak_acc_m_s2 = max |a_s|`; `rms_travel_m`, `max_travel_m = max |x_s - x_u|`.
+//! - `peak_acc_m_s2 = max |a_s|`; `rms_travel_m`, `max_travel_m = max |x_s - x_u|`;
+//! - road holding, with the contact force `F_c = W - F_t` (`W = (m_s + m_u) g`):
+//!   `dlc = rms_tire_force_n / W` (the dynamic load coefficient),
+//!   `min_contact_force_n = min F_c`, `airborne_fraction` = the share of window samples
+//!   with `F_c <= 0` (zero for a unilateral tire in the air; negative where a bilateral
+//!   tire pulls the wheel down, which a road cannot), and `lift_offs` = the number of
+//!   window samples with `F_c <= 0` whose previous sample (warm-up included) had
+//!   `F_c > 0`.
+//!
+//! The window starts at `warmup_steps`, which the sweep sets from `warmup_s` for the
+//! stationary roads (`sine`, `iso8608`) and to 0 for `step` and `bump` roads, whose event
+//! is the signal.
 //!
 //! Step characteristics follow Ogata (the seed's ref. [16]) on `y = x_s / amplitude` from
 //! the step time `t0` on, over the whole run (not only after warm-up), with crossings
@@ -63,8 +74,36 @@ pub struct Metrics {
     pub rms_acc_wk_m_s2: f64,
     /// Vibration dose value of the Wk-weighted acceleration, m/s^1.75.
     pub vdv_m_s1_75: f64,
+    /// Road holding.
+    pub road_holding: RoadHolding,
     /// Step characteristics, for step roads.
     pub step: Option<StepCharacteristics>,
+}
+
+/// Road-holding metrics of one run (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoadHolding {
+    /// Dynamic load coefficient `rms_tire_force_n / W`.
+    pub dlc: f64,
+    /// Smallest contact force of the road on the tire, N (negative: a bilateral tire
+    /// pulled).
+    pub min_contact_force_n: f64,
+    /// Share of window samples without contact (`F_c <= 0`).
+    pub airborne_fraction: f64,
+    /// Contact-to-air transitions in the window.
+    pub lift_offs: u32,
+}
+
+impl RoadHolding {
+    fn new(rms_tire_force_n: f64, static_load_n: f64, sums: [f64; 3], n: f64) -> Self {
+        let [min_contact, airborne, lift_offs] = sums;
+        Self {
+            dlc: rms_tire_force_n / static_load_n,
+            min_contact_force_n: min_contact,
+            airborne_fraction: airborne / n,
+            lift_offs: lift_offs as u32,
+        }
+    }
 }
 
 /// Ogata's step-response characteristics, times measured from the step.
@@ -100,6 +139,10 @@ pub struct MetricAccumulator {
     sum_travel2: f64,
     peak_acc: f64,
     max_travel: f64,
+    /// `min F_c`, airborne samples, lift-offs.
+    road: [f64; 3],
+    prev_airborne: bool,
+    static_load_n: f64,
     step: Option<StepTracker>,
 }
 
@@ -120,6 +163,9 @@ impl MetricAccumulator {
             sum_travel2: 0.0,
             peak_acc: 0.0,
             max_travel: 0.0,
+            road: [f64::INFINITY, 0.0, 0.0],
+            prev_airborne: false,
+            static_load_n: f64::NAN,
             step: config.step.map(StepTracker::new),
         }
     }
@@ -130,15 +176,17 @@ impl MetricAccumulator {
             return None;
         }
         let n = self.count as f64;
+        let rms_tire_force_n = (self.sum_tire2 / n).sqrt();
         Some(Metrics {
             rms_acc_m_s2: (self.sum_acc2 / n).sqrt(),
             rms_disp_m: (self.sum_disp2 / n).sqrt(),
-            rms_tire_force_n: (self.sum_tire2 / n).sqrt(),
+            rms_tire_force_n,
             peak_acc_m_s2: self.peak_acc,
             rms_travel_m: (self.sum_travel2 / n).sqrt(),
             max_travel_m: self.max_travel,
             rms_acc_wk_m_s2: (self.sum_wk2 / n).sqrt(),
             vdv_m_s1_75: (self.sum_wk4 * self.dt_s).sqrt().sqrt(),
+            road_holding: RoadHolding::new(rms_tire_force_n, self.static_load_n, self.road, n),
             step: self.step.as_ref().map(StepTracker::finish),
         })
     }
@@ -152,10 +200,25 @@ impl Observer for MetricAccumulator {
         }
         // The weighting runs from t = 0 so that its transient is over by the window.
         let a_w = self.wk.step(s.a_s_m_s2, &mut self.wk_state);
+        let airborne = s.contact_force_n <= 0.0;
+        let lift_off = airborne && !self.prev_airborne;
+        self.prev_airborne = airborne;
+        self.static_load_n = s.static_load_n;
         if s.step < self.warmup_steps {
             return;
         }
         self.count += 1;
+        let [min_contact, air, lifts] = self.road;
+        self.road = [
+            // The lanes' min: the first operand only where it is smaller.
+            if s.contact_force_n < min_contact {
+                s.contact_force_n
+            } else {
+                min_contact
+            },
+            air + if airborne { 1.0 } else { 0.0 },
+            lifts + if lift_off { 1.0 } else { 0.0 },
+        ];
         let a_w2 = a_w * a_w;
         self.sum_wk2 += a_w2;
         self.sum_wk4 = a_w2.mul_add(a_w2, self.sum_wk4);
@@ -192,6 +255,10 @@ pub struct MetricChunk {
     sum_travel2: Lanes,
     peak_acc: Lanes,
     max_travel: Lanes,
+    /// `min F_c`, airborne samples, lift-offs.
+    road: [Lanes; 3],
+    prev_airborne: [bool; LANES],
+    static_load_n: Lanes,
     step: Option<Vec<StepTracker>>,
 }
 
@@ -212,6 +279,9 @@ impl MetricChunk {
             sum_travel2: [0.0; LANES],
             peak_acc: [0.0; LANES],
             max_travel: [0.0; LANES],
+            road: [[f64::INFINITY; LANES], [0.0; LANES], [0.0; LANES]],
+            prev_airborne: [false; LANES],
+            static_load_n: [f64::NAN; LANES],
             step: config.step.map(|t| vec![StepTracker::new(t); LANES]),
         }
     }
@@ -222,15 +292,22 @@ impl MetricChunk {
             return None;
         }
         let n = self.count as f64;
+        let rms_tire_force_n = (self.sum_tire2[i] / n).sqrt();
         Some(Metrics {
             rms_acc_m_s2: (self.sum_acc2[i] / n).sqrt(),
             rms_disp_m: (self.sum_disp2[i] / n).sqrt(),
-            rms_tire_force_n: (self.sum_tire2[i] / n).sqrt(),
+            rms_tire_force_n,
             peak_acc_m_s2: self.peak_acc[i],
             rms_travel_m: (self.sum_travel2[i] / n).sqrt(),
             max_travel_m: self.max_travel[i],
             rms_acc_wk_m_s2: (self.sum_wk2[i] / n).sqrt(),
             vdv_m_s1_75: (self.sum_wk4[i] * self.dt_s).sqrt().sqrt(),
+            road_holding: RoadHolding::new(
+                rms_tire_force_n,
+                self.static_load_n[i],
+                self.road.map(|r| r[i]),
+                n,
+            ),
             step: self.step.as_ref().map(|s| s[i].finish()),
         })
     }
@@ -244,6 +321,10 @@ pub struct MetricRegs<W: Wide> {
     sums: [W::V; 8],
     /// The Wk biquads' states.
     wk: [[W::V; 2]; 4],
+    /// `min F_c`, airborne samples, lift-offs.
+    road: [W::V; 3],
+    prev_airborne: W::M,
+    static_load: W::V,
     /// Steps counted: kept here rather than in the (heap) accumulator, so the time loop
     /// writes no memory another thread's chunk may share a cache line with.
     count: u64,
@@ -267,6 +348,13 @@ impl ChunkObserver for MetricChunk {
             ]
             .map(|a| w.load(a)),
             wk: self.wk_state.map(|st| st.map(|v| w.load(&v))),
+            road: [
+                w.load(&self.road[0]),
+                w.load(&self.road[1]),
+                w.load(&self.road[2]),
+            ],
+            prev_airborne: w.mask(self.prev_airborne),
+            static_load: w.load(&self.static_load_n),
             count: self.count,
         }
     }
@@ -283,6 +371,13 @@ impl ChunkObserver for MetricChunk {
         self.sum_wk2 = w2;
         self.sum_wk4 = w4;
         self.wk_state = regs.wk.map(|st| st.map(|v| w.store(v)));
+        self.road = [
+            w.store(regs.road[0]),
+            w.store(regs.road[1]),
+            w.store(regs.road[2]),
+        ];
+        self.prev_airborne = w.bools(regs.prev_airborne);
+        self.static_load_n = w.store(regs.static_load);
         self.count = regs.count;
     }
 
@@ -307,10 +402,21 @@ impl ChunkObserver for MetricChunk {
             st[1] = w.fma(w.splat(q.b[2]), a_w, fb2);
             a_w = y;
         }
+        let airborne = w.le(s.contact_force_n, w.splat(0.0));
+        let lift_off = w.and(airborne, w.not(r.prev_airborne));
+        r.prev_airborne = airborne;
+        r.static_load = s.static_load_n;
         if s.step < self.warmup_steps {
             return;
         }
         r.count += 1;
+        let (one, zero) = (w.splat(1.0), w.splat(0.0));
+        let [min_contact, air, lifts] = r.road;
+        r.road = [
+            w.min(s.contact_force_n, min_contact),
+            w.add(air, w.select(airborne, one, zero)),
+            w.add(lifts, w.select(lift_off, one, zero)),
+        ];
         // The same operations as MetricAccumulator::observe, lane-wise.
         let sq = |sum: W::V, x: W::V| w.fma(x, x, sum);
         let [acc2, disp2, tire2, travel2, peak, max_travel, wk2, wk4] = r.sums;

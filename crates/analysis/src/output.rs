@@ -4,8 +4,11 @@
 //! Results columns (docs/design.md section 3): `run_id` (u64), `model`, `spring`, `damper`,
 //! `road`, `road_class` (dictionary-encoded strings), `speed_mps`, `replicate`, one f64
 //! column per swept parameter under its spec key, `status`, then the metrics (f64, null
-//! when the run's status is not `ok` or the metric does not apply), ending with the
-//! ISO 2631-1 columns `rms_acc_wk_m_s2`, `vdv_m_s1_75` and `comfort_class` (a string).
+//! when the run's status is not `ok` or the metric does not apply), the ISO 2631-1
+//! columns `rms_acc_wk_m_s2`, `vdv_m_s1_75` and `comfort_class` (a string), and the
+//! road-holding columns `dlc`, `min_contact_force_n`, `airborne_fraction` (f64) and
+//! `lift_offs` (u32). A swept parameter written as a word (`contact`) is a string column
+//! of its words, from the registry.
 //!
 //! A file is written to a temporary path outside the dataset directory, fsynced and then
 //! renamed into place, so a reader never sees a partial file.
@@ -22,7 +25,9 @@ use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::schema::types::ColumnPath;
-use quarter_sweep_model::{LaneStatus, ModelKind, RoadClass, Sample};
+use quarter_sweep_model::{
+    DamperKind, LaneStatus, ModelKind, Param, RoadClass, RoadKind, Sample, SpringKind,
+};
 use std::collections::HashMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -89,8 +94,8 @@ pub struct ResultRow {
     pub run_id: u64,
     /// The model.
     pub model: ModelKind,
-    /// Road kind: `step`, `bump`, `sine` or `iso8608`.
-    pub road: &'static str,
+    /// Road kind.
+    pub road: RoadKind,
     /// ISO 8608 class letter, when given by class.
     pub road_class: Option<&'static str>,
     /// Vehicle speed, m/s, for bump and iso8608 roads.
@@ -130,6 +135,16 @@ const METRIC_COLUMNS: [&str; 14] = [
     "vdv_m_s1_75",
 ];
 
+/// The road-holding columns after `comfort_class` (the last one, `lift_offs`, is u32).
+const ROAD_HOLDING_COLUMNS: [&str; 3] = ["dlc", "min_contact_force_n", "airborne_fraction"];
+
+/// The words of a swept column written as words (see [`quarter_sweep_model::ParamDef`]).
+fn words_of(column: &str) -> Option<&'static [&'static str]> {
+    Param::from_key(column)
+        .map(|p| p.def().words)
+        .filter(|w| !w.is_empty())
+}
+
 fn dict() -> DataType {
     DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8))
 }
@@ -147,11 +162,14 @@ impl ResultsSchema {
             Field::new("speed_mps", DataType::Float64, true),
             Field::new("replicate", DataType::UInt32, true),
         ];
-        fields.extend(
-            self.param_columns
-                .iter()
-                .map(|c| Field::new(c, DataType::Float64, true)),
-        );
+        fields.extend(self.param_columns.iter().map(|c| {
+            let ty = if words_of(c).is_some() {
+                dict()
+            } else {
+                DataType::Float64
+            };
+            Field::new(c, ty, true)
+        }));
         fields.push(Field::new("status", dict(), false));
         fields.extend(
             METRIC_COLUMNS
@@ -159,6 +177,12 @@ impl ResultsSchema {
                 .map(|c| Field::new(*c, DataType::Float64, true)),
         );
         fields.push(Field::new("comfort_class", dict(), true));
+        fields.extend(
+            ROAD_HOLDING_COLUMNS
+                .iter()
+                .map(|c| Field::new(*c, DataType::Float64, true)),
+        );
+        fields.push(Field::new("lift_offs", DataType::UInt32, true));
         Arc::new(Schema::new(fields))
     }
 
@@ -180,8 +204,10 @@ impl ResultsSchema {
             .collect();
         let mut metrics: Vec<Float64Builder> = METRIC_COLUMNS
             .iter()
+            .chain(&ROAD_HOLDING_COLUMNS)
             .map(|_| Float64Builder::with_capacity(n))
             .collect();
+        let mut lift_offs = UInt32Builder::with_capacity(n);
         let cats = categories();
         let mut key = |col: usize, value: Option<&str>| -> Result<(), ArrowError> {
             let k = match value {
@@ -201,7 +227,7 @@ impl ResultsSchema {
             key(0, Some(row.model.name()))?;
             key(1, Some(row.model.spring_name()))?;
             key(2, Some(row.model.damper_name()))?;
-            key(3, Some(row.road))?;
+            key(3, Some(row.road.name()))?;
             key(4, row.road_class)?;
             key(5, Some(row.status.name()))?;
             speed.append_option(row.speed_mps);
@@ -220,6 +246,7 @@ impl ResultsSchema {
             for (b, v) in metrics.iter_mut().zip(values) {
                 b.append_option(v);
             }
+            lift_offs.append_option(row.metrics.as_ref().map(|m| m.road_holding.lift_offs));
         }
         let mut strings = Vec::with_capacity(7);
         for (k, (_, values)) in keys.iter_mut().zip(cats.iter()) {
@@ -233,12 +260,49 @@ impl ResultsSchema {
         columns.extend(strings.by_ref().take(5));
         columns.push(Arc::new(speed.finish()));
         columns.push(Arc::new(replicate.finish()));
-        columns.extend(params.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+        for (c, b) in self.param_columns.iter().zip(params.iter_mut()) {
+            let values = b.finish();
+            columns.push(match words_of(c) {
+                None => Arc::new(values),
+                Some(words) => word_column(c, words, &values)?,
+            });
+        }
         columns.extend(strings.by_ref().take(1));
-        columns.extend(metrics.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+        let mut metrics = metrics.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef);
+        columns.extend(metrics.by_ref().take(METRIC_COLUMNS.len()));
         columns.extend(strings);
+        columns.extend(metrics);
+        columns.push(Arc::new(lift_offs.finish()));
         RecordBatch::try_new(self.arrow_schema(), columns)
     }
+}
+
+/// A word parameter's values (word indices) as a dictionary column of its words.
+fn word_column(
+    column: &str,
+    words: &'static [&'static str],
+    values: &arrow_array::Float64Array,
+) -> Result<ArrayRef, ArrowError> {
+    let keys = values
+        .iter()
+        .map(|v| {
+            v.map(|v| {
+                let i = v as usize;
+                if v.fract() == 0.0 && v >= 0.0 && i < words.len() {
+                    Ok(i as i32)
+                } else {
+                    Err(ArrowError::InvalidArgumentError(format!(
+                        "{column} = {v} is not the index of one of the words {words:?}"
+                    )))
+                }
+            })
+            .transpose()
+        })
+        .collect::<Result<arrow_array::Int32Array, _>>()?;
+    Ok(Arc::new(DictionaryArray::<Int32Type>::try_new(
+        keys,
+        Arc::new(StringArray::from(words.to_vec())),
+    )?))
 }
 
 /// The categories of the string columns `model`, `spring`, `damper`, `road`,
@@ -251,9 +315,9 @@ fn categories() -> &'static [(Vec<&'static str>, ArrayRef); 7] {
     CATEGORIES.get_or_init(|| {
         let lists: [Vec<&'static str>; 7] = [
             ModelKind::ALL.iter().map(|m| m.name()).collect(),
-            vec!["linear", "air"],
-            vec!["passive", "skyhook"],
-            vec!["step", "bump", "sine", "iso8608"],
+            SpringKind::ALL.iter().map(|k| k.name()).collect(),
+            DamperKind::ALL.iter().map(|k| k.name()).collect(),
+            RoadKind::ALL.iter().map(|k| k.name()).collect(),
             RoadClass::ALL.iter().map(|c| c.letter()).collect(),
             [
                 LaneStatus::Ok,
@@ -272,8 +336,9 @@ fn categories() -> &'static [(Vec<&'static str>, ArrayRef); 7] {
     })
 }
 
-fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 14] {
-    let Some(m) = m else { return [None; 14] };
+fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 17] {
+    let Some(m) = m else { return [None; 17] };
+    let r = m.road_holding;
     let s = m.step.unwrap_or_default();
     [
         Some(m.rms_acc_m_s2),
@@ -290,6 +355,9 @@ fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 14] {
         s.settling_time_s,
         Some(m.rms_acc_wk_m_s2),
         Some(m.vdv_m_s1_75),
+        Some(r.dlc),
+        Some(r.min_contact_force_n),
+        Some(r.airborne_fraction),
     ]
 }
 
@@ -307,6 +375,7 @@ pub fn timeseries_schema() -> SchemaRef {
         f("z_m"),
         f("tire_force_n"),
         Field::new("valve_on", DataType::Boolean, false),
+        f("contact_force_n"),
     ]))
 }
 
@@ -319,6 +388,7 @@ pub fn timeseries_batch(
     let mut id = UInt64Builder::with_capacity(n);
     let mut cols: Vec<Float64Builder> = (0..8).map(|_| Float64Builder::with_capacity(n)).collect();
     let mut valve = BooleanBuilder::with_capacity(n);
+    let mut contact = Float64Builder::with_capacity(n);
     for s in samples {
         id.append_value(run_id);
         for (b, v) in cols.iter_mut().zip([
@@ -334,10 +404,12 @@ pub fn timeseries_batch(
             b.append_value(v);
         }
         valve.append_value(s.valve_on);
+        contact.append_value(s.contact_force_n);
     }
     let mut columns: Vec<ArrayRef> = vec![Arc::new(id.finish())];
     columns.extend(cols.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
     columns.push(Arc::new(valve.finish()));
+    columns.push(Arc::new(contact.finish()));
     RecordBatch::try_new(timeseries_schema(), columns)
 }
 

@@ -7,9 +7,9 @@ use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ArrowWriter;
 use quarter_sweep_analysis::{
     temp_path_for, writer_properties, AtomicParquetWriter, Metrics, ResultRow, ResultsSchema,
-    StepCharacteristics,
+    RoadHolding, StepCharacteristics,
 };
-use quarter_sweep_model::{LaneStatus, ModelKind};
+use quarter_sweep_model::{LaneStatus, ModelKind, RoadKind};
 use std::sync::Arc;
 
 fn rows() -> Vec<ResultRow> {
@@ -22,6 +22,12 @@ fn rows() -> Vec<ResultRow> {
         max_travel_m: 0.02,
         rms_acc_wk_m_s2: 0.4,
         vdv_m_s1_75: 1.1,
+        road_holding: RoadHolding {
+            dlc: 0.036,
+            min_contact_force_n: 7000.0,
+            airborne_fraction: 0.0,
+            lift_offs: 0,
+        },
         step: Some(StepCharacteristics {
             delay_time_s: Some(0.2),
             ..Default::default()
@@ -31,7 +37,7 @@ fn rows() -> Vec<ResultRow> {
         ResultRow {
             run_id: 0,
             model: ModelKind::AIR_SKYHOOK,
-            road: "step",
+            road: RoadKind::Step,
             road_class: None,
             speed_mps: None,
             replicate: None,
@@ -42,7 +48,7 @@ fn rows() -> Vec<ResultRow> {
         ResultRow {
             run_id: 1,
             model: ModelKind::LINEAR_PASSIVE,
-            road: "iso8608",
+            road: RoadKind::Iso8608,
             road_class: Some("C"),
             speed_mps: Some(20.0),
             replicate: Some(3),
@@ -192,7 +198,35 @@ fn string_columns_share_categories_and_files_hold_only_used_values() {
     );
 
     let mut bad = rows();
-    bad[0].road = "cobbles";
+    bad[0].road_class = Some("Z");
     let err = schema.record_batch(&bad).unwrap_err().to_string();
-    assert!(err.contains("cobbles") && err.contains("iso8608"), "{err}");
+    assert!(err.contains("\"Z\"") && err.contains("\"H\""), "{err}");
+}
+
+#[test]
+fn a_word_parameter_is_a_column_of_its_words_and_road_holding_is_written() {
+    let schema = ResultsSchema {
+        param_columns: vec!["contact".into()],
+    };
+    let mut rows = rows();
+    rows[0].params = vec![Some(0.0)];
+    rows[1].params = vec![Some(1.0)];
+    let batch = schema.record_batch(&rows).unwrap();
+    assert_eq!(
+        arrow_cast_strings(batch.column_by_name("contact").unwrap()),
+        vec![Some("unilateral".into()), Some("bilateral".into())]
+    );
+    let dlc = batch.column_by_name("dlc").unwrap();
+    assert_eq!(dlc.as_primitive::<Float64Type>().value(0), 0.036);
+    assert!(dlc.is_null(1), "no metrics for a failed run");
+    let lifts = batch.column_by_name("lift_offs").unwrap();
+    assert_eq!(
+        lifts
+            .as_primitive::<arrow_array::types::UInt32Type>()
+            .value(0),
+        0
+    );
+    rows[1].params = vec![Some(2.0)];
+    let err = schema.record_batch(&rows).unwrap_err().to_string();
+    assert!(err.contains("contact = 2"), "{err}");
 }

@@ -120,7 +120,8 @@ fn oversized_step_flags_only_its_own_lane() {
 #[test]
 fn non_finite_state_is_diverged() {
     // dt = 0.1 s: omega dt = 4.7 for the 7.5 Hz wheel hop mode, beyond RK4's
-    // stability limit of about 2.8 on the imaginary axis.
+    // stability limit of about 2.8 on the imaginary axis. The bilateral tire: a
+    // unilateral one caps the growing wheel hop at lift-off and stays finite.
     let road = Road::Step {
         amplitude_m: 0.05,
         t0_s: 0.0,
@@ -128,7 +129,7 @@ fn non_finite_state_is_diverged() {
     .profile(0.1, 5_000);
     let lanes = simulate(
         ModelKind::LINEAR_PASSIVE,
-        &[CarParams::default()],
+        &[CarParams::default().with(Param::Contact, 1.0)],
         &road,
         ControlMode::PerStep,
         |_| Fingerprint::default(),

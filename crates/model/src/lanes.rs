@@ -29,6 +29,10 @@ pub struct ChunkSample {
     pub z_m: f64,
     /// Dynamic tire force, N.
     pub tire_force_n: Lanes,
+    /// Contact force of the road on the tire `W - F_t`, N.
+    pub contact_force_n: Lanes,
+    /// Static tire load `W`, N.
+    pub static_load_n: Lanes,
     /// Suspension travel `x_s - x_u`, m.
     pub travel_m: Lanes,
     /// Skyhook valve state.
@@ -58,6 +62,10 @@ pub struct WideSample<W: Wide> {
     pub z_m: f64,
     /// Dynamic tire force, N.
     pub tire_force_n: W::V,
+    /// Contact force of the road on the tire `W - F_t`, N (zero while airborne).
+    pub contact_force_n: W::V,
+    /// Static tire load `W = (m_s + m_u) g`, N.
+    pub static_load_n: W::V,
     /// Suspension travel `x_s - x_u`, m.
     pub travel_m: W::V,
     /// Skyhook valve state.
@@ -82,6 +90,8 @@ impl<W: Wide> WideSample<W> {
             a_s_m_s2: w.store(self.a_s_m_s2),
             z_m: self.z_m,
             tire_force_n: w.store(self.tire_force_n),
+            contact_force_n: w.store(self.contact_force_n),
+            static_load_n: w.store(self.static_load_n),
             travel_m: w.store(self.travel_m),
             valve_on: w.bools(self.valve_on),
             alive: w.bools(self.alive),
@@ -180,6 +190,8 @@ impl ChunkSample {
             a_s_m_s2: self.a_s_m_s2[i],
             z_m: self.z_m,
             tire_force_n: self.tire_force_n[i],
+            contact_force_n: self.contact_force_n[i],
+            static_load_n: self.static_load_n[i],
             travel_m: self.travel_m[i],
             valve_on: self.valve_on[i],
         }
@@ -205,8 +217,12 @@ pub struct Sample {
     pub a_s_m_s2: f64,
     /// Road height, m.
     pub z_m: f64,
-    /// Dynamic tire force `k_u (x_u - z)`, N.
+    /// Dynamic tire force `min(k_u (x_u - z), W)` (unilateral) or `k_u (x_u - z)`, N.
     pub tire_force_n: f64,
+    /// Contact force of the road on the tire `W - F_t`, N (zero while airborne).
+    pub contact_force_n: f64,
+    /// Static tire load `W = (m_s + m_u) g`, N.
+    pub static_load_n: f64,
     /// Suspension travel `x_s - x_u`, m.
     pub travel_m: f64,
     /// Whether the skyhook valve is on (always false for a passive damper).

@@ -33,11 +33,13 @@ pub enum Section {
     /// `control:` the semi-active controller (also accepted under its old name
     /// `skyhook:`).
     Control,
+    /// `tire:` the tire-road contact.
+    Tire,
 }
 
 impl Section {
     /// Every section, in spec order.
-    pub const ALL: [Self; 3] = [Self::Vehicle, Self::AirSpring, Self::Control];
+    pub const ALL: [Self; 4] = [Self::Vehicle, Self::AirSpring, Self::Control, Self::Tire];
 
     /// The section's key in a spec.
     pub fn key(self) -> &'static str {
@@ -45,6 +47,7 @@ impl Section {
             Self::Vehicle => "vehicle",
             Self::AirSpring => "air_spring",
             Self::Control => "control",
+            Self::Tire => "tire",
         }
     }
 
@@ -172,11 +175,38 @@ pub struct ParamDef {
     pub reason: &'static str,
     /// Which models it multiplies.
     pub applies: Applies,
+    /// For a parameter written as a word: the words, whose index is the value a
+    /// [`CarParams`] holds (empty for a number).
+    pub words: &'static [&'static str],
+}
+
+impl ParamDef {
+    /// The word of value `v`, for a word parameter.
+    pub fn word(&self, v: f64) -> Option<&'static str> {
+        (v >= 0.0 && v.fract() == 0.0)
+            .then(|| self.words.get(v as usize).copied())
+            .flatten()
+    }
+
+    /// The value of `word`, for a word parameter.
+    pub fn value_of_word(&self, word: &str) -> Option<f64> {
+        self.words.iter().position(|w| *w == word).map(|i| i as f64)
+    }
+}
+
+macro_rules! words {
+    () => {
+        &[]
+    };
+    ($w:expr) => {
+        $w
+    };
 }
 
 macro_rules! registry {
     ($( $(#[doc = $doc:literal])+ $id:ident = $key:literal, $section:ident, $unit:literal,
-        default $default:expr, $range:expr, $reason:literal, $applies:expr; )+) => {
+        default $default:expr, $range:expr, $reason:literal, $applies:expr
+        $(, words $words:expr)?; )+) => {
         /// A declared parameter (see [`ParamDef`] for what each one carries).
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Param {
@@ -200,6 +230,7 @@ macro_rules! registry {
                 range: $range,
                 reason: $reason,
                 applies: $applies,
+                words: words!($($words)?),
             },
         )+];
     };
@@ -247,6 +278,10 @@ registry! {
     /// Upper clip of the commanded coefficient, c_max (the seed is silent on it).
     CMax = "c_max_n_s_per_m", Control, "N s/m", default 10_000.0, Range::POSITIVE, "",
         Applies { springs: &[], dampers: &[DamperKind::Skyhook] };
+    /// Tire-road contact: `unilateral` (the tire only pushes; the wheel can leave the
+    /// road) or `bilateral` (the seed's two-way spring).
+    Contact = "contact", Tire, "", default 0.0, Range::closed(0.0, 1.0), "", Applies::ALL,
+        words &crate::laws::Contact::WORDS;
 }
 
 impl Param {
@@ -371,7 +406,13 @@ pub fn markdown_table() -> String {
     for p in Param::ALL {
         let d = p.def();
         let r = d.range;
-        let mut allowed = if r.max.is_infinite() {
+        let mut allowed = if !d.words.is_empty() {
+            d.words
+                .iter()
+                .map(|w| format!("`{w}`"))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        } else if r.max.is_infinite() {
             format!("{} {}", if r.min_inclusive { ">=" } else { ">" }, r.min)
         } else {
             format!("{}..{}", r.min, r.max)
@@ -409,7 +450,9 @@ pub fn markdown_table() -> String {
             "| `{}.{}` | {} | {} | {}: {} |\n",
             d.section.key(),
             d.key,
-            d.default,
+            d.word(d.default)
+                .map(|w| format!("`{w}`"))
+                .unwrap_or_else(|| d.default.to_string()),
             allowed,
             applies,
             d.description.trim()

@@ -7,7 +7,7 @@
 //! ```text
 //! m_s a_s = -F_sp - F_d                 (N)
 //! m_u a_u =  F_sp + F_d - F_t
-//! F_t     =  k_u (x_u - z)              (linear point-contact tire)
+//! F_t     =  min(k_u (x_u - z), W)      (point-contact tire; W = +inf if bilateral)
 //! ```
 //!
 //! `F_sp` comes from the [`SpringLaw`] (which may add states of its own to the four of
@@ -24,14 +24,14 @@
 //! nothing is reported for it any more. Nothing is allocated inside the time loop.
 
 use crate::lanes::{ChunkObserver, LaneOutcome, LaneStatus, WideSample, LANES};
-use crate::laws::{gather, DamperLaw, Extra, Sensors, SpringLaw};
+use crate::laws::{gather, DamperLaw, Extra, Sensors, SpringLaw, TireLanes};
 use crate::simd::{Wide, WideOp};
 use crate::{CarParams, ControlMode, Param, RoadProfile};
 
 struct Masses<V> {
     inv_ms: V,
     inv_mu: V,
-    ku: V,
+    tire: TireLanes<V>,
 }
 
 /// A chunk's state: the car's four values and the spring's own.
@@ -91,7 +91,7 @@ fn derivatives<W: Wide, S: SpringLaw>(
 ) -> (ChunkState<W, S>, W::V) {
     // Spring plus damper force on the body, downwards, in one fused multiply-add.
     let f_susp = w.fma(c, w.sub(y.v_s, y.v_u), f_sp);
-    let f_t = w.mul(m.ku, w.sub(y.x_u, w.splat(z)));
+    let f_t = m.tire.force(w, y.x_u, z);
     let a_s = w.mul(w.neg(f_susp), m.inv_ms);
     let a_u = w.mul(w.sub(f_susp, f_t), m.inv_mu);
     let d = State {
@@ -126,7 +126,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         let masses = Masses {
             inv_ms: gather(w, cars, |c| 1.0 / c[Param::SprungMass]),
             inv_mu: gather(w, cars, |c| 1.0 / c[Param::UnsprungMass]),
-            ku: gather(w, cars, |c| c[Param::TireStiffness]),
+            tire: TireLanes::gather(w, cars),
         };
         let n = road.n_steps();
         let z0 = road.initial_height_m();
@@ -194,6 +194,8 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
                 a_s_m_s2: d1.v_s,
                 z_m: z_k,
                 tire_force_n: f_t,
+                contact_force_n: w.sub(m.tire.static_load, f_t),
+                static_load_n: m.tire.static_load,
                 travel_m: w.sub(y.x_s, y.x_u),
                 valve_on,
                 alive: self.alive,

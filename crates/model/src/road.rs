@@ -184,6 +184,12 @@ impl RoadKind {
     /// Every kind, in the order of the spec reference.
     pub const ALL: [Self; 4] = [Self::Step, Self::Bump, Self::Sine, Self::Iso8608];
 
+    /// Whether the road is stationary (`sine`, `iso8608`): its metric window starts
+    /// after `warmup_s`. A `step` or `bump` is an event, measured over `[0, duration_s]`.
+    pub fn is_stationary(self) -> bool {
+        matches!(self, Self::Sine | Self::Iso8608)
+    }
+
     /// `step`, `bump`, `sine` or `iso8608`.
     pub fn name(self) -> &'static str {
         match self {

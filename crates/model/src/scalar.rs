@@ -5,7 +5,7 @@
 //! the binomial-series power and the clipping.
 
 use crate::lanes::{LaneOutcome, LaneStatus, Observer, Sample};
-use crate::laws::{DamperLaw, Sensors, SpringLaw};
+use crate::laws::{static_load_n, tire_force_scalar, Contact, DamperLaw, Sensors, SpringLaw};
 use crate::{CarParams, ControlMode, ModelKind, Param, RoadProfile};
 
 /// Simulates one car on the scalar path (see the module doc).
@@ -34,14 +34,14 @@ fn accelerations(
     f_sp: f64,
     inv_ms: f64,
     inv_mu: f64,
-    ku: f64,
+    (ku, cap): (f64, f64),
     c: f64,
     [_, vs, xu, vu]: [f64; 4],
     z: f64,
 ) -> (f64, f64, f64) {
     // The kernel's contraction: spring plus damper force in one fused multiply-add.
     let f_susp = c.mul_add(vs - vu, f_sp);
-    let f_t = ku * (xu - z);
+    let f_t = tire_force_scalar(ku, xu, z, cap);
     (-f_susp * inv_ms, (f_susp - f_t) * inv_mu, f_t)
 }
 
@@ -64,7 +64,8 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
     let damper = D::scalar(car);
     let inv_ms = 1.0 / car[Param::SprungMass];
     let inv_mu = 1.0 / car[Param::UnsprungMass];
-    let ku = car[Param::TireStiffness];
+    let tire = (car[Param::TireStiffness], Contact::of(car).cap_n(car));
+    let static_load = static_load_n(car);
     let dt = road.dt_s();
     let half = 0.5 * dt;
     let sixth = dt / 6.0;
@@ -84,7 +85,7 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
     };
     let acc = |c: f64, y: [f64; 4], z: f64| {
         let f_sp = S::force_scalar(&spring, y[0] - y[2]);
-        accelerations(f_sp, inv_ms, inv_mu, ku, c, y, z)
+        accelerations(f_sp, inv_ms, inv_mu, tire, c, y, z)
     };
     for k in 0..=n {
         let z_k = z[2 * k];
@@ -100,6 +101,8 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
             a_s_m_s2: as1,
             z_m: z_k,
             tire_force_n: f_t,
+            contact_force_n: static_load - f_t,
+            static_load_n: static_load,
             travel_m: y[0] - y[2],
             valve_on,
         });

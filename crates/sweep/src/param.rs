@@ -1,4 +1,4 @@
-//! A numeric parameter in a spec: a scalar, a list, or an inclusive grid.
+//! A parameter's values in a spec: a number, a list, an inclusive grid, or words.
 
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
@@ -20,6 +20,8 @@ pub enum Values {
         /// Number of values (>= 1; 1 only when start == stop).
         steps: u64,
     },
+    /// A word or a list of words, for a parameter written as words (`contact`).
+    Words(Vec<String>),
 }
 
 impl Values {
@@ -29,6 +31,7 @@ impl Values {
             Values::Scalar(_) => 1,
             Values::List(v) => v.len() as u64,
             Values::Grid { steps, .. } => *steps,
+            Values::Words(w) => w.len() as u64,
         }
     }
 
@@ -38,9 +41,11 @@ impl Values {
     }
 
     /// Expands to the values. The grid computes `start + i * step` for each `i`, never
-    /// accumulating a float step, and ends exactly at `stop`.
+    /// accumulating a float step, and ends exactly at `stop`. Words have no numeric
+    /// values (empty); a word parameter maps them through the registry.
     pub fn values(&self) -> Vec<f64> {
         match self {
+            Values::Words(_) => Vec::new(),
             Values::Scalar(v) => vec![*v],
             Values::List(v) => v.clone(),
             Values::Grid { start, stop, steps } => {
@@ -71,7 +76,11 @@ impl<'de> Visitor<'de> for ParamVisitor {
     type Value = Values;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a number, a list of numbers, or a grid {start, stop, steps}")
+        f.write_str("a number, a list of numbers, a grid {start, stop, steps}, or words")
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Values, E> {
+        Ok(Values::Words(vec![v.to_string()]))
     }
 
     fn visit_f64<E: de::Error>(self, v: f64) -> Result<Values, E> {
@@ -87,11 +96,20 @@ impl<'de> Visitor<'de> for ParamVisitor {
     }
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Values, A::Error> {
-        let mut values = Vec::new();
-        while let Some(v) = seq.next_element::<f64>()? {
-            values.push(v);
+        let (mut numbers, mut words) = (Vec::new(), Vec::new());
+        while let Some(item) = seq.next_element::<Item>()? {
+            match item {
+                Item::Number(v) => numbers.push(v),
+                Item::Word(w) => words.push(w),
+            }
         }
-        Ok(Values::List(values))
+        match (numbers.is_empty(), words.is_empty()) {
+            (_, true) => Ok(Values::List(numbers)),
+            (true, false) => Ok(Values::Words(words)),
+            (false, false) => Err(de::Error::custom(
+                "a list of numbers or a list of words, not both",
+            )),
+        }
     }
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Values, A::Error> {
@@ -114,6 +132,37 @@ impl<'de> Visitor<'de> for ParamVisitor {
                 "a grid needs all of start, stop and steps, e.g. {start: 0.4e6, stop: 0.9e6, steps: 11}",
             )),
         }
+    }
+}
+
+/// One element of a list: a number or a word.
+enum Item {
+    Number(f64),
+    Word(String),
+}
+
+impl<'de> Deserialize<'de> for Item {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Item;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or a word")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Item, E> {
+                Ok(Item::Number(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Item, E> {
+                Ok(Item::Number(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Item, E> {
+                Ok(Item::Number(v as f64))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Item, E> {
+                Ok(Item::Word(v.to_string()))
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 

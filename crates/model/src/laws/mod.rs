@@ -1,4 +1,4 @@
-//! Suspension laws: a model is a spring law x a damper law.
+//! Suspension laws: a model is a spring law x a damper law x a tire contact law.
 //!
 //! Each law lives in one file with its two forms side by side: the lane form, on eight
 //! cars at once in vector registers ([`Wide`]), which the chunk kernel runs, and the
@@ -8,6 +8,9 @@
 //! states of its own ([`SpringLaw::State`], `()` for today's springs), which the one
 //! RK4 of [`crate::rk4`] steps with the car's four.
 //!
+//! The tire's contact law ([`Contact`]) is a per-car parameter, not a type: it is one
+//! `min` against a cap that is `+inf` for the bilateral tire.
+//!
 //! To add a law: a file here implementing [`SpringLaw`] or [`DamperLaw`], a variant in
 //! [`crate::SpringKind`] or [`crate::DamperKind`], a line in [`crate::with_laws!`], and
 //! its parameters in [`crate::registry`].
@@ -16,6 +19,7 @@ mod air;
 mod linear;
 mod passive;
 mod skyhook;
+mod tire;
 
 pub use air::{
     effective_area_m2, effective_area_slope_m, Air, AirSpring, AirSpringParams, AE_AT_REST_M2,
@@ -23,6 +27,8 @@ pub use air::{
 pub use linear::Linear;
 pub use passive::Passive;
 pub use skyhook::{c_sky_n_s_per_m, Skyhook};
+pub(crate) use tire::TireLanes;
+pub use tire::{static_load_n, tire_force_scalar, Contact};
 
 use crate::lanes::LANES;
 use crate::simd::Wide;

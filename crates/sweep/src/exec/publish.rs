@@ -37,7 +37,13 @@ pub(super) fn run_batch(
     let sim = &plan.spec.simulation;
     let config = MetricConfig {
         dt_s: sim.dt_s,
-        warmup_steps: sim.warmup_steps,
+        // The warm-up skips a stationary road's start-up transient; a step or a bump is
+        // the event itself, measured from t = 0.
+        warmup_steps: if case.kind.is_stationary() {
+            sim.warmup_steps
+        } else {
+            0
+        },
         step: match case.road {
             Road::Step { amplitude_m, t0_s } => Some(StepTarget {
                 t0_s,
@@ -63,7 +69,7 @@ pub(super) fn run_batch(
         rows.push(ResultRow {
             run_id,
             model: group.model,
-            road: case.kind.name(),
+            road: case.kind,
             road_class: case.class.map(|c| c.letter()),
             speed_mps: case.speed_mps,
             replicate: case.replicate,

@@ -294,6 +294,7 @@ impl Spec {
             ("air_spring", &raw.air_spring),
             ("control", &raw.control),
             ("skyhook", &raw.skyhook),
+            ("tire", &raw.tire),
         ] {
             if let Some(s) = raw_section {
                 let section = Section::from_key(written).expect("a registry section");

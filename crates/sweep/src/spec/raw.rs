@@ -17,6 +17,7 @@ pub(super) struct RawSpec {
     pub control: Option<RawSection>,
     /// The old name of `control`.
     pub skyhook: Option<RawSection>,
+    pub tire: Option<RawSection>,
     pub models: Option<Spanned<Vec<Spanned<String>>>>,
     pub roads: Spanned<Vec<RawRoad>>,
     pub record: Option<Vec<Spanned<RawRecord>>>,
@@ -34,7 +35,7 @@ pub(super) struct RawSimulation {
 
 pub(super) type P = Option<Spanned<Values>>;
 
-/// A parameter section (`vehicle`, `air_spring`, `control`): keys in file order, each
+/// A parameter section (`vehicle`, `air_spring`, `control`, `tire`): keys in file order, each
 /// with its value; the keys are checked against the registry afterwards.
 #[derive(Debug, Default)]
 pub(super) struct RawSection(pub Vec<(String, Spanned<Values>)>);

@@ -12,6 +12,14 @@ use quarter_sweep_model::{
 use serde_saphyr::{Location, Spanned};
 use std::fmt;
 
+/// Words as the spec wrote them: `word` or `[a, b]`.
+fn words_text(w: &[String]) -> String {
+    match w {
+        [one] => one.clone(),
+        _ => format!("[{}]", w.join(", ")),
+    }
+}
+
 pub(super) fn loc(file: &str, l: &Location) -> Loc {
     let line = l.line();
     Loc {
@@ -125,11 +133,53 @@ impl Checker<'_> {
             Values::List(v) if v.is_empty() => {
                 return Err(self.invalid(l, key, "[]", "a non-empty list of numbers"));
             }
+            Values::Words(w) => {
+                return Err(self.invalid(l, key, words_text(w), rule.describe()));
+            }
             _ => {}
         }
         let values = sp.value.values();
         if let Some(bad) = values.iter().find(|v| !rule.ok(**v)) {
             return Err(self.invalid(l, key, bad, rule.describe()));
+        }
+        Ok((values, Some(*l)))
+    }
+
+    /// Expands a parameter written as words into the registry's word indices.
+    pub fn words(
+        &self,
+        p: &P,
+        key: &str,
+        def: &quarter_sweep_model::ParamDef,
+    ) -> Result<(Vec<f64>, Option<Location>), SpecError> {
+        let Some(sp) = p else {
+            return Ok((vec![def.default], None));
+        };
+        let l = &sp.referenced;
+        let allowed = || {
+            let w: Vec<String> = def.words.iter().map(|w| format!("`{w}`")).collect();
+            format!("{}, or a list of them", w.join(" or "))
+        };
+        let Values::Words(words) = &sp.value else {
+            let shown = match &sp.value {
+                Values::Scalar(v) => v.to_string(),
+                Values::List(v) => format!("{v:?}"),
+                g => format!("{g:?}"),
+            };
+            return Err(self.invalid(l, key, shown, allowed()));
+        };
+        if words.is_empty() {
+            return Err(self.invalid(l, key, "[]", allowed()));
+        }
+        let mut values = Vec::with_capacity(words.len());
+        for w in words {
+            match def.value_of_word(w) {
+                Some(v) if !values.contains(&v) => values.push(v),
+                Some(_) => {
+                    return Err(self.invalid(l, key, words_text(words), "each word once"));
+                }
+                None => return Err(self.invalid(l, key, format!("{w:?}"), allowed())),
+            }
         }
         Ok((values, Some(*l)))
     }
@@ -199,12 +249,17 @@ pub(super) fn axes(
             Some((_, w, v)) => (w, Some((*v).clone())),
             None => (def.section.key(), None),
         };
-        let (values, loc) = c.param(
-            &raw,
-            &format!("{written}.{}", def.key),
-            def.default,
-            Rule::Registry(def.range, def.reason),
-        )?;
+        let key = format!("{written}.{}", def.key);
+        let (values, loc) = if def.words.is_empty() {
+            c.param(
+                &raw,
+                &key,
+                def.default,
+                Rule::Registry(def.range, def.reason),
+            )?
+        } else {
+            c.words(&raw, &key, def)?
+        };
         out.push(Axis {
             param: p,
             section_written: written.to_string(),
