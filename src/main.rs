@@ -68,7 +68,7 @@ enum Command {
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
-        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       rms_acc against rms_tire_force, non-dominated runs highlighted and\n               written to <figure>.csv\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --out pareto.png"
+        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), non-dominated runs highlighted and written to <figure>.csv\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
     )]
     Plot {
         /// The results directory (what `sweep run --out` wrote).
@@ -79,10 +79,12 @@ enum Command {
         /// The metric (heatmap, line; repeatable for improvement).
         #[arg(long, value_name = "COLUMN")]
         metric: Vec<String>,
-        /// Horizontal axis (heatmap, line).
+        /// Horizontal axis (heatmap, line; pareto: the comfort metric, default
+        /// rms_acc_m_s2).
         #[arg(long, value_name = "COLUMN")]
         x: Option<String>,
-        /// Vertical axis (heatmap).
+        /// Vertical axis (heatmap; pareto: the road-holding metric, default
+        /// rms_tire_force_n, e.g. dlc).
         #[arg(long, value_name = "COLUMN")]
         y: Option<String>,
         /// One line per value of this column (line).
@@ -202,7 +204,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         metric
                     },
                 },
-                _ => PlotKind::Pareto,
+                _ => PlotKind::Pareto {
+                    x: x.unwrap_or_else(|| "rms_acc_m_s2".into()),
+                    y: y.unwrap_or_else(|| "rms_tire_force_n".into()),
+                },
             };
             let filters = filter
                 .iter()

@@ -35,6 +35,14 @@ fn catalogue() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>)> {
         ("truncated YAML", b"roads:\n  - iso8608: {class: [C, D\n".to_vec(), vec![":2:", "iso8608"]),
         ("class and gd_n0_m3 together", b"roads:\n  - iso8608: {class: C, gd_n0_m3: 1e-4}\n".to_vec(), vec![":2:", "gd_n0_m3", "not both"]),
         ("bad control", with_roads("simulation: {control: sometimes}\n"), vec![":1:", "control", "per_step"]),
+        ("unknown contact law", with_roads("tire: {contact: sticky}\n"), vec![":1:", "tire.contact", "sticky", "unilateral", "bilateral"]),
+        ("contact as a number", with_roads("tire:\n  contact: 1\n"), vec![":2:", "tire.contact", "unilateral"]),
+        ("contact word twice", with_roads("tire:\n  contact: [bilateral, bilateral]\n"), vec![":2:", "tire.contact", "once"]),
+        ("words and numbers mixed", with_roads("tire:\n  contact: [unilateral, 1]\n"), vec![":2:", "contact", "not both"]),
+        ("a word for a number", with_roads("air_spring:\n  p0_pa: [high, low]\n"), vec![":2:", "air_spring.p0_pa", "high", "> 0"]),
+        ("unknown tire key", with_roads("tire:\n  grip: 1.0\n"), vec![":2:", "tire.grip", "contact"]),
+        ("a window key on a bump", b"roads:\n  - bump: {height_m: 0.05, warmup_s: 1.0}\n".to_vec(), vec![":2:", "warmup_s"]),
+        ("a window key on a step", b"roads:\n  - step:\n      amplitude_m: 0.05\n      window_s: [0, 1]\n".to_vec(), vec![":4:", "window_s"]),
     ]
 }
 

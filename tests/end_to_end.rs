@@ -262,3 +262,75 @@ fn shipped_specs_are_valid() {
         );
     }
 }
+
+#[test]
+fn check_warns_where_the_wheel_or_the_air_spring_is_likely_to_leave() {
+    let s = Scratch::new();
+    let rough = s.spec(
+        "rough.yaml",
+        "models: [linear_passive, air_skyhook]\n\
+         roads:\n  - iso8608: {class: [A, F], speed_mps: 30}\n  - bump: {height_m: 0.10}\n",
+    );
+    let o = sweep(["check".as_ref(), rough.as_os_str()]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    for needle in [
+        "iso8608 class F at 30 m/s: the linear estimate of RMS dynamic tire force",
+        "iso8608 class F at 30 m/s: the linear estimate of RMS suspension travel of the air spring",
+        "a bump of 0.1 m exceeds the static tire deflection W / k_u = 0.0834 m",
+        "c_min_n_s_per_m = 0",
+    ] {
+        assert!(text.contains(needle), "missing {needle:?} in:\n{text}");
+    }
+    assert!(!text.contains("class A at"), "class A is smooth:\n{text}");
+    // A smooth road, a small bump and a damped wheel hop: nothing to say.
+    let smooth = s.spec(
+        "smooth.yaml",
+        "models: [linear_passive, air_skyhook]\ncontrol: {c_min_n_s_per_m: 300}\n\
+         roads:\n  - iso8608: {class: A, speed_mps: 20}\n  - bump: {height_m: 0.05}\n",
+    );
+    let o = sweep(["check".as_ref(), smooth.as_os_str()]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(!text.contains("tire and stroke"), "{text}");
+}
+
+#[test]
+fn a_bump_inside_the_warm_up_is_measured() {
+    // The bump at t0 = 1 s, inside warmup_s = 2 s: the window is the whole run, so the
+    // RMS of the recorded acceleration over every sample is the table's figure.
+    let s = Scratch::new();
+    let spec = s.spec(
+        "bump.yaml",
+        "simulation: {dt_s: 0.001, duration_s: 4.0, warmup_s: 2.0}\n\
+         models: [linear_passive]\n\
+         roads:\n  - bump: {height_m: 0.05, length_m: 1.0, speed_mps: 10, t0_s: 1.0}\n\
+         record: [{road: bump}]\n",
+    );
+    let out = s.path().join("out");
+    run_ok(&spec, &out, &[]);
+    let t = concat(&read_parquet(&out.join("results.parquet")).0);
+    let table = t
+        .column_by_name("rms_acc_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>()
+        .value(0);
+    let ts = concat(&read_parquet(&crate::util::timeseries_of(&out)).0);
+    let a = ts
+        .column_by_name("a_s_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    assert_eq!(a.len(), 4001);
+    let whole = (a.values().iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt();
+    let after_warmup = {
+        let tail = &a.values()[2000..];
+        (tail.iter().map(|x| x * x).sum::<f64>() / tail.len() as f64).sqrt()
+    };
+    assert!(
+        (table - whole).abs() <= 1e-12 * whole,
+        "table {table} vs whole-run RMS {whole}"
+    );
+    assert!(
+        after_warmup < 0.5 * whole,
+        "the bump is the signal: {after_warmup} vs {whole}"
+    );
+}

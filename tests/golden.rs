@@ -10,7 +10,8 @@
 //! between samples must not touch zero either) must equal its bilateral twin in every
 //! column. The
 //! `step` and `bump` lines are the spec as written (their window ignores the warm-up):
-//! they changed once, when that window became `[0, duration_s]` (issue 12).
+//! they changed once, when that window became `[0, duration_s]` (issue 12). A spec that
+//! sets `tire:` itself (written since) is pinned as written.
 //!
 //! `tests/golden/digests.txt` holds one line per (spec, file, road kind, column): an
 //! FNV-1a digest of every value's bits (nulls included) in row order, over the rows of
@@ -138,12 +139,14 @@ fn outputs(dir: &Path) -> (PathBuf, Option<PathBuf>) {
     (results, series)
 }
 
+/// Whether a spec chooses its tire itself (then it is pinned as written).
+fn sets_tire(text: &str) -> bool {
+    text.lines().any(|l| l.starts_with("tire:"))
+}
+
 /// A spec's text with the seed's two-way tire.
 fn bilateral(text: &str) -> String {
-    assert!(
-        !text.lines().any(|l| l.starts_with("tire:")),
-        "a spec in sweeps/ sets tire: the golden test needs another way to pin it"
-    );
+    assert!(!sets_tire(text));
     format!("{text}\ntire: {{contact: bilateral}}\n")
 }
 
@@ -250,9 +253,14 @@ fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
             run_digests(&spec, &dir.with_extension(what))
         };
         let (written, uni) = variant("whole", no_warmup(&text));
-        let (_, bi) = variant("whole-bilateral", bilateral(&no_warmup(&text)));
-        let (seed_tire, _) = variant("bilateral", bilateral(&text));
-        grounded += grounded_rows_equal(&name, &uni, &bi);
+        let seed_tire = if sets_tire(&text) {
+            // A spec written after the unilateral tire (rough_roads.yaml): as written.
+            variant("as-written", text.clone()).0
+        } else {
+            let (_, bi) = variant("whole-bilateral", bilateral(&no_warmup(&text)));
+            grounded += grounded_rows_equal(&name, &uni, &bi);
+            variant("bilateral", bilateral(&text)).0
+        };
         let mut d = BTreeMap::new();
         for (k, v) in written {
             if k.1 == "step" || k.1 == "bump" {

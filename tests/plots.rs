@@ -208,10 +208,16 @@ fn report_tables_equal_the_parquet_values() {
         strings("status"),
     );
     let mean = |road_label: &str, m: &str, metric: &str| -> Option<f64> {
-        let v = b
-            .column_by_name(metric)
-            .unwrap()
-            .as_primitive::<Float64Type>();
+        let col = b.column_by_name(metric).unwrap();
+        // lift_offs is a u32 column.
+        let v: arrow_array::Float64Array = match col.data_type() {
+            arrow_schema::DataType::UInt32 => col
+                .as_primitive::<arrow_array::types::UInt32Type>()
+                .iter()
+                .map(|x| x.map(f64::from))
+                .collect(),
+            _ => col.as_primitive::<Float64Type>().clone(),
+        };
         let xs: Vec<f64> = (0..b.num_rows())
             .filter(|&r| {
                 let label = match &class[r] {
@@ -243,6 +249,20 @@ fn report_tables_equal_the_parquet_values() {
     assert_eq!(rms.len(), 4 * 4, "4 roads x 4 models");
     for row in &rms {
         for (k, metric) in quarter_sweep_report::REPORT_METRICS.iter().enumerate() {
+            close(
+                &row[3 + k],
+                mean(&row[0], &row[1], metric),
+                &format!("{} {} {metric}", row[0], row[1]),
+            );
+        }
+    }
+    let holding = table(&md, "Road holding per road and model");
+    assert_eq!(holding.len(), 4 * 4, "4 roads x 4 models");
+    for row in &holding {
+        for (k, metric) in quarter_sweep_report::ROAD_HOLDING_METRICS
+            .iter()
+            .enumerate()
+        {
             close(
                 &row[3 + k],
                 mean(&row[0], &row[1], metric),

@@ -55,8 +55,8 @@ pub use lanes::{
     Sample, WideSample, LANES,
 };
 pub use laws::{
-    c_sky_n_s_per_m, effective_area_m2, effective_area_slope_m, AirSpring, AirSpringParams,
-    DamperLaw, SpringLaw,
+    c_sky_n_s_per_m, effective_area_m2, effective_area_slope_m, static_load_n, AirSpring,
+    AirSpringParams, Contact, DamperLaw, SpringLaw,
 };
 pub use registry::{
     Applies, CarParams, Order, Param, ParamDef, Range, Relation, Section, RELATIONS,

@@ -33,7 +33,7 @@ mod report;
 
 pub use data::{Column, Results, Table};
 pub use plot::{label, pareto_front, plot, road_label, PlotKind, PlotRequest};
-pub use report::{write_report, ReportSummary, REPORT_METRICS};
+pub use report::{write_report, ReportSummary, REPORT_METRICS, ROAD_HOLDING_METRICS};
 
 use std::path::PathBuf;
 

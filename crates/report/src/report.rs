@@ -19,6 +19,14 @@ pub const REPORT_METRICS: [&str; 7] = [
     "vdv_m_s1_75",
 ];
 
+/// The road-holding metrics of the report's second per-road table, in column order.
+pub const ROAD_HOLDING_METRICS: [&str; 4] = [
+    "dlc",
+    "min_contact_force_n",
+    "airborne_fraction",
+    "lift_offs",
+];
+
 /// Step characteristics, in the seed's Section 7 order plus the 10-90 % rise and the
 /// settling time.
 const STEP_METRICS: [&str; 6] = [
@@ -110,6 +118,83 @@ fn groups(t: &Table) -> Result<Groups, ReportError> {
 fn mean_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
     let v = t.num(metric)?;
     Ok(mean(&rows.iter().filter_map(|&r| v[r]).collect::<Vec<_>>()))
+}
+
+/// The road-holding table: per road and model (and tire contact law, when the sweep
+/// has both), the means over ok runs. Skipped for results written before the columns
+/// existed.
+fn road_holding_table(md: &mut String, t: &Table, g: &Groups) -> Result<(), ReportError> {
+    if ROAD_HOLDING_METRICS.iter().any(|m| t.num(m).is_err()) {
+        return Ok(());
+    }
+    let contact = t.str("contact").ok();
+    let _ = writeln!(
+        md,
+        "## Road holding per road and model
+"
+    );
+    let _ = writeln!(
+        md,
+        "Means over the ok runs: `dlc` = RMS dynamic tire force / static load W; the \
+         smallest contact force `W - F_t` (0: the wheel left the road; negative: a bilateral \
+         tire pulled it down); the share of the window in the air; lift-offs per run.\n"
+    );
+    let heads: Vec<String> = ROAD_HOLDING_METRICS.iter().map(|m| label(m)).collect();
+    let with_contact = contact.is_some();
+    let _ = writeln!(
+        md,
+        "| road | model |{} n | {} |",
+        if with_contact { " contact |" } else { "" },
+        heads.join(" | ")
+    );
+    let _ = writeln!(
+        md,
+        "|---|---|{}---|{}",
+        if with_contact { "---|" } else { "" },
+        "---|".repeat(heads.len())
+    );
+    let laws: Vec<Option<String>> = match contact {
+        Some(c) => {
+            let mut v: Vec<Option<String>> = Vec::new();
+            for x in c {
+                if !v.contains(x) {
+                    v.push(x.clone());
+                }
+            }
+            v
+        }
+        None => vec![None],
+    };
+    for road in &g.roads {
+        for model in &g.models {
+            let Some(rows) = g.ok.get(&(road.clone(), model.clone())) else {
+                continue;
+            };
+            for law in &laws {
+                let rows: Vec<usize> = rows
+                    .iter()
+                    .copied()
+                    .filter(|&r| contact.is_none_or(|c| c[r] == *law))
+                    .collect();
+                if rows.is_empty() {
+                    continue;
+                }
+                let cells: Result<Vec<String>, ReportError> = ROAD_HOLDING_METRICS
+                    .iter()
+                    .map(|m| Ok(cell(mean_of(t, &rows, m)?)))
+                    .collect();
+                let law = law.as_ref().map(|l| format!(" {l} |")).unwrap_or_default();
+                let _ = writeln!(
+                    md,
+                    "| {road} | {model} |{law} {} | {} |",
+                    rows.len(),
+                    cells?.join(" | ")
+                );
+            }
+        }
+    }
+    let _ = writeln!(md);
+    Ok(())
 }
 
 /// Writes `DIR.report/report.md` and its figures under `DIR.report/figures/`.
@@ -235,6 +320,7 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
         }
     }
     let _ = writeln!(md);
+    road_holding_table(&mut md, t, &g)?;
 
     // Improvements relative to the baseline.
     if g.models.iter().any(|m| m == BASELINE) {
@@ -387,7 +473,7 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
     if g.ok.values().map(Vec::len).sum::<usize>() >= 2 {
         draw(
             &mut md,
-            PlotKind::Pareto,
+            PlotKind::pareto(),
             "pareto.png",
             vec![],
             "Comfort (RMS body acceleration) against road holding (RMS dynamic tire force); the non-dominated runs are listed in figures/pareto.csv".into(),

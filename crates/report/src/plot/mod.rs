@@ -97,9 +97,25 @@ pub enum PlotKind {
         /// Metrics to compare.
         metrics: Vec<String>,
     },
-    /// rms_acc against rms_tire_force over all ok runs, the non-dominated set highlighted
-    /// and written to `<figure stem>.csv`.
-    Pareto,
+    /// `x` (comfort, default `rms_acc_m_s2`) against `y` (road holding, default
+    /// `rms_tire_force_n`; `dlc` is the usual alternative) over all ok runs, both
+    /// minimised, the non-dominated set highlighted and written to `<figure stem>.csv`.
+    Pareto {
+        /// Horizontal axis.
+        x: String,
+        /// Vertical axis.
+        y: String,
+    },
+}
+
+impl PlotKind {
+    /// The seed's Pareto axes: RMS body acceleration against RMS dynamic tire force.
+    pub fn pareto() -> Self {
+        Self::Pareto {
+            x: "rms_acc_m_s2".into(),
+            y: "rms_tire_force_n".into(),
+        }
+    }
 }
 
 /// A plot request.
@@ -203,6 +219,8 @@ enum Figure {
     },
     Pareto {
         title: String,
+        x_label: String,
+        y_label: String,
         points: Vec<(f64, f64)>,
         front: Vec<(f64, f64)>,
         table: String,
@@ -218,7 +236,7 @@ impl Figure {
             PlotKind::Improvement { baseline, metrics } => {
                 improvement::build(results, req, baseline, metrics)
             }
-            PlotKind::Pareto => pareto::build(results, req),
+            PlotKind::Pareto { x, y } => pareto::build(results, req, x, y),
         }
     }
 
@@ -249,10 +267,12 @@ impl Figure {
             } => improvement::draw(root, title, metrics, models, roads),
             Figure::Pareto {
                 title,
+                x_label,
+                y_label,
                 points,
                 front,
                 ..
-            } => pareto::draw(root, title, points, front),
+            } => pareto::draw(root, title, (x_label, y_label), points, front),
         }
     }
 }

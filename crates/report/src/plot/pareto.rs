@@ -10,10 +10,14 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// The front's data.
-pub(super) fn build(results: &Results, req: &PlotRequest) -> Result<Figure, ReportError> {
+pub(super) fn build(
+    results: &Results,
+    req: &PlotRequest,
+    xc: &str,
+    yc: &str,
+) -> Result<Figure, ReportError> {
     let t = &results.table;
     let ftext = filters_text(&req.filters);
-    let (xc, yc) = ("rms_acc_m_s2", "rms_tire_force_n");
     let (xv, yv) = (t.num(xc)?, t.num(yc)?);
     let rows = ok_rows(t, &req.filters)?;
     let pts: Vec<(usize, f64, f64)> = rows
@@ -54,6 +58,8 @@ pub(super) fn build(results: &Results, req: &PlotRequest) -> Result<Figure, Repo
             pts.len(),
             front_rows.len()
         ),
+        x_label: label(xc),
+        y_label: label(yc),
         points: pts.iter().map(|p| (p.1, p.2)).collect(),
         front: front_rows.iter().map(|p| (p.1, p.2)).collect(),
         table,
@@ -64,6 +70,7 @@ pub(super) fn build(results: &Results, req: &PlotRequest) -> Result<Figure, Repo
 pub(super) fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
+    (x_label, y_label): (&str, &str),
     points: &[(f64, f64)],
     front: &[(f64, f64)],
 ) -> DrawResult<()> {
@@ -78,8 +85,8 @@ pub(super) fn draw<DB: DrawingBackend>(
         .map_err(err)?;
     chart
         .configure_mesh()
-        .x_desc(label("rms_acc_m_s2"))
-        .y_desc(label("rms_tire_force_n"))
+        .x_desc(x_label)
+        .y_desc(y_label)
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
         .label_style(("sans-serif", 15))

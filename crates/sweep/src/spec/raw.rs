@@ -74,6 +74,8 @@ pub(super) enum RawRoad {
 pub(super) struct RawStep {
     pub amplitude_m: P,
     pub t0_s: P,
+    /// Not a key: read only to say where the window of a step is.
+    pub warmup_s: P,
 }
 
 #[derive(Deserialize, Debug)]
@@ -83,6 +85,8 @@ pub(super) struct RawBump {
     pub length_m: P,
     pub speed_mps: P,
     pub t0_s: P,
+    /// Not a key: read only to say where the window of a bump is.
+    pub warmup_s: P,
 }
 
 #[derive(Deserialize, Debug)]

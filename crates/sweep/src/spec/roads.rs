@@ -1,6 +1,6 @@
 //! Road entries of a spec expanded into road realisations (each with its seed).
 
-use super::raw::RawRoad;
+use super::raw::{RawBump, RawRoad, RawStep};
 use super::validate::{Checker, Rule};
 use super::RoadCase;
 use crate::error::SpecError;
@@ -36,6 +36,29 @@ pub(super) fn road_cases(
     let mut out = Vec::new();
     for (entry, r) in roads.value.iter().enumerate() {
         let k = |key: &str, kind: &str| format!("roads[{entry}].{kind}.{key}");
+        if let RawRoad::Step(RawStep {
+            warmup_s: Some(w), ..
+        })
+        | RawRoad::Bump(RawBump {
+            warmup_s: Some(w), ..
+        }) = r
+        {
+            let kind = if matches!(r, RawRoad::Step(_)) {
+                "step"
+            } else {
+                "bump"
+            };
+            return Err(c.invalid(
+                &w.referenced,
+                &k("warmup_s", kind),
+                match &w.value {
+                    crate::param::Values::Scalar(v) => v.to_string(),
+                    other => format!("{other:?}"),
+                },
+                "no window key: step and bump runs are measured over [0, duration_s]; \
+                 simulation.warmup_s applies to sine and iso8608 roads only",
+            ));
+        }
         match r {
             RawRoad::Step(s) => {
                 let (amp, _) = c.param(

@@ -1,5 +1,7 @@
 //! `sweep check`: what a spec will do, before it runs.
 
+mod contact;
+
 use crate::plan::Plan;
 use quarter_sweep_analysis::{LinearQuarterCar, MetricConfig};
 use quarter_sweep_engine::{run_metrics, Job};
@@ -244,6 +246,13 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
                  in the grid ({min_compression:.4} m); air-spring runs on it are likely to \
                  leave the stroke (status stroke_exceeded, metrics null)"
             );
+        }
+    }
+    let warnings = contact::warnings(plan);
+    if !warnings.is_empty() {
+        let _ = writeln!(s, "\ntire and stroke (linear estimates):");
+        for w in warnings {
+            let _ = writeln!(s, "{w}");
         }
     }
     s
