@@ -96,10 +96,11 @@ pub struct RoadHolding {
 
 impl RoadHolding {
     fn new(rms_tire_force_n: f64, static_load_n: f64, sums: [f64; 3], n: f64) -> Self {
-        let [min_contact, airborne, lift_offs] = sums;
+        let [max_tire_force, airborne, lift_offs] = sums;
         Self {
             dlc: rms_tire_force_n / static_load_n,
-            min_contact_force_n: min_contact,
+            // W - max F_t is min (W - F_t) bit for bit: rounding is monotonic.
+            min_contact_force_n: static_load_n - max_tire_force,
             airborne_fraction: airborne / n,
             lift_offs: lift_offs as u32,
         }
@@ -139,7 +140,7 @@ pub struct MetricAccumulator {
     sum_travel2: f64,
     peak_acc: f64,
     max_travel: f64,
-    /// `min F_c`, airborne samples, lift-offs.
+    /// `max F_t`, airborne samples, lift-offs.
     road: [f64; 3],
     prev_airborne: bool,
     static_load_n: f64,
@@ -163,7 +164,7 @@ impl MetricAccumulator {
             sum_travel2: 0.0,
             peak_acc: 0.0,
             max_travel: 0.0,
-            road: [f64::INFINITY, 0.0, 0.0],
+            road: [f64::NEG_INFINITY, 0.0, 0.0],
             prev_airborne: false,
             static_load_n: f64::NAN,
             step: config.step.map(StepTracker::new),
@@ -200,7 +201,8 @@ impl Observer for MetricAccumulator {
         }
         // The weighting runs from t = 0 so that its transient is over by the window.
         let a_w = self.wk.step(s.a_s_m_s2, &mut self.wk_state);
-        let airborne = s.contact_force_n <= 0.0;
+        // No contact: `W - F_t <= 0`, i.e. `F_t >= W`.
+        let airborne = s.tire_force_n >= s.static_load_n;
         let lift_off = airborne && !self.prev_airborne;
         self.prev_airborne = airborne;
         self.static_load_n = s.static_load_n;
@@ -208,13 +210,13 @@ impl Observer for MetricAccumulator {
             return;
         }
         self.count += 1;
-        let [min_contact, air, lifts] = self.road;
+        let [max_tire, air, lifts] = self.road;
         self.road = [
-            // The lanes' min: the first operand only where it is smaller.
-            if s.contact_force_n < min_contact {
-                s.contact_force_n
+            // The lanes' max: the first operand only where it is larger.
+            if s.tire_force_n > max_tire {
+                s.tire_force_n
             } else {
-                min_contact
+                max_tire
             },
             air + if airborne { 1.0 } else { 0.0 },
             lifts + if lift_off { 1.0 } else { 0.0 },
@@ -255,7 +257,7 @@ pub struct MetricChunk {
     sum_travel2: Lanes,
     peak_acc: Lanes,
     max_travel: Lanes,
-    /// `min F_c`, airborne samples, lift-offs.
+    /// `max F_t`, airborne samples, lift-offs.
     road: [Lanes; 3],
     prev_airborne: [bool; LANES],
     static_load_n: Lanes,
@@ -279,7 +281,7 @@ impl MetricChunk {
             sum_travel2: [0.0; LANES],
             peak_acc: [0.0; LANES],
             max_travel: [0.0; LANES],
-            road: [[f64::INFINITY; LANES], [0.0; LANES], [0.0; LANES]],
+            road: [[f64::NEG_INFINITY; LANES], [0.0; LANES], [0.0; LANES]],
             prev_airborne: [false; LANES],
             static_load_n: [f64::NAN; LANES],
             step: config.step.map(|t| vec![StepTracker::new(t); LANES]),
@@ -321,9 +323,11 @@ pub struct MetricRegs<W: Wide> {
     sums: [W::V; 8],
     /// The Wk biquads' states.
     wk: [[W::V; 2]; 4],
-    /// `min F_c`, airborne samples, lift-offs.
+    /// `max F_t`, airborne samples, lift-offs.
     road: [W::V; 3],
+    /// The lanes airborne at the previous step point.
     prev_airborne: W::M,
+    /// `W`: a copy kept with the sums (measured: cheaper than storing it once).
     static_load: W::V,
     /// Steps counted: kept here rather than in the (heap) accumulator, so the time loop
     /// writes no memory another thread's chunk may share a cache line with.
@@ -371,11 +375,7 @@ impl ChunkObserver for MetricChunk {
         self.sum_wk2 = w2;
         self.sum_wk4 = w4;
         self.wk_state = regs.wk.map(|st| st.map(|v| w.store(v)));
-        self.road = [
-            w.store(regs.road[0]),
-            w.store(regs.road[1]),
-            w.store(regs.road[2]),
-        ];
+        self.road = regs.road.map(|v| w.store(v));
         self.prev_airborne = w.bools(regs.prev_airborne);
         self.static_load_n = w.store(regs.static_load);
         self.count = regs.count;
@@ -402,21 +402,22 @@ impl ChunkObserver for MetricChunk {
             st[1] = w.fma(w.splat(q.b[2]), a_w, fb2);
             a_w = y;
         }
-        let airborne = w.le(s.contact_force_n, w.splat(0.0));
-        let lift_off = w.and(airborne, w.not(r.prev_airborne));
+        let airborne = w.ge(s.tire_force_n, s.static_load_n);
+        let prev_airborne = r.prev_airborne;
         r.prev_airborne = airborne;
         r.static_load = s.static_load_n;
         if s.step < self.warmup_steps {
             return;
         }
         r.count += 1;
-        let (one, zero) = (w.splat(1.0), w.splat(0.0));
-        let [min_contact, air, lifts] = r.road;
-        r.road = [
-            w.min(s.contact_force_n, min_contact),
-            w.add(air, w.select(airborne, one, zero)),
-            w.add(lifts, w.select(lift_off, one, zero)),
-        ];
+        r.road[0] = w.max(s.tire_force_n, r.road[0]);
+        // The wheels of a chunk are nearly always on the road: count only when one flies.
+        if w.any(airborne) {
+            let lift_off = w.and(airborne, w.not(prev_airborne));
+            let (one, zero) = (w.splat(1.0), w.splat(0.0));
+            r.road[1] = w.add(r.road[1], w.select(airborne, one, zero));
+            r.road[2] = w.add(r.road[2], w.select(lift_off, one, zero));
+        }
         // The same operations as MetricAccumulator::observe, lane-wise.
         let sq = |sum: W::V, x: W::V| w.fma(x, x, sum);
         let [acc2, disp2, tire2, travel2, peak, max_travel, wk2, wk4] = r.sums;

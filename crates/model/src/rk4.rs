@@ -228,10 +228,10 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         self.y = next;
         // Health: one mask, and a scalar pass only on the rare step where a lane newly
         // fails.
-        let finite = w.and(
-            w.and(w.is_finite(next.x_s), w.is_finite(next.v_s)),
-            w.and(w.is_finite(next.x_u), w.is_finite(next.v_u)),
-        );
+        // The sum of the four is finite exactly when each is (a NaN or an infinity
+        // propagates), short of an overflow at 1e308, which is divergence anyway: one
+        // check instead of four.
+        let finite = w.is_finite(w.add(w.add(next.x_s, next.v_s), w.add(next.x_u, next.v_u)));
         let finite = next.spring.and_finite(w, finite);
         let healthy = w.and(finite, S::in_stroke(w, spring, w.sub(next.x_s, next.x_u)));
         if w.any(w.and(self.alive, w.not(healthy))) {
