@@ -10,6 +10,7 @@ use quarter_sweep::{
     check_report, Plan, RunError, RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE,
     DEFAULT_CHECKPOINT_RUNS,
 };
+use quarter_sweep_io::columns as col;
 use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -197,7 +198,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 "improvement" => PlotKind::Improvement {
                     baseline,
                     metrics: if metric.is_empty() {
-                        ["rms_acc_m_s2", "rms_disp_m", "rms_tire_force_n"]
+                        [col::RMS_ACC_M_S2, col::RMS_DISP_M, col::RMS_TIRE_FORCE_N]
                             .map(String::from)
                             .to_vec()
                     } else {
@@ -205,8 +206,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     },
                 },
                 _ => PlotKind::Pareto {
-                    x: x.unwrap_or_else(|| "rms_acc_m_s2".into()),
-                    y: y.unwrap_or_else(|| "rms_tire_force_n".into()),
+                    x: x.unwrap_or_else(|| col::RMS_ACC_M_S2.into()),
+                    y: y.unwrap_or_else(|| col::RMS_TIRE_FORCE_N.into()),
                 },
             };
             let filters = filter

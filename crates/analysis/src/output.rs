@@ -25,6 +25,7 @@ use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::schema::types::ColumnPath;
+use quarter_sweep_io::columns as col;
 use quarter_sweep_model::{
     DamperKind, LaneStatus, ModelKind, Param, RoadClass, RoadKind, Sample, SpringKind,
 };
@@ -118,25 +119,10 @@ pub struct ResultsSchema {
     pub param_columns: Vec<String>,
 }
 
-const METRIC_COLUMNS: [&str; 14] = [
-    "rms_acc_m_s2",
-    "rms_disp_m",
-    "rms_tire_force_n",
-    "peak_acc_m_s2",
-    "rms_travel_m",
-    "max_travel_m",
-    "delay_time_s",
-    "rise_time_s",
-    "rise_time_10_90_s",
-    "peak_time_s",
-    "overshoot_pct",
-    "settling_time_s",
-    "rms_acc_wk_m_s2",
-    "vdv_m_s1_75",
-];
+const METRIC_COLUMNS: [&str; 14] = col::METRICS;
 
 /// The road-holding columns after `comfort_class` (the last one, `lift_offs`, is u32).
-const ROAD_HOLDING_COLUMNS: [&str; 3] = ["dlc", "min_contact_force_n", "airborne_fraction"];
+const ROAD_HOLDING_COLUMNS: [&str; 3] = col::ROAD_HOLDING;
 
 /// The words of a swept column written as words (see [`quarter_sweep_model::ParamDef`]).
 fn words_of(column: &str) -> Option<&'static [&'static str]> {
@@ -153,14 +139,14 @@ impl ResultsSchema {
     /// The Arrow schema of the results table.
     pub fn arrow_schema(&self) -> SchemaRef {
         let mut fields = vec![
-            Field::new("run_id", DataType::UInt64, false),
-            Field::new("model", dict(), false),
-            Field::new("spring", dict(), false),
-            Field::new("damper", dict(), false),
-            Field::new("road", dict(), false),
-            Field::new("road_class", dict(), true),
-            Field::new("speed_mps", DataType::Float64, true),
-            Field::new("replicate", DataType::UInt32, true),
+            Field::new(col::RUN_ID, DataType::UInt64, false),
+            Field::new(col::MODEL, dict(), false),
+            Field::new(col::SPRING, dict(), false),
+            Field::new(col::DAMPER, dict(), false),
+            Field::new(col::ROAD, dict(), false),
+            Field::new(col::ROAD_CLASS, dict(), true),
+            Field::new(col::SPEED_MPS, DataType::Float64, true),
+            Field::new(col::REPLICATE, DataType::UInt32, true),
         ];
         fields.extend(self.param_columns.iter().map(|c| {
             let ty = if words_of(c).is_some() {
@@ -170,19 +156,19 @@ impl ResultsSchema {
             };
             Field::new(c, ty, true)
         }));
-        fields.push(Field::new("status", dict(), false));
+        fields.push(Field::new(col::STATUS, dict(), false));
         fields.extend(
             METRIC_COLUMNS
                 .iter()
                 .map(|c| Field::new(*c, DataType::Float64, true)),
         );
-        fields.push(Field::new("comfort_class", dict(), true));
+        fields.push(Field::new(col::COMFORT_CLASS, dict(), true));
         fields.extend(
             ROAD_HOLDING_COLUMNS
                 .iter()
                 .map(|c| Field::new(*c, DataType::Float64, true)),
         );
-        fields.push(Field::new("lift_offs", DataType::UInt32, true));
+        fields.push(Field::new(col::LIFT_OFFS, DataType::UInt32, true));
         Arc::new(Schema::new(fields))
     }
 
@@ -365,17 +351,17 @@ fn metric_values(m: Option<&Metrics>) -> [Option<f64>; 17] {
 pub fn timeseries_schema() -> SchemaRef {
     let f = |n: &str| Field::new(n, DataType::Float64, false);
     Arc::new(Schema::new(vec![
-        Field::new("run_id", DataType::UInt64, false),
-        f("t_s"),
-        f("x_s_m"),
-        f("x_u_m"),
-        f("v_s_m_s"),
-        f("v_u_m_s"),
-        f("a_s_m_s2"),
-        f("z_m"),
-        f("tire_force_n"),
-        Field::new("valve_on", DataType::Boolean, false),
-        f("contact_force_n"),
+        Field::new(col::RUN_ID, DataType::UInt64, false),
+        f(col::T_S),
+        f(col::X_S_M),
+        f(col::X_U_M),
+        f(col::V_S_M_S),
+        f(col::V_U_M_S),
+        f(col::A_S_M_S2),
+        f(col::Z_M),
+        f(col::TIRE_FORCE_N),
+        Field::new(col::VALVE_ON, DataType::Boolean, false),
+        f(col::CONTACT_FORCE_N),
     ]))
 }
 

@@ -24,6 +24,8 @@
 //! # let _ = SPEC_KEY;
 //! ```
 
+pub mod columns;
+
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use std::collections::HashMap;
 use std::fs::File;

@@ -111,6 +111,18 @@ impl ModelKind {
         Self::ALL.into_iter().find(|m| m.name() == name)
     }
 
+    /// Relative cost of one car-step ([`crate::SpringLaw::STEP_COST`] of its spring).
+    pub fn step_cost(self) -> u32 {
+        macro_rules! go {
+            ($s:ty, $d:ty) => {{
+                // (The damper does not change the cost of a step measurably.)
+                let _damper = std::marker::PhantomData::<$d>;
+                <$s as crate::SpringLaw>::STEP_COST
+            }};
+        }
+        crate::with_laws!(self, go)
+    }
+
     /// The spring's name.
     pub fn spring_name(self) -> &'static str {
         self.spring.name()

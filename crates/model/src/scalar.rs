@@ -2,10 +2,14 @@
 //! no chunking, no SIMD. It is the reference the chunk kernel is tested against
 //! (agreement within 1e-12 relative). It performs RK4 with the kernel's fused
 //! multiply-adds, so that the two differ only in what is under test: the vector code,
-//! the binomial-series power and the clipping.
+//! the binomial-series power and the clipping. A spring's own states
+//! ([`SpringLaw::ScalarState`]) are stepped with the car's four by the same RK4, in the
+//! kernel's order of operations.
 
 use crate::lanes::{LaneOutcome, LaneStatus, Observer, Sample};
-use crate::laws::{static_load_n, tire_force_scalar, Contact, DamperLaw, Sensors, SpringLaw};
+use crate::laws::{
+    static_load_n, tire_force_scalar, Contact, DamperLaw, ExtraScalar, Sensors, SpringLaw,
+};
 use crate::{CarParams, ControlMode, ModelKind, Param, RoadProfile};
 
 /// Simulates one car on the scalar path (see the module doc).
@@ -74,6 +78,7 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
     assert_eq!(z.len(), 2 * n + 1, "road profile length");
     let z0 = road.initial_height_m();
     let mut y = [z0, 0.0, z0, 0.0];
+    let mut xs = S::rest_scalar(&spring);
     let command = |y: &[f64; 4]| {
         D::command_scalar(
             &damper,
@@ -83,14 +88,15 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
             },
         )
     };
-    let acc = |c: f64, y: [f64; 4], z: f64| {
-        let f_sp = S::force_scalar(&spring, y[0] - y[2]);
-        accelerations(f_sp, inv_ms, inv_mu, tire, c, y, z)
+    // `(a_s, a_u, F_t)` and the spring states' derivatives.
+    let acc = |c: f64, y: [f64; 4], xs: &S::ScalarState, z: f64| {
+        let (f_sp, dxs) = S::force_scalar(&spring, y[0] - y[2], xs);
+        (accelerations(f_sp, inv_ms, inv_mu, tire, c, y, z), dxs)
     };
     for k in 0..=n {
         let z_k = z[2 * k];
         let (c, valve_on) = command(&y);
-        let (as1, au1, f_t) = acc(c, y, z_k);
+        let ((as1, au1, f_t), dx1) = acc(c, y, &xs, z_k);
         obs.observe(&Sample {
             step: k,
             t_s: k as f64 * dt,
@@ -113,21 +119,23 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         let z_h = z[2 * k + 1];
         let z_1 = z[2 * k + 2];
         let d1 = [y[1], as1, y[3], au1];
-        let y2 = axpy(y, half, d1);
-        let (as2, au2, _) = acc(stage_c(&y2), y2, z_h);
+        let (y2, xs2) = (axpy(y, half, d1), xs.stage(half, dx1));
+        let ((as2, au2, _), dx2) = acc(stage_c(&y2), y2, &xs2, z_h);
         let d2 = [y2[1], as2, y2[3], au2];
-        let y3 = axpy(y, half, d2);
-        let (as3, au3, _) = acc(stage_c(&y3), y3, z_h);
+        let (y3, xs3) = (axpy(y, half, d2), xs.stage(half, dx2));
+        let ((as3, au3, _), dx3) = acc(stage_c(&y3), y3, &xs3, z_h);
         let d3 = [y3[1], as3, y3[3], au3];
-        let y4 = axpy(y, dt, d3);
-        let (as4, au4, _) = acc(stage_c(&y4), y4, z_1);
+        let (y4, xs4) = (axpy(y, dt, d3), xs.stage(dt, dx3));
+        let ((as4, au4, _), dx4) = acc(stage_c(&y4), y4, &xs4, z_1);
         let d4 = [y4[1], as4, y4[3], au4];
         // d1 + 2 d2 + 2 d3 + d4 in the kernel's order and contraction.
         for i in 0..4 {
             let sum = 2.0f64.mul_add(d3[i], 2.0f64.mul_add(d2[i], d1[i])) + d4[i];
             y[i] = sixth.mul_add(sum, y[i]);
         }
-        let status = if !y.iter().all(|v| v.is_finite()) {
+        let dxs = dx1.stage(2.0, dx2).stage(2.0, dx3).add(dx4);
+        xs = xs.stage(sixth, dxs);
+        let status = if !(y.iter().all(|v| v.is_finite()) && xs.is_finite()) {
             LaneStatus::Diverged
         } else if !S::in_stroke_scalar(&spring, y[0] - y[2]) {
             LaneStatus::StrokeExceeded

@@ -6,6 +6,7 @@ use arrow_array::types::{Float64Type, Int32Type, UInt32Type, UInt64Type};
 use arrow_array::{Array, ArrayRef, RecordBatch};
 use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use quarter_sweep_io::columns as col;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -363,14 +364,14 @@ impl Results {
         let start = t
             .names
             .iter()
-            .position(|n| n == "replicate")
+            .position(|n| n == col::REPLICATE)
             .map_or(0, |i| i + 1);
         let end = t
             .names
             .iter()
-            .position(|n| n == "status")
+            .position(|n| n == col::STATUS)
             .unwrap_or(t.names.len());
-        let roads = t.str("road").ok();
+        let roads = t.str(col::ROAD).ok();
         let mut by_road: BTreeMap<String, Vec<usize>> = BTreeMap::new();
         for r in 0..t.rows {
             let key = roads.and_then(|v| v[r].clone()).unwrap_or_default();
@@ -378,7 +379,7 @@ impl Results {
         }
         let mut axes: Vec<String> = Vec::new();
         let candidates =
-            std::iter::once("speed_mps").chain(t.names[start..end].iter().map(String::as_str));
+            std::iter::once(col::SPEED_MPS).chain(t.names[start..end].iter().map(String::as_str));
         for name in candidates {
             let swept = by_road
                 .values()

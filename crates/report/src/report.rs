@@ -1,5 +1,6 @@
 //! `DIR.report/report.md`: the seed study's tables and figures, from a results directory.
 
+use quarter_sweep_io::columns as col;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -10,41 +11,41 @@ use crate::ReportError;
 
 /// The RMS and comfort metrics of the report's per-road table, in column order.
 pub const REPORT_METRICS: [&str; 7] = [
-    "rms_acc_m_s2",
-    "rms_disp_m",
-    "rms_tire_force_n",
-    "peak_acc_m_s2",
-    "rms_travel_m",
-    "rms_acc_wk_m_s2",
-    "vdv_m_s1_75",
+    col::RMS_ACC_M_S2,
+    col::RMS_DISP_M,
+    col::RMS_TIRE_FORCE_N,
+    col::PEAK_ACC_M_S2,
+    col::RMS_TRAVEL_M,
+    col::RMS_ACC_WK_M_S2,
+    col::VDV_M_S1_75,
 ];
 
 /// The road-holding metrics of the report's second per-road table, in column order.
 pub const ROAD_HOLDING_METRICS: [&str; 4] = [
-    "dlc",
-    "min_contact_force_n",
-    "airborne_fraction",
-    "lift_offs",
+    col::DLC,
+    col::MIN_CONTACT_FORCE_N,
+    col::AIRBORNE_FRACTION,
+    col::LIFT_OFFS,
 ];
 
 /// Step characteristics, in the seed's Section 7 order plus the 10-90 % rise and the
 /// settling time.
 const STEP_METRICS: [&str; 6] = [
-    "delay_time_s",
-    "rise_time_s",
-    "rise_time_10_90_s",
-    "peak_time_s",
-    "overshoot_pct",
-    "settling_time_s",
+    col::DELAY_TIME_S,
+    col::RISE_TIME_S,
+    col::RISE_TIME_10_90_S,
+    col::PEAK_TIME_S,
+    col::OVERSHOOT_PCT,
+    col::SETTLING_TIME_S,
 ];
 
 /// Metrics compared against the baseline.
 const IMPROVEMENT_METRICS: [&str; 5] = [
-    "rms_acc_m_s2",
-    "rms_disp_m",
-    "rms_tire_force_n",
-    "peak_acc_m_s2",
-    "rms_acc_wk_m_s2",
+    col::RMS_ACC_M_S2,
+    col::RMS_DISP_M,
+    col::RMS_TIRE_FORCE_N,
+    col::PEAK_ACC_M_S2,
+    col::RMS_ACC_WK_M_S2,
 ];
 
 /// The baseline of the improvement tables (the seed's).
@@ -91,8 +92,8 @@ struct Groups {
 }
 
 fn groups(t: &Table) -> Result<Groups, ReportError> {
-    let models = t.str("model")?;
-    let status = t.str("status")?;
+    let models = t.str(col::MODEL)?;
+    let status = t.str(col::STATUS)?;
     let mut g = Groups {
         roads: Vec::new(),
         models: Vec::new(),
@@ -108,7 +109,7 @@ fn groups(t: &Table) -> Result<Groups, ReportError> {
             g.models.push(model.clone());
         }
         let entry = g.ok.entry((road, model)).or_default();
-        if status[r].as_deref() == Some("ok") {
+        if status[r].as_deref() == Some(col::STATUS_OK) {
             entry.push(r);
         }
     }
@@ -225,7 +226,7 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
     );
 
     // Run status.
-    let status = t.str("status")?;
+    let status = t.str(col::STATUS)?;
     let mut statuses: Vec<String> = Vec::new();
     for s in status.iter().flatten() {
         if !statuses.contains(s) {
@@ -235,7 +236,7 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
     let _ = writeln!(md, "## Runs\n");
     let _ = writeln!(md, "| model | {} |", statuses.join(" | "));
     let _ = writeln!(md, "|---|{}", "---|".repeat(statuses.len()));
-    let models_col = t.str("model")?;
+    let models_col = t.str(col::MODEL)?;
     for model in &g.models {
         let counts: Vec<String> = statuses
             .iter()
@@ -283,7 +284,7 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
         heads.join(" | ")
     );
     let _ = writeln!(md, "|---|---|---|{}---|", "---|".repeat(heads.len()));
-    let comfort = t.str("comfort_class").ok();
+    let comfort = t.str(col::COMFORT_CLASS).ok();
     for road in &g.roads {
         for model in &g.models {
             let Some(rows) = g.ok.get(&(road.clone(), model.clone())) else {
@@ -388,10 +389,10 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
         Ok(())
     };
     if let Some(ts) = &results.timeseries {
-        let ids = t.num("run_id")?;
-        let roads_col = t.str("road")?;
+        let ids = t.num(col::RUN_ID)?;
+        let roads_col = t.str(col::ROAD)?;
         let recorded: std::collections::BTreeSet<u64> = ts
-            .num("run_id")?
+            .num(col::RUN_ID)?
             .iter()
             .flatten()
             .map(|v| *v as u64)
@@ -424,9 +425,9 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
             PlotKind::Improvement {
                 baseline: BASELINE.into(),
                 metrics: vec![
-                    "rms_acc_m_s2".into(),
-                    "rms_disp_m".into(),
-                    "rms_tire_force_n".into(),
+                    col::RMS_ACC_M_S2.into(),
+                    col::RMS_DISP_M.into(),
+                    col::RMS_TIRE_FORCE_N.into(),
                 ],
             },
             "improvement.png",
@@ -437,14 +438,14 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
     let axes = results.swept_axes();
     if axes.len() >= 2 {
         for model in &g.models {
-            let f = vec![("model".to_string(), model.clone())];
+            let f = vec![(col::MODEL.to_string(), model.clone())];
             let rows = t.select(&f)?;
             let has = |a: &str| t.num(a).map(|v| rows.iter().any(|&r| v[r].is_some()));
             if has(&axes[0])? && has(&axes[1])? {
                 draw(
                     &mut md,
                     PlotKind::Heatmap {
-                        metric: "rms_acc_m_s2".into(),
+                        metric: col::RMS_ACC_M_S2.into(),
                         x: axes[0].clone(),
                         y: axes[1].clone(),
                     },
@@ -461,9 +462,9 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
         draw(
             &mut md,
             PlotKind::Line {
-                metric: "rms_acc_m_s2".into(),
+                metric: col::RMS_ACC_M_S2.into(),
                 x: axes[0].clone(),
-                by: "model".into(),
+                by: col::MODEL.into(),
             },
             "line.png",
             vec![],

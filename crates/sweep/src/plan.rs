@@ -172,13 +172,9 @@ impl Plan {
         out
     }
 
-    /// Relative cost of one run step of a group: measured kernel throughput (README,
-    /// Performance) puts an air-spring car at about 3x a linear one.
+    /// Relative cost of one run step of a group (the spring law's measured cost).
     fn step_cost(group: &Group) -> u128 {
-        match group.model.spring {
-            quarter_sweep_model::SpringKind::Linear => 1,
-            quarter_sweep_model::SpringKind::Air => 3,
-        }
+        u128::from(group.model.step_cost())
     }
 
     /// The `run_id`s of shard `k` of `n` (0-based `k`): consecutive runs whose estimated

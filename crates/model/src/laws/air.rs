@@ -278,6 +278,8 @@ impl SpringLaw for Air {
     // Measured (sweep run, sweeps/bench): pairing air chunks is 3 % slower (2.88e8 vs
     // 2.95e8 car-steps/s on 2 threads).
     const PAIRED: bool = false;
+    // About a third of the linear spring's car-steps per second (README, Performance).
+    const STEP_COST: u32 = 3;
     type Lanes<W: Wide> = AirLanes<W>;
     type State<W: Wide> = ();
 
@@ -356,6 +358,7 @@ impl SpringLaw for Air {
     }
 
     type Scalar = AirScalar;
+    type ScalarState = ();
     fn scalar(car: &CarParams) -> Option<AirScalar> {
         let spring = AirSpring::new(AirSpringParams::of(car));
         let (dh_min, dh_max) = spring.stroke_m()?;
@@ -365,9 +368,10 @@ impl SpringLaw for Air {
             max_travel_m: -dh_min,
         })
     }
+    fn rest_scalar(_s: &AirScalar) {}
     #[inline(always)]
-    fn force_scalar(s: &AirScalar, travel_m: f64) -> f64 {
-        s.spring.spring_force_n(travel_m)
+    fn force_scalar(s: &AirScalar, travel_m: f64, _state: &()) -> (f64, ()) {
+        (s.spring.spring_force_n(travel_m), ())
     }
     #[inline(always)]
     fn in_stroke_scalar(s: &AirScalar, travel_m: f64) -> bool {

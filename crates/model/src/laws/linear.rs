@@ -12,6 +12,7 @@ pub struct Linear;
 impl SpringLaw for Linear {
     const KIND: SpringKind = SpringKind::Linear;
     const PAIRED: bool = true;
+    const STEP_COST: u32 = 1;
     type Lanes<W: Wide> = W::V;
     type State<W: Wide> = ();
 
@@ -34,12 +35,14 @@ impl SpringLaw for Linear {
     }
 
     type Scalar = f64;
+    type ScalarState = ();
     fn scalar(car: &CarParams) -> Option<f64> {
         Some(car[Param::SpringStiffness])
     }
+    fn rest_scalar(_k: &f64) {}
     #[inline(always)]
-    fn force_scalar(k: &f64, travel_m: f64) -> f64 {
-        k * travel_m
+    fn force_scalar(k: &f64, travel_m: f64, _state: &()) -> (f64, ()) {
+        (k * travel_m, ())
     }
     #[inline(always)]
     fn in_stroke_scalar(_k: &f64, _travel_m: f64) -> bool {

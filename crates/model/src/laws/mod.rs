@@ -55,6 +55,28 @@ impl<W: Wide> Extra<W> for () {
     }
 }
 
+/// A spring's own states on the scalar path (`()` when it has none): the same
+/// operations as [`Extra`], one car.
+pub trait ExtraScalar: Copy {
+    /// `self + h d`, rounded once.
+    fn stage(self, h: f64, d: Self) -> Self;
+    /// `self + d`.
+    fn add(self, d: Self) -> Self;
+    /// Whether every state is finite.
+    fn is_finite(self) -> bool;
+}
+
+impl ExtraScalar for () {
+    #[inline(always)]
+    fn stage(self, _h: f64, _d: ()) {}
+    #[inline(always)]
+    fn add(self, _d: ()) {}
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        true
+    }
+}
+
 /// A spring law (see the module doc).
 pub trait SpringLaw: 'static {
     /// Its name in specs and output.
@@ -62,6 +84,9 @@ pub trait SpringLaw: 'static {
     /// Whether two chunks step side by side (measured per law: the linear spring's short
     /// dependency chains overlap; the air spring keeps too many values live for it).
     const PAIRED: bool;
+    /// Relative cost of one car-step against the linear spring's 1 (measured kernel
+    /// throughput, README Performance): what shards balance.
+    const STEP_COST: u32;
     /// Per-chunk constants, in registers for the whole time loop.
     type Lanes<W: Wide>: Copy;
     /// The spring's own RK4 states.
@@ -83,10 +108,18 @@ pub trait SpringLaw: 'static {
 
     /// The scalar form's constants; `None` when the car has no valid stroke.
     type Scalar: Copy;
+    /// The spring's own states on the scalar path.
+    type ScalarState: ExtraScalar;
     /// The scalar constants of one car.
     fn scalar(car: &CarParams) -> Option<Self::Scalar>;
-    /// The scalar force.
-    fn force_scalar(s: &Self::Scalar, travel_m: f64) -> f64;
+    /// The scalar states at rest.
+    fn rest_scalar(s: &Self::Scalar) -> Self::ScalarState;
+    /// The scalar force and the states' derivatives.
+    fn force_scalar(
+        s: &Self::Scalar,
+        travel_m: f64,
+        state: &Self::ScalarState,
+    ) -> (f64, Self::ScalarState);
     /// Whether the scalar travel is inside the valid stroke.
     fn in_stroke_scalar(s: &Self::Scalar, travel_m: f64) -> bool;
     /// The stiffness at rest, N/m (for linear analysis and `sweep check`).

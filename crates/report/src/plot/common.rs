@@ -4,6 +4,7 @@
 use crate::data::{Results, Table};
 use crate::ReportError;
 use plotters::prelude::*;
+use quarter_sweep_io::columns as col;
 
 pub(super) type DrawResult<T> = Result<T, String>;
 
@@ -33,17 +34,17 @@ pub(super) type ImprovementRoads = Vec<(String, Vec<Vec<Option<f64>>>)>;
 /// Rows that pass the filters and have status `ok`.
 pub(super) fn ok_rows(t: &Table, filters: &[(String, String)]) -> Result<Vec<usize>, ReportError> {
     let rows = t.select(filters)?;
-    let status = t.str("status")?;
+    let status = t.str(col::STATUS)?;
     Ok(rows
         .into_iter()
-        .filter(|&r| status[r].as_deref() == Some("ok"))
+        .filter(|&r| status[r].as_deref() == Some(col::STATUS_OK))
         .collect())
 }
 
 /// Road label of a row: `iso8608 C` for classes, else the road kind.
 pub fn road_label(t: &Table, row: usize) -> Result<String, ReportError> {
-    let road = t.str("road")?[row].clone().unwrap_or_default();
-    let class = t.str("road_class")?[row].clone();
+    let road = t.str(col::ROAD)?[row].clone().unwrap_or_default();
+    let class = t.str(col::ROAD_CLASS)?[row].clone();
     Ok(match class {
         Some(c) => format!("{road} {c}"),
         None => road,

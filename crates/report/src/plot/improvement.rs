@@ -7,6 +7,7 @@ use crate::data::Results;
 use crate::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use quarter_sweep_io::columns as col;
 
 /// The bars' data.
 pub(super) fn build(
@@ -21,8 +22,8 @@ pub(super) fn build(
         t.num(m)?;
     }
     let rows = ok_rows(t, &req.filters)?;
-    let models_col = t.str("model")?;
-    let models = t.distinct_str("model", &rows)?;
+    let models_col = t.str(col::MODEL)?;
+    let models = t.distinct_str(col::MODEL, &rows)?;
     if !models.iter().any(|m| m == baseline) {
         return Err(ReportError::NoData {
             what: format!(

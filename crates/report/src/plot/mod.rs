@@ -13,6 +13,7 @@ pub use common::road_label;
 pub use pareto::pareto_front;
 
 use common::{err, DrawResult, ImprovementRoads, Lines};
+use quarter_sweep_io::columns as col;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -112,8 +113,8 @@ impl PlotKind {
     /// The seed's Pareto axes: RMS body acceleration against RMS dynamic tire force.
     pub fn pareto() -> Self {
         Self::Pareto {
-            x: "rms_acc_m_s2".into(),
-            y: "rms_tire_force_n".into(),
+            x: col::RMS_ACC_M_S2.into(),
+            y: col::RMS_TIRE_FORCE_N.into(),
         }
     }
 }

@@ -8,6 +8,7 @@ use crate::data::Results;
 use crate::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use quarter_sweep_io::columns as col;
 
 /// The front's data.
 pub(super) fn build(
@@ -37,8 +38,8 @@ pub(super) fn build(
         table.push_str(a);
     }
     table.push_str(&format!(",{xc},{yc}\n"));
-    let ids = t.num("run_id")?;
-    let models = t.str("model")?;
+    let ids = t.num(col::RUN_ID)?;
+    let models = t.str(col::MODEL)?;
     for &(r, x, y) in &front_rows {
         table.push_str(&format!(
             "{},{},{}",

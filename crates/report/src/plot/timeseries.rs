@@ -7,6 +7,7 @@ use crate::data::Results;
 use crate::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use quarter_sweep_io::columns as col;
 
 /// The time histories' data.
 pub(super) fn build(
@@ -25,8 +26,8 @@ pub(super) fn build(
                 results.dir.display()
             ),
         })?;
-    let ids = t.num("run_id")?;
-    let models = t.str("model")?;
+    let ids = t.num(col::RUN_ID)?;
+    let models = t.str(col::MODEL)?;
     let mut run_road = std::collections::BTreeMap::new();
     for r in t.select(&req.filters)? {
         if let Some(id) = ids[r] {
@@ -35,12 +36,12 @@ pub(super) fn build(
                 (
                     models[r].clone().unwrap_or_default(),
                     road_label(t, r)?,
-                    t.str("road")?[r].clone().unwrap_or_default(),
+                    t.str(col::ROAD)?[r].clone().unwrap_or_default(),
                 ),
             );
         }
     }
-    let ts_id = ts.num("run_id")?;
+    let ts_id = ts.num(col::RUN_ID)?;
     let mut recorded: Vec<u64> = Vec::new();
     for v in ts_id.iter().flatten() {
         let id = *v as u64;
@@ -81,10 +82,10 @@ pub(super) fn build(
         .copied()
         .filter(|id| run_road.get(id).is_some_and(|x| x.2 == want))
         .collect();
-    let t_s = ts.num("t_s")?;
+    let t_s = ts.num(col::T_S)?;
     let mut panels = Vec::new();
     let mut road_name = want.clone();
-    for col in ["x_s_m", "a_s_m_s2", "tire_force_n"] {
+    for col in [col::X_S_M, col::A_S_M_S2, col::TIRE_FORCE_N] {
         let v = ts.num(col)?;
         let mut lines = Vec::new();
         for id in &runs {
