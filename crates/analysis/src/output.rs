@@ -27,7 +27,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::schema::types::ColumnPath;
 use quarter_sweep_io::columns as col;
 use quarter_sweep_model::{
-    DamperKind, LaneStatus, ModelKind, Param, RoadClass, RoadKind, Sample, SpringKind,
+    DamperKind, LaneStatus, ModelKind, Param, ParamDef, RoadClass, RoadKind, Sample, SpringKind,
 };
 use std::collections::HashMap;
 use std::fs::File;
@@ -124,11 +124,11 @@ const METRIC_COLUMNS: [&str; 14] = col::METRICS;
 /// The road-holding columns after `comfort_class` (the last one, `lift_offs`, is u32).
 const ROAD_HOLDING_COLUMNS: [&str; 3] = col::ROAD_HOLDING;
 
-/// The words of a swept column written as words (see [`quarter_sweep_model::ParamDef`]).
-fn words_of(column: &str) -> Option<&'static [&'static str]> {
+/// The declaration of a swept column written as words (see [`ParamDef::words`]).
+fn words_of(column: &str) -> Option<&'static ParamDef> {
     Param::from_key(column)
-        .map(|p| p.def().words)
-        .filter(|w| !w.is_empty())
+        .map(|p| p.def())
+        .filter(|d| !d.words.is_empty())
 }
 
 fn dict() -> DataType {
@@ -250,7 +250,7 @@ impl ResultsSchema {
             let values = b.finish();
             columns.push(match words_of(c) {
                 None => Arc::new(values),
-                Some(words) => word_column(c, words, &values)?,
+                Some(def) => word_column(c, def, &values)?,
             });
         }
         columns.extend(strings.by_ref().take(1));
@@ -266,21 +266,19 @@ impl ResultsSchema {
 /// A word parameter's values (word indices) as a dictionary column of its words.
 fn word_column(
     column: &str,
-    words: &'static [&'static str],
+    def: &'static ParamDef,
     values: &arrow_array::Float64Array,
 ) -> Result<ArrayRef, ArrowError> {
+    let words = def.words;
     let keys = values
         .iter()
         .map(|v| {
-            v.map(|v| {
-                let i = v as usize;
-                if v.fract() == 0.0 && v >= 0.0 && i < words.len() {
-                    Ok(i as i32)
-                } else {
-                    Err(ArrowError::InvalidArgumentError(format!(
-                        "{column} = {v} is not the index of one of the words {words:?}"
-                    )))
-                }
+            v.map(|v| match def.word(v) {
+                // `word` found it, so `v` is a whole index into `words`.
+                Some(_) => Ok(v as i32),
+                None => Err(ArrowError::InvalidArgumentError(format!(
+                    "{column} = {v} is not the index of one of the words {words:?}"
+                ))),
             })
             .transpose()
         })

@@ -2,10 +2,10 @@
 //! of a simulated random-road run against a frequency-domain integral.
 
 use quarter_sweep_analysis::{
-    comfort_class, wk_magnitude, LinearQuarterCar, MetricChunk, MetricConfig, WkFilter,
+    comfort_class, wk_magnitude, LinearQuarterCar, MetricAccumulator, MetricConfig, WkFilter,
 };
 use quarter_sweep_model::{
-    simulate_chunks, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass,
+    simulate, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass,
 };
 
 /// ISO 2631-1:1997 Table 3, principal weighting Wk, factors x 1000 at the one-third-octave
@@ -135,16 +135,16 @@ fn weighted_rms_matches_the_frequency_domain_integral() {
             ..base
         })
         .profile(dt, 150_000);
-        let out = simulate_chunks(
+        let out = simulate(
             ModelKind::LINEAR_PASSIVE,
             &[car],
             &road,
             ControlMode::PerStep,
-            |_, _| MetricChunk::new(&config),
+            |_| MetricAccumulator::new(&config),
         );
-        let (outcomes, chunk) = &out[0];
-        assert!(outcomes[0].status.is_ok());
-        let m = chunk.finish(0).unwrap();
+        let (outcome, acc) = &out[0];
+        assert!(outcome.status.is_ok());
+        let m = acc.finish().unwrap();
         assert!(m.rms_acc_wk_m_s2 < m.rms_acc_m_s2, "Wk attenuates");
         assert!(m.vdv_m_s1_75 > 0.0);
         sum_sq += m.rms_acc_wk_m_s2.powi(2);

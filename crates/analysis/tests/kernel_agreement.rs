@@ -1,10 +1,10 @@
-//! The SIMD chunk kernel against the plain scalar path, and the chunk accumulator
-//! against the per-lane one.
+//! The SIMD chunk kernel against the plain scalar path. (The chunk accumulator against
+//! the per-lane one: crates/engine/tests/entry_points.rs.)
 
-use quarter_sweep_analysis::{MetricAccumulator, MetricChunk, MetricConfig, Metrics, StepTarget};
+use quarter_sweep_analysis::{MetricAccumulator, MetricConfig, Metrics, StepTarget};
 use quarter_sweep_model::{
-    simulate, simulate_car, simulate_car_scalar, simulate_chunks, CarParams, ControlMode, Cutoff,
-    Iso8608, ModelKind, Param, Road, RoadClass,
+    simulate_car, simulate_car_scalar, simulate_car_scalar_kernel_order, CarParams, ControlMode,
+    Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
 
 fn roads() -> Vec<(Road, Option<StepTarget>)> {
@@ -74,6 +74,23 @@ fn values(m: &Metrics) -> Vec<f64> {
     v
 }
 
+/// The on/off laws (`skyhook_onoff`, `add`, `sh_add`) switch between `c_min` and `c_max`
+/// on the sign of a product of states. On the air spring the scalar path's `powf` and the
+/// kernel's binomial series are 1e-16 apart in force, and a switch evaluated where the
+/// product is within that of zero flips: with the law in every RK4 stage (the valve
+/// chatters within a step) the runs drift apart by up to 2.3x in peak acceleration and
+/// 0.8 % in RMS (measured). For these laws the scalar path takes the force in the
+/// kernel's order of operations (`simulate_car_scalar_kernel_order`); the laws, the RK4
+/// and the vector code stay under test, and the series is held to `powf` on its own
+/// (crates/model/tests/fastmath.rs) and, through the continuous laws, here.
+fn on_off(model: ModelKind) -> bool {
+    use quarter_sweep_model::DamperKind;
+    matches!(
+        model.damper,
+        DamperKind::SkyhookOnOff | DamperKind::Add | DamperKind::ShAdd
+    )
+}
+
 #[test]
 fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
     for (road, step) in roads() {
@@ -89,7 +106,11 @@ fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
                     let mut fast = MetricAccumulator::new(&config);
                     let mut slow = MetricAccumulator::new(&config);
                     let a = simulate_car(&car, model, &profile, control, &mut fast);
-                    let b = simulate_car_scalar(&car, model, &profile, control, &mut slow);
+                    let b = if on_off(model) {
+                        simulate_car_scalar_kernel_order(&car, model, &profile, control, &mut slow)
+                    } else {
+                        simulate_car_scalar(&car, model, &profile, control, &mut slow)
+                    };
                     assert_eq!(a.status, b.status, "{model} {road:?}");
                     if !a.status.is_ok() {
                         continue;
@@ -107,7 +128,8 @@ fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
                         // absolute error is that of the spike's. Measured: 1.5e-12
                         // (air_skyhook, 5 cm step); held to 1e-11.
                         let tol = if idx == 6 || idx == 7 { 1e-11 } else { 1e-12 };
-                        let rel = ((x - y) / y).abs();
+                        // (Equal values pass, zeros included.)
+                        let rel = if x == y { 0.0 } else { ((x - y) / y).abs() };
                         assert!(
                             rel <= tol,
                             "{model} {control:?} {road:?} metric {idx}: {x} vs scalar {y} (rel {rel:e})"
@@ -115,45 +137,6 @@ fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
                     }
                 }
             }
-        }
-    }
-}
-
-#[test]
-fn chunk_accumulator_equals_per_lane_accumulator_bit_for_bit() {
-    let cars: Vec<CarParams> = (0..21)
-        .map(|i| {
-            let mut c = CarParams::default();
-            c[Param::P0] = 0.5e6 + 2e4 * i as f64;
-            c[Param::ZetaSky] = 0.1 + 0.04 * i as f64;
-            c
-        })
-        .collect();
-    for (road, step) in roads() {
-        let profile = road.profile(1e-3, 3000);
-        let config = MetricConfig {
-            dt_s: 1e-3,
-            warmup_steps: 500,
-            step,
-        };
-        for model in ModelKind::ALL {
-            let per_lane = simulate(model, &cars, &profile, ControlMode::PerStep, |_| {
-                MetricAccumulator::new(&config)
-            });
-            let chunks = simulate_chunks(model, &cars, &profile, ControlMode::PerStep, |_, _| {
-                MetricChunk::new(&config)
-            });
-            let mut i = 0;
-            for (outcomes, m) in &chunks {
-                for (lane, outcome) in outcomes.iter().enumerate() {
-                    assert_eq!(*outcome, per_lane[i].0);
-                    if outcome.status.is_ok() {
-                        assert_eq!(m.finish(lane), per_lane[i].1.finish(), "{model} car {i}");
-                    }
-                    i += 1;
-                }
-            }
-            assert_eq!(i, cars.len());
         }
     }
 }

@@ -160,13 +160,25 @@ macro_rules! entry_points {
     };
 }
 
-use quarter_sweep_model::laws::{Air, Linear, Passive, Skyhook};
+use quarter_sweep_model::laws::{
+    Add, Air, Groundhook, Hybrid, Linear, Passive, ShAdd, Skyhook, SkyhookOnOff,
+};
 
 entry_points! {
     linear_passive: Linear, Passive;
     linear_skyhook: Linear, Skyhook;
+    linear_skyhook_onoff: Linear, SkyhookOnOff;
+    linear_groundhook: Linear, Groundhook;
+    linear_hybrid: Linear, Hybrid;
+    linear_add: Linear, Add;
+    linear_sh_add: Linear, ShAdd;
     air_passive: Air, Passive;
     air_skyhook: Air, Skyhook;
+    air_skyhook_onoff: Air, SkyhookOnOff;
+    air_groundhook: Air, Groundhook;
+    air_hybrid: Air, Hybrid;
+    air_add: Air, Add;
+    air_sh_add: Air, ShAdd;
 }
 
 /// The metrics of every car of `job`, on the fastest back end this CPU runs.

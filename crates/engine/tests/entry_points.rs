@@ -1,10 +1,11 @@
-//! The compiled entry points against the generic kernel they wrap: the same bits, on
-//! every back end, for every model, both control timings and a recorded run.
+//! The compiled entry points (chunk metrics in vector registers) against the model
+//! crate's per-lane path with the per-lane metric accumulator: the same bits, on every
+//! back end, for every model, both control timings and a recorded run.
 
-use quarter_sweep_analysis::{MetricChunk, MetricConfig, StepTarget};
+use quarter_sweep_analysis::{MetricAccumulator, MetricConfig, StepTarget};
 use quarter_sweep_engine::{run_metrics, run_metrics_on, run_recorded, Job, LaneResult};
 use quarter_sweep_model::{
-    simulate_chunks_on, Backend, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road,
+    simulate_on, Backend, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road,
     RoadClass,
 };
 
@@ -43,29 +44,22 @@ fn roads() -> Vec<(Road, Option<StepTarget>)> {
     ]
 }
 
-/// The generic path with the metrics observer, for comparison.
-fn generic(backend: Backend, job: &Job) -> Vec<LaneResult> {
-    let chunks = simulate_chunks_on(
-        backend,
-        job.model,
-        job.cars,
-        job.road,
-        job.control,
-        |_, _| MetricChunk::new(job.metrics),
-    )
-    .expect("back end available");
-    let mut out = Vec::new();
-    for (outcomes, m) in chunks {
-        for (lane, outcome) in outcomes.into_iter().enumerate() {
-            let metrics = outcome.status.is_ok().then(|| m.finish(lane)).flatten();
-            out.push(LaneResult { outcome, metrics });
-        }
-    }
-    out
+/// The per-lane path with the per-lane accumulator, for comparison.
+fn per_lane(backend: Backend, job: &Job) -> Vec<LaneResult> {
+    simulate_on(backend, job.model, job.cars, job.road, job.control, |_| {
+        MetricAccumulator::new(job.metrics)
+    })
+    .expect("back end available")
+    .into_iter()
+    .map(|(outcome, acc)| LaneResult {
+        outcome,
+        metrics: outcome.status.is_ok().then(|| acc.finish()).flatten(),
+    })
+    .collect()
 }
 
 #[test]
-fn entry_points_equal_the_generic_kernel_on_every_back_end() {
+fn entry_points_equal_the_per_lane_path_on_every_back_end() {
     let cars = cars();
     let mut compared = 0;
     for (road, step) in roads() {
@@ -84,7 +78,7 @@ fn entry_points_equal_the_generic_kernel_on_every_back_end() {
                     control,
                     metrics: &config,
                 };
-                let portable = generic(Backend::Portable, &job);
+                let portable = per_lane(Backend::Portable, &job);
                 assert_eq!(portable.len(), cars.len());
                 assert_eq!(run_metrics(&job), portable, "{model} {control:?}");
                 for backend in [Backend::Avx512, Backend::Avx2Fma, Backend::Portable] {

@@ -142,7 +142,7 @@ fn non_finite_state_is_diverged() {
 /// visits the `powf` fallback for the softest cars) and a large step that kills lanes.
 #[test]
 fn every_backend_gives_the_portable_bits() {
-    use quarter_sweep_model::{simulate_chunks_on, Backend, PerLane, LANES};
+    use quarter_sweep_model::{simulate_on, Backend, LANES};
     let roads = [
         random_road(4000),
         Road::Step {
@@ -157,10 +157,9 @@ fn every_backend_gives_the_portable_bits() {
             for control in [ControlMode::PerStep, ControlMode::PerStage] {
                 let cars: [CarParams; LANES] = std::array::from_fn(varied_car);
                 let run = |backend| {
-                    simulate_chunks_on(backend, model, &cars, road, control, |_, lanes| {
-                        PerLane(vec![Fingerprint::default(); lanes])
+                    simulate_on(backend, model, &cars, road, control, |_| {
+                        Fingerprint::default()
                     })
-                    .map(|mut chunks| chunks.pop().map(|(o, obs)| (o, obs.0)))
                 };
                 let portable = run(Backend::Portable).expect("portable always runs");
                 for backend in [Backend::Avx512, Backend::Avx2Fma] {

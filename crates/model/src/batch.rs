@@ -3,15 +3,18 @@
 //!
 //! Lanes are gathered once per chunk straight from the cars' [`CarParams`]; a short
 //! chunk is padded with copies of its last car (whose outcomes are dropped), so a car's
-//! result is bit-identical whatever batch it is in and wherever it sits. The functions
-//! here are generic over the laws and the observer; the sweep's own instantiations are
-//! compiled once, in the `quarter-sweep-engine` crate. [`with_laws!`](crate::with_laws)
-//! maps a run-time [`ModelKind`] to its law types.
+//! result is bit-identical whatever batch it is in and wherever it sits.
+//! [`simulate_laws`] is generic over the laws and the chunk observer: the sweep's own
+//! instantiations are compiled once, in the `quarter-sweep-engine` crate. [`simulate`],
+//! [`simulate_on`] and [`simulate_car`] take any per-lane [`Observer`] but call it through
+//! `dyn` ([`simulate_dyn_on`]), so their kernels are compiled once, here, and a test or
+//! an example that uses them does not compile every model's kernel again.
+//! [`with_laws!`](crate::with_laws) maps a run-time [`ModelKind`] to its law types.
 
-use crate::lanes::{ChunkObserver, LaneOutcome, Observer, PerLane, LANES};
+use crate::lanes::{ChunkObserver, LaneOutcome, Observer, WideSample, LANES};
 use crate::laws::{DamperLaw, SpringLaw};
 use crate::rk4::Kernel;
-use crate::simd::{dispatch_on, Backend};
+use crate::simd::{dispatch_on, Backend, Wide};
 use crate::{CarParams, ControlMode, ModelKind, RoadProfile};
 
 /// Calls the macro `$go!(SpringType, DamperType)` for a run-time [`ModelKind`]: the one
@@ -26,14 +29,27 @@ use crate::{CarParams, ControlMode, ModelKind, RoadProfile};
 #[macro_export]
 macro_rules! with_laws {
     ($model:expr, $go:ident) => {{
-        use $crate::laws::{Air, Linear, Passive, Skyhook};
+        use $crate::laws::{
+            Add, Air, Groundhook, Hybrid, Linear, Passive, ShAdd, Skyhook, SkyhookOnOff,
+        };
         use $crate::{DamperKind, SpringKind};
         let model: $crate::ModelKind = $model;
-        match (model.spring, model.damper) {
-            (SpringKind::Linear, DamperKind::Passive) => $go!(Linear, Passive),
-            (SpringKind::Linear, DamperKind::Skyhook) => $go!(Linear, Skyhook),
-            (SpringKind::Air, DamperKind::Passive) => $go!(Air, Passive),
-            (SpringKind::Air, DamperKind::Skyhook) => $go!(Air, Skyhook),
+        macro_rules! damper {
+            ($spring:ty) => {
+                match model.damper {
+                    DamperKind::Passive => $go!($spring, Passive),
+                    DamperKind::Skyhook => $go!($spring, Skyhook),
+                    DamperKind::SkyhookOnOff => $go!($spring, SkyhookOnOff),
+                    DamperKind::Groundhook => $go!($spring, Groundhook),
+                    DamperKind::Hybrid => $go!($spring, Hybrid),
+                    DamperKind::Add => $go!($spring, Add),
+                    DamperKind::ShAdd => $go!($spring, ShAdd),
+                }
+            };
+        }
+        match model.spring {
+            SpringKind::Linear => damper!(Linear),
+            SpringKind::Air => damper!(Air),
         }
     }};
 }
@@ -100,17 +116,83 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver>(
     Some(out)
 }
 
-/// [`simulate_laws`] for a run-time model on the fastest back end. Generic over the
-/// observer: each observer type compiles the kernel of every model again, so the sweep
-/// itself goes through the engine crate's entry points instead.
-pub fn simulate_chunks<C: ChunkObserver>(
+/// A chunk's per-lane observers, called through `dyn`: the one observer type of
+/// [`simulate_dyn_on`], so the kernel of every model is compiled once, in this crate,
+/// whatever observers the callers use.
+struct DynLanes<'a, 'b>(&'a mut [&'b mut dyn Observer]);
+
+impl ChunkObserver for DynLanes<'_, '_> {
+    type Regs<W: Wide> = ();
+    #[inline(always)]
+    fn load<W: Wide>(&mut self, _w: W) {}
+    #[inline]
+    fn observe_chunk<W: Wide>(&mut self, w: W, _regs: &mut (), s: &WideSample<W>) {
+        let s = s.to_arrays(w);
+        for (i, o) in self.0.iter_mut().enumerate() {
+            if s.alive[i] {
+                o.observe(&s.lane(i));
+            }
+        }
+    }
+    #[inline(always)]
+    fn store<W: Wide>(&mut self, _w: W, _regs: ()) {}
+}
+
+/// Runs every car through the chunk kernel on `backend`, car `i` observed by
+/// `observers[i]`; `None` if this CPU cannot run `backend`. Not generic: the kernels are
+/// compiled here once (the sweep's own, faster instantiations are the engine crate's).
+#[inline(never)]
+pub fn simulate_dyn_on(
+    backend: Backend,
     model: ModelKind,
     cars: &[CarParams],
     road: &RoadProfile,
     control: ControlMode,
-    make_observer: impl FnMut(usize, usize) -> C,
-) -> Vec<(Vec<LaneOutcome>, C)> {
-    simulate_chunks_on(
+    observers: &mut [&mut dyn Observer],
+) -> Option<Vec<LaneOutcome>> {
+    assert_eq!(cars.len(), observers.len(), "one observer per car");
+    let mut chunks = observers.chunks_mut(LANES);
+    let make = |_, _| DynLanes(chunks.next().expect("one slice per chunk"));
+    macro_rules! go {
+        ($s:ty, $d:ty) => {
+            simulate_laws::<$s, $d, DynLanes>(backend, cars, road, control, make)
+        };
+    }
+    let out = crate::with_laws!(model, go)?;
+    Some(out.into_iter().flat_map(|(o, _)| o).collect())
+}
+
+/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`) on
+/// `backend`; `None` if this CPU cannot run it. Every back end gives the same bits.
+pub fn simulate_on<O: Observer>(
+    backend: Backend,
+    model: ModelKind,
+    cars: &[CarParams],
+    road: &RoadProfile,
+    control: ControlMode,
+    make_observer: impl FnMut(usize) -> O,
+) -> Option<Vec<(LaneOutcome, O)>> {
+    let mut observers: Vec<O> = (0..cars.len()).map(make_observer).collect();
+    let outcomes = {
+        let mut dyns: Vec<&mut dyn Observer> = observers
+            .iter_mut()
+            .map(|o| o as &mut dyn Observer)
+            .collect();
+        simulate_dyn_on(backend, model, cars, road, control, &mut dyns)?
+    };
+    Some(outcomes.into_iter().zip(observers).collect())
+}
+
+/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`),
+/// on the fastest back end.
+pub fn simulate<O: Observer>(
+    model: ModelKind,
+    cars: &[CarParams],
+    road: &RoadProfile,
+    control: ControlMode,
+    make_observer: impl FnMut(usize) -> O,
+) -> Vec<(LaneOutcome, O)> {
+    simulate_on(
         Backend::detected(),
         model,
         cars,
@@ -119,44 +201,6 @@ pub fn simulate_chunks<C: ChunkObserver>(
         make_observer,
     )
     .expect("the detected back end is available")
-}
-
-/// [`simulate_chunks`] on a chosen back end; `None` if this CPU cannot run it.
-pub fn simulate_chunks_on<C: ChunkObserver>(
-    backend: Backend,
-    model: ModelKind,
-    cars: &[CarParams],
-    road: &RoadProfile,
-    control: ControlMode,
-    make_observer: impl FnMut(usize, usize) -> C,
-) -> Option<Vec<(Vec<LaneOutcome>, C)>> {
-    macro_rules! go {
-        ($s:ty, $d:ty) => {
-            simulate_laws::<$s, $d, C>(backend, cars, road, control, make_observer)
-        };
-    }
-    crate::with_laws!(model, go)
-}
-
-/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`).
-pub fn simulate<O: Observer>(
-    model: ModelKind,
-    cars: &[CarParams],
-    road: &RoadProfile,
-    control: ControlMode,
-    mut make_observer: impl FnMut(usize) -> O,
-) -> Vec<(LaneOutcome, O)> {
-    let mut next = 0;
-    let chunks = simulate_chunks(model, cars, road, control, |_, lanes| {
-        let obs = PerLane((next..next + lanes).map(&mut make_observer).collect());
-        next += lanes;
-        obs
-    });
-    let mut out = Vec::with_capacity(cars.len());
-    for (outcomes, per_lane) in chunks {
-        out.extend(outcomes.into_iter().zip(per_lane.0));
-    }
-    out
 }
 
 /// Simulates one car through the chunk kernel (padded with copies of itself). A failing

@@ -31,24 +31,58 @@ impl SpringKind {
     }
 }
 
-/// The damper of a quarter car.
+/// The damper of a quarter car (docs/design.md, "Damper laws"). Every semi-active law
+/// clips its coefficient to `[c_min, c_max]` and falls back to `c_min` when its condition
+/// fails.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum DamperKind {
     /// `F_d = c_s (v_s - v_u)` ([`crate::laws::Passive`]).
     Passive,
-    /// The seed's semi-active skyhook ([`crate::laws::Skyhook`]).
+    /// The seed's semi-active skyhook, continuous and clipped ([`crate::laws::Skyhook`]).
     Skyhook,
+    /// Karnopp's on/off skyhook ([`crate::laws::SkyhookOnOff`]).
+    SkyhookOnOff,
+    /// Groundhook: a damper to the ground on the wheel ([`crate::laws::Groundhook`]).
+    Groundhook,
+    /// Skyhook and groundhook mixed by `hybrid_alpha` ([`crate::laws::Hybrid`]).
+    Hybrid,
+    /// Acceleration-driven damping, Savaresi 2005 ([`crate::laws::Add`]).
+    Add,
+    /// Mixed skyhook-ADD, Savaresi and Spelta 2007 ([`crate::laws::ShAdd`]).
+    ShAdd,
 }
 
 impl DamperKind {
     /// Every damper, in the canonical order.
-    pub const ALL: [Self; 2] = [Self::Passive, Self::Skyhook];
+    pub const ALL: [Self; 7] = [
+        Self::Passive,
+        Self::Skyhook,
+        Self::SkyhookOnOff,
+        Self::Groundhook,
+        Self::Hybrid,
+        Self::Add,
+        Self::ShAdd,
+    ];
+    /// The semi-active dampers (every one but `passive`).
+    pub const SEMI_ACTIVE: [Self; 6] = [
+        Self::Skyhook,
+        Self::SkyhookOnOff,
+        Self::Groundhook,
+        Self::Hybrid,
+        Self::Add,
+        Self::ShAdd,
+    ];
 
-    /// The name in specs and output (`passive`, `skyhook`).
+    /// The name in specs and output (`passive`, `skyhook`, `skyhook_onoff`, ...).
     pub fn name(self) -> &'static str {
         match self {
             Self::Passive => "passive",
             Self::Skyhook => "skyhook",
+            Self::SkyhookOnOff => "skyhook_onoff",
+            Self::Groundhook => "groundhook",
+            Self::Hybrid => "hybrid",
+            Self::Add => "add",
+            Self::ShAdd => "sh_add",
         }
     }
 }
@@ -71,6 +105,13 @@ impl ModelKind {
     pub const AIR_PASSIVE: Self = Self::new(SpringKind::Air, DamperKind::Passive);
     /// `air_skyhook`.
     pub const AIR_SKYHOOK: Self = Self::new(SpringKind::Air, DamperKind::Skyhook);
+    /// The seed paper's four models, which a spec without `models:` runs.
+    pub const SEED: [Self; 4] = [
+        Self::LINEAR_PASSIVE,
+        Self::LINEAR_SKYHOOK,
+        Self::AIR_PASSIVE,
+        Self::AIR_SKYHOOK,
+    ];
     /// Number of models.
     pub const COUNT: usize = SpringKind::ALL.len() * DamperKind::ALL.len();
     /// Every model, spring-major (the canonical expansion order).

@@ -44,7 +44,7 @@ mod road;
 pub mod scalar;
 pub mod simd;
 
-pub use batch::{simulate, simulate_car, simulate_chunks, simulate_chunks_on, simulate_laws};
+pub use batch::{simulate, simulate_car, simulate_dyn_on, simulate_laws, simulate_on};
 pub use fastmath::{
     eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX, SERIES_X_MAX,
     SERIES_X_MIN,
@@ -65,5 +65,5 @@ pub use road::{
     Cutoff, Iso8608, Road, RoadClass, RoadKind, RoadProfile, ISO8608_N0_CYCLES_PER_M,
     SEED_CUTOFF_HZ,
 };
-pub use scalar::simulate_car_scalar;
+pub use scalar::{simulate_car_scalar, simulate_car_scalar_kernel_order};
 pub use simd::{dispatch, dispatch_on, Backend, Portable, Wide, WideOp};

@@ -143,6 +143,9 @@ pub struct Applies {
     pub dampers: &'static [DamperKind],
 }
 
+/// The dampers whose law uses `c_sky` (and so the vehicle's `k_s`).
+const USES_C_SKY: [DamperKind; 2] = [DamperKind::Skyhook, DamperKind::Hybrid];
+
 impl Applies {
     /// Every model.
     pub const ALL: Self = Self {
@@ -246,7 +249,7 @@ registry! {
     /// Linear spring stiffness k_s; also sets `c_sky = 2 zeta_sky sqrt(k_s m_s)`.
     SpringStiffness = "spring_stiffness_n_per_m", Vehicle, "N/m", default 23_390.0,
         Range::POSITIVE, "",
-        Applies { springs: &[SpringKind::Linear], dampers: &[DamperKind::Skyhook] };
+        Applies { springs: &[SpringKind::Linear], dampers: &USES_C_SKY };
     /// Tire stiffness k_u.
     TireStiffness = "tire_stiffness_n_per_m", Vehicle, "N/m", default 100_000.0,
         Range::POSITIVE, "", Applies::ALL;
@@ -269,15 +272,25 @@ registry! {
     /// Bag height at rest, h0.
     H0 = "h0_m", AirSpring, "m", default 0.252, Range::POSITIVE, "",
         Applies { springs: &[SpringKind::Air], dampers: &[] };
-    /// Skyhook damping ratio zeta_sky.
+    /// Skyhook damping ratio zeta_sky: `c_sky = 2 zeta_sky sqrt(k_s m_s)`.
     ZetaSky = "zeta_sky", Control, "", default 0.4, Range::closed(0.0, 20.0), "",
-        Applies { springs: &[], dampers: &[DamperKind::Skyhook] };
+        Applies { springs: &[], dampers: &USES_C_SKY };
     /// Damping coefficient when the valve is off, and the lower clip, c_min.
     CMin = "c_min_n_s_per_m", Control, "N s/m", default 0.0, Range::NON_NEGATIVE, "",
-        Applies { springs: &[], dampers: &[DamperKind::Skyhook] };
+        Applies { springs: &[], dampers: &DamperKind::SEMI_ACTIVE };
     /// Upper clip of the commanded coefficient, c_max (the seed is silent on it).
     CMax = "c_max_n_s_per_m", Control, "N s/m", default 10_000.0, Range::POSITIVE, "",
-        Applies { springs: &[], dampers: &[DamperKind::Skyhook] };
+        Applies { springs: &[], dampers: &DamperKind::SEMI_ACTIVE };
+    /// Groundhook damping ratio zeta_gnd: `c_gnd = 2 zeta_gnd sqrt(k_u m_u)`.
+    ZetaGnd = "zeta_gnd", Control, "", default 0.4, Range::closed(0.0, 20.0), "",
+        Applies { springs: &[], dampers: &[DamperKind::Groundhook, DamperKind::Hybrid] };
+    /// The hybrid law's skyhook share alpha (1: skyhook, 0: groundhook).
+    HybridAlpha = "hybrid_alpha", Control, "", default 0.5, Range::closed(0.0, 1.0), "",
+        Applies { springs: &[], dampers: &[DamperKind::Hybrid] };
+    /// SH-ADD's switching frequency between its skyhook and ADD halves (default between
+    /// the body and wheel-hop modes).
+    ShAddCrossover = "sh_add_crossover_hz", Control, "Hz", default 2.0, Range::POSITIVE, "",
+        Applies { springs: &[], dampers: &[DamperKind::ShAdd] };
     /// Tire-road contact: `unilateral` (the tire only pushes; the wheel can leave the
     /// road) or `bilateral` (the seed's two-way spring).
     Contact = "contact", Tire, "", default 0.0, Range::closed(0.0, 1.0), "", Applies::ALL,
@@ -443,7 +456,11 @@ pub fn markdown_table() -> String {
                 .iter()
                 .map(|k| format!("{} springs", k.name()))
                 .collect();
-            parts.extend(a.dampers.iter().map(|k| format!("{} dampers", k.name())));
+            if a.dampers == crate::DamperKind::SEMI_ACTIVE {
+                parts.push("semi-active dampers".to_string());
+            } else {
+                parts.extend(a.dampers.iter().map(|k| format!("{} dampers", k.name())));
+            }
             parts.join(", ")
         };
         s.push_str(&format!(

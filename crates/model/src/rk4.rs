@@ -112,6 +112,9 @@ struct Chunk<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> {
     obs: &'a mut O,
     regs: O::Regs<W>,
     y: ChunkState<W, S>,
+    /// The coefficient in force since the last controller update (what an accelerometer
+    /// sees; kept only for laws that read [`Sensors::a_s`]).
+    c_in_force: W::V,
     alive: W::M,
     all_alive: bool,
     outcome: [LaneOutcome; LANES],
@@ -158,6 +161,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
                 v_u: w.splat(0.0),
                 spring: rest,
             },
+            c_in_force: gather(w, cars, |c| c[Param::CMin]),
             alive: w.mask(alive),
             all_alive: alive.iter().all(|a| *a),
             outcome,
@@ -174,13 +178,21 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         let (spring, damper, m) = (&self.spring, &self.damper, &self.masses);
         let y = self.y;
         let z_k = z[2 * k];
-        let sensors = |y: &ChunkState<W, S>| Sensors {
+        // What the controller measures at `y`, with the spring force there and the
+        // coefficient in force `c_prev`.
+        let sensors = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V| Sensors {
             v_s: y.v_s,
             v_u: y.v_u,
+            a_s: if D::USES_ACCELERATION {
+                w.mul(w.neg(w.fma(c_prev, w.sub(y.v_s, y.v_u), f_sp)), m.inv_ms)
+            } else {
+                w.splat(0.0)
+            },
         };
         let force = |y: &ChunkState<W, S>| S::force(w, spring, w.sub(y.x_s, y.x_u), &y.spring);
-        let (c, valve_on) = D::command(w, damper, &sensors(&y));
-        let (d1, f_t) = derivatives::<W, S>(w, m, c, &y, force(&y), z_k);
+        let f1 = force(&y);
+        let (c, valve_on) = D::command(w, damper, &sensors(&y, f1.0, self.c_in_force));
+        let (d1, f_t) = derivatives::<W, S>(w, m, c, &y, f1, z_k);
         self.obs.observe_chunk(
             w,
             &mut self.regs,
@@ -205,9 +217,10 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         if k == n {
             return;
         }
-        let coeff = |y: &ChunkState<W, S>| {
+        // The stage's coefficient: the step's (held), or the law's at the stage state.
+        let coeff = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V| {
             if PER_STAGE {
-                D::command(w, damper, &sensors(y)).0
+                D::command(w, damper, &sensors(y, f_sp, c_prev)).0
             } else {
                 c
             }
@@ -216,13 +229,22 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         // The weighted slope sum d1 + 2 d2 + 2 d3 + d4 is accumulated stage by stage, so
         // only one set of slopes is live at a time.
         let y2 = y.stage(w, 0.5 * dt, &d1);
-        let (d2, _) = derivatives::<W, S>(w, m, coeff(&y2), &y2, force(&y2), z_h);
+        let f2 = force(&y2);
+        let c2 = coeff(&y2, f2.0, c);
+        let (d2, _) = derivatives::<W, S>(w, m, c2, &y2, f2, z_h);
         let sum = d1.stage(w, 2.0, &d2);
         let y3 = y.stage(w, 0.5 * dt, &d2);
-        let (d3, _) = derivatives::<W, S>(w, m, coeff(&y3), &y3, force(&y3), z_h);
+        let f3 = force(&y3);
+        let c3 = coeff(&y3, f3.0, c2);
+        let (d3, _) = derivatives::<W, S>(w, m, c3, &y3, f3, z_h);
         let sum = sum.stage(w, 2.0, &d3);
         let y4 = y.stage(w, dt, &d3);
-        let (d4, _) = derivatives::<W, S>(w, m, coeff(&y4), &y4, force(&y4), z_1);
+        let f4 = force(&y4);
+        let c4 = coeff(&y4, f4.0, c3);
+        let (d4, _) = derivatives::<W, S>(w, m, c4, &y4, f4, z_1);
+        if D::USES_ACCELERATION {
+            self.c_in_force = c4;
+        }
         let sum = sum.add(w, &d4);
         let next = y.stage(w, dt / 6.0, &sum);
         self.y = next;

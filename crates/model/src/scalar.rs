@@ -20,12 +20,38 @@ pub fn simulate_car_scalar<O: Observer>(
     control: ControlMode,
     obs: &mut O,
 ) -> LaneOutcome {
+    simulate(car, model, road, control, obs, false)
+}
+
+/// [`simulate_car_scalar`] with the spring's force in the kernel's order of operations
+/// ([`SpringLaw::scalar_kernel_order`]: for the air spring, the kernel's binomial series
+/// instead of `powf`). For the on/off damper laws, whose switch turns a 1e-16 difference
+/// in force into a different switching sequence: the laws and the vector code stay under
+/// test, the series is tested against `powf` on its own.
+pub fn simulate_car_scalar_kernel_order<O: Observer>(
+    car: &CarParams,
+    model: ModelKind,
+    road: &RoadProfile,
+    control: ControlMode,
+    obs: &mut O,
+) -> LaneOutcome {
+    simulate(car, model, road, control, obs, true)
+}
+
+fn simulate<O: Observer>(
+    car: &CarParams,
+    model: ModelKind,
+    road: &RoadProfile,
+    control: ControlMode,
+    obs: &mut O,
+    kernel_order: bool,
+) -> LaneOutcome {
     macro_rules! go {
         ($s:ty, $d:ty) => {
             if control == ControlMode::PerStage {
-                run::<$s, $d, O, true>(car, road, obs)
+                run::<$s, $d, O, true>(car, road, obs, kernel_order)
             } else {
-                run::<$s, $d, O, false>(car, road, obs)
+                run::<$s, $d, O, false>(car, road, obs, kernel_order)
             }
         };
     }
@@ -58,8 +84,14 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
     car: &CarParams,
     road: &RoadProfile,
     obs: &mut O,
+    kernel_order: bool,
 ) -> LaneOutcome {
-    let Some(spring) = S::scalar(car) else {
+    let spring = if kernel_order {
+        S::scalar_kernel_order(car)
+    } else {
+        S::scalar(car)
+    };
+    let Some(spring) = spring else {
         return LaneOutcome {
             status: LaneStatus::StrokeExceeded,
             last_step: 0,
@@ -79,24 +111,34 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
     let z0 = road.initial_height_m();
     let mut y = [z0, 0.0, z0, 0.0];
     let mut xs = S::rest_scalar(&spring);
-    let command = |y: &[f64; 4]| {
+    // What the controller measures at `y`, with the spring force there and the
+    // coefficient in force `c_prev` (the kernel's expression for `a_s`).
+    let command = |y: &[f64; 4], f_sp: f64, c_prev: f64| {
         D::command_scalar(
             &damper,
             &Sensors {
                 v_s: y[1],
                 v_u: y[3],
+                a_s: if D::USES_ACCELERATION {
+                    -c_prev.mul_add(y[1] - y[3], f_sp) * inv_ms
+                } else {
+                    0.0
+                },
             },
         )
     };
-    // `(a_s, a_u, F_t)` and the spring states' derivatives.
-    let acc = |c: f64, y: [f64; 4], xs: &S::ScalarState, z: f64| {
-        let (f_sp, dxs) = S::force_scalar(&spring, y[0] - y[2], xs);
+    let spring_force =
+        |y: &[f64; 4], xs: &S::ScalarState| S::force_scalar(&spring, y[0] - y[2], xs);
+    // `(a_s, a_u, F_t)` and the spring states' derivatives, given the spring's.
+    let acc = |c: f64, y: [f64; 4], (f_sp, dxs): (f64, S::ScalarState), z: f64| {
         (accelerations(f_sp, inv_ms, inv_mu, tire, c, y, z), dxs)
     };
+    let mut c_in_force = car[Param::CMin];
     for k in 0..=n {
         let z_k = z[2 * k];
-        let (c, valve_on) = command(&y);
-        let ((as1, au1, f_t), dx1) = acc(c, y, &xs, z_k);
+        let f1 = spring_force(&y, &xs);
+        let (c, valve_on) = command(&y, f1.0, c_in_force);
+        let ((as1, au1, f_t), dx1) = acc(c, y, f1, z_k);
         obs.observe(&Sample {
             step: k,
             t_s: k as f64 * dt,
@@ -115,19 +157,32 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         if k == n {
             break;
         }
-        let stage_c = |y: &[f64; 4]| if PER_STAGE { command(y).0 } else { c };
+        let stage_c = |y: &[f64; 4], f_sp: f64, c_prev: f64| {
+            if PER_STAGE {
+                command(y, f_sp, c_prev).0
+            } else {
+                c
+            }
+        };
         let z_h = z[2 * k + 1];
         let z_1 = z[2 * k + 2];
         let d1 = [y[1], as1, y[3], au1];
         let (y2, xs2) = (axpy(y, half, d1), xs.stage(half, dx1));
-        let ((as2, au2, _), dx2) = acc(stage_c(&y2), y2, &xs2, z_h);
+        let f2 = spring_force(&y2, &xs2);
+        let c2 = stage_c(&y2, f2.0, c);
+        let ((as2, au2, _), dx2) = acc(c2, y2, f2, z_h);
         let d2 = [y2[1], as2, y2[3], au2];
         let (y3, xs3) = (axpy(y, half, d2), xs.stage(half, dx2));
-        let ((as3, au3, _), dx3) = acc(stage_c(&y3), y3, &xs3, z_h);
+        let f3 = spring_force(&y3, &xs3);
+        let c3 = stage_c(&y3, f3.0, c2);
+        let ((as3, au3, _), dx3) = acc(c3, y3, f3, z_h);
         let d3 = [y3[1], as3, y3[3], au3];
         let (y4, xs4) = (axpy(y, dt, d3), xs.stage(dt, dx3));
-        let ((as4, au4, _), dx4) = acc(stage_c(&y4), y4, &xs4, z_1);
+        let f4 = spring_force(&y4, &xs4);
+        let c4 = stage_c(&y4, f4.0, c3);
+        let ((as4, au4, _), dx4) = acc(c4, y4, f4, z_1);
         let d4 = [y4[1], as4, y4[3], au4];
+        c_in_force = c4;
         // d1 + 2 d2 + 2 d3 + d4 in the kernel's order and contraction.
         for i in 0..4 {
             let sum = 2.0f64.mul_add(d3[i], 2.0f64.mul_add(d2[i], d1[i])) + d4[i];

@@ -11,7 +11,7 @@ fn plan(yaml: &str) -> Plan {
 fn omitted_keys_take_the_seed_defaults() {
     let p = plan("roads:\n  - step: {}\n");
     let spec = &p.spec;
-    assert_eq!(spec.models, ModelKind::ALL.to_vec());
+    assert_eq!(spec.models, ModelKind::SEED.to_vec());
     assert_eq!(spec.simulation.dt_s, 1e-3);
     assert_eq!(spec.simulation.duration_s, 20.0);
     assert_eq!(spec.simulation.warmup_s, 2.0);

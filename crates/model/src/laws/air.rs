@@ -265,12 +265,69 @@ fn effective_area<W: Wide>(w: W, dh: W::V) -> W::V {
     w.fma(w.mul(x2, x2), hi, w.fma(x2, mid, lo))
 }
 
-/// One car's air spring for the scalar path: the spring and its travel limits.
+/// One car's air spring for the scalar path: the spring and its travel limits, and, in
+/// the kernel-order mode, the lane form's constants.
 #[derive(Clone, Copy, Debug)]
 pub struct AirScalar {
     spring: AirSpring,
     min_travel_m: f64,
     max_travel_m: f64,
+    kernel_order: Option<KernelOrder>,
+}
+
+/// The lane form's per-car constants, for a scalar force in the kernel's own order of
+/// operations (the binomial series, [`effective_area`]'s contraction): bit for bit the
+/// lane force. The scalar path uses it only where a discontinuous law would turn the
+/// `powf`-vs-series difference (1e-16 of the force) into a different switching sequence
+/// ([`crate::simulate_car_scalar_kernel_order`]).
+#[derive(Clone, Copy, Debug)]
+struct KernelOrder {
+    p0: f64,
+    pa: f64,
+    inv_v0: f64,
+    series: BinomialSeries,
+    h0: f64,
+    reservoir: f64,
+    static_force: f64,
+    v0: f64,
+    n: f64,
+}
+
+impl KernelOrder {
+    fn of(car: &CarParams) -> Self {
+        let ae0 = AE_AT_REST_M2;
+        Self {
+            p0: car[Param::P0],
+            pa: car[Param::Pa],
+            inv_v0: 1.0 / car[Param::V0],
+            series: BinomialSeries::new(-car[Param::PolytropicN]),
+            h0: car[Param::H0],
+            reservoir: car[Param::V0] - ae0 * car[Param::H0],
+            static_force: (car[Param::P0] - car[Param::Pa]) * ae0,
+            v0: car[Param::V0],
+            n: car[Param::PolytropicN],
+        }
+    }
+
+    /// [`Air::force`] for one car, operation for operation.
+    fn force(&self, travel_m: f64) -> f64 {
+        let dh = -travel_m;
+        let a = AE_COEFFS;
+        let x2 = dh * dh;
+        let lo = a[4].mul_add(dh, a[5]);
+        let mid = a[2].mul_add(dh, a[3]);
+        let hi = a[0].mul_add(dh, a[1]);
+        let ae = (x2 * x2).mul_add(hi, x2.mul_add(mid, lo));
+        let volume = ae.mul_add(self.h0 + travel_m, self.reservoir);
+        let x = volume.mul_add(self.inv_v0, -1.0);
+        let pow = if in_series_domain(x) {
+            self.series.eval(x)
+        } else {
+            (self.v0 / volume).powf(self.n)
+        };
+        let gauge = self.p0.mul_add(pow, -self.pa);
+        (-ae).mul_add(gauge, self.static_force)
+    }
 }
 
 impl SpringLaw for Air {
@@ -366,12 +423,22 @@ impl SpringLaw for Air {
             spring,
             min_travel_m: -dh_max,
             max_travel_m: -dh_min,
+            kernel_order: None,
+        })
+    }
+    fn scalar_kernel_order(car: &CarParams) -> Option<AirScalar> {
+        Self::scalar(car).map(|s| AirScalar {
+            kernel_order: Some(KernelOrder::of(car)),
+            ..s
         })
     }
     fn rest_scalar(_s: &AirScalar) {}
     #[inline(always)]
     fn force_scalar(s: &AirScalar, travel_m: f64, _state: &()) -> (f64, ()) {
-        (s.spring.spring_force_n(travel_m), ())
+        match &s.kernel_order {
+            None => (s.spring.spring_force_n(travel_m), ()),
+            Some(k) => (k.force(travel_m), ()),
+        }
     }
     #[inline(always)]
     fn in_stroke_scalar(s: &AirScalar, travel_m: f64) -> bool {

@@ -15,17 +15,27 @@
 //! [`crate::SpringKind`] or [`crate::DamperKind`], a line in [`crate::with_laws!`], and
 //! its parameters in [`crate::registry`].
 
+mod add;
 mod air;
+mod groundhook;
+mod hybrid;
 mod linear;
+mod onoff;
 mod passive;
+mod sh_add;
 mod skyhook;
 mod tire;
 
+pub use add::Add;
 pub use air::{
     effective_area_m2, effective_area_slope_m, Air, AirSpring, AirSpringParams, AE_AT_REST_M2,
 };
+pub use groundhook::{c_gnd_n_s_per_m, Groundhook};
+pub use hybrid::Hybrid;
 pub use linear::Linear;
+pub use onoff::SkyhookOnOff;
 pub use passive::Passive;
+pub use sh_add::ShAdd;
 pub use skyhook::{c_sky_n_s_per_m, Skyhook};
 pub(crate) use tire::TireLanes;
 pub use tire::{static_load_n, tire_force_scalar, Contact};
@@ -112,6 +122,11 @@ pub trait SpringLaw: 'static {
     type ScalarState: ExtraScalar;
     /// The scalar constants of one car.
     fn scalar(car: &CarParams) -> Option<Self::Scalar>;
+    /// The scalar constants for a force in the lane form's order of operations, bit for
+    /// bit the lane force (where the two orders already agree, [`SpringLaw::scalar`]).
+    fn scalar_kernel_order(car: &CarParams) -> Option<Self::Scalar> {
+        Self::scalar(car)
+    }
     /// The scalar states at rest.
     fn rest_scalar(s: &Self::Scalar) -> Self::ScalarState;
     /// The scalar force and the states' derivatives.
@@ -135,12 +150,19 @@ pub struct Sensors<V> {
     pub v_s: V,
     /// Unsprung-mass velocity, m/s.
     pub v_u: V,
+    /// Sprung-mass acceleration as an accelerometer on the body reads it, m/s^2: the
+    /// spring force at the current state with the damper coefficient in force since the
+    /// last controller update (`c_min` before the first). Only laws that declare
+    /// [`DamperLaw::USES_ACCELERATION`] get it; the others see 0.
+    pub a_s: V,
 }
 
 /// A damper law: the coefficient it commands and whether its valve is on.
 pub trait DamperLaw: 'static {
     /// Its name in specs and output.
     const KIND: DamperKind;
+    /// Whether it reads [`Sensors::a_s`] (the kernel measures it only then).
+    const USES_ACCELERATION: bool = false;
     /// Per-chunk constants.
     type Lanes<W: Wide>: Copy;
     /// Gathers the constants of eight cars.
@@ -155,6 +177,48 @@ pub trait DamperLaw: 'static {
     fn command_scalar(s: &Self::Scalar, sensors: &Sensors<f64>) -> (f64, bool);
     /// The largest coefficient it can command, N s/m (for the RK4 stability check).
     fn max_coefficient_n_s_per_m(car: &CarParams) -> f64;
+}
+
+/// A semi-active law's clip `[c_min, c_max]` (one car's, or a chunk's as lanes).
+#[derive(Clone, Copy, Debug)]
+pub struct Clip<V> {
+    /// The coefficient with the valve off, and the lower clip, N s/m.
+    pub c_min: V,
+    /// The upper clip, N s/m.
+    pub c_max: V,
+}
+
+impl Clip<f64> {
+    /// One car's clip.
+    pub fn of(car: &CarParams) -> Self {
+        Self {
+            c_min: car[crate::Param::CMin],
+            c_max: car[crate::Param::CMax],
+        }
+    }
+
+    /// `c` clipped.
+    #[inline(always)]
+    pub fn scalar(&self, c: f64) -> f64 {
+        c.clamp(self.c_min, self.c_max)
+    }
+}
+
+impl<V: Copy> Clip<V> {
+    /// The clips of eight cars.
+    #[inline(always)]
+    pub fn gather<W: Wide<V = V>>(w: W, cars: &[CarParams; LANES]) -> Self {
+        Self {
+            c_min: gather(w, cars, |c| c[crate::Param::CMin]),
+            c_max: gather(w, cars, |c| c[crate::Param::CMax]),
+        }
+    }
+
+    /// `c` clipped, lane-wise (the same IEEE operations as [`Clip::scalar`]).
+    #[inline(always)]
+    pub fn lanes<W: Wide<V = V>>(&self, w: W, c: V) -> V {
+        w.min(w.max(c, self.c_min), self.c_max)
+    }
 }
 
 /// `f(car)` of eight cars, as one value per lane.

@@ -90,24 +90,13 @@ pub(super) fn draw<DB: DrawingBackend>(
         }
     };
     let map = |v: f64| ViridisRGB::get_color_normalized(v, lo, hi);
-    let mut chart = ChartBuilder::on(&main)
-        .caption(title, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1])
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_labels(8)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    let mut chart = xy_chart(
+        &main,
+        title,
+        (x_label, y_label),
+        (xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1]),
+        false,
+    )?;
     let mut rects = Vec::new();
     for (j, row) in cells.iter().enumerate() {
         for (i, v) in row.iter().enumerate() {

@@ -77,22 +77,7 @@ pub(super) fn draw<DB: DrawingBackend>(
 ) -> DrawResult<()> {
     let (x0, x1) = bounds(points.iter().map(|p| p.0));
     let (y0, y1) = bounds(points.iter().map(|p| p.1));
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 20))
-        .margin(15)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    let mut chart = xy_chart(root, title, (x_label, y_label), (x0..x1, y0..y1), true)?;
     let grey = RGBColor(160, 160, 160);
     chart
         .draw_series(points.iter().map(|&p| Circle::new(p, 3, grey.filled())))

@@ -1,5 +1,5 @@
 //! `sweep check`'s warnings about the tire and the stroke: roads likely to lift the
-//! wheel, a skyhook that leaves the wheel hop undamped, and random roads likely to push
+//! wheel, a semi-active valve that leaves the wheel hop undamped, and random roads likely to push
 //! an air spring out of its stroke.
 //!
 //! The estimates are linear (docs/design.md section 1): the quarter car with its spring
@@ -11,9 +11,7 @@
 
 use crate::plan::Plan;
 use quarter_sweep_analysis::LinearQuarterCar;
-use quarter_sweep_model::{
-    static_load_n, AirSpring, AirSpringParams, CarParams, DamperKind, Param, Road, SpringKind,
-};
+use quarter_sweep_model::{static_load_n, CarParams, DamperKind, Param, Road, SpringKind};
 
 /// A Gaussian response exceeds 3 x its RMS about 0.3 % of the time: often enough, over a
 /// run of thousands of steps, to count as "will happen".
@@ -32,12 +30,7 @@ fn corners(plan: &Plan) -> Vec<CarParams> {
     let mut cars = vec![base];
     let swept = plan.spec.axes.iter().filter(|a| a.values.len() > 1);
     for axis in swept.take(MAX_CORNER_AXES) {
-        let lo = axis.values.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = axis
-            .values
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = (axis.min(), axis.max());
         cars = cars
             .into_iter()
             .flat_map(|c| [c.with(axis.param, lo), c.with(axis.param, hi)])
@@ -60,11 +53,8 @@ pub(super) fn warnings(plan: &Plan) -> Vec<String> {
     let air = models.iter().any(|m| m.spring == SpringKind::Air);
     let linear = models.iter().any(|m| m.spring == SpringKind::Linear);
     // The smallest stroke half-width of the air springs in the grid.
-    let air_stroke_m = cars
-        .iter()
-        .filter_map(|c| AirSpring::new(AirSpringParams::of(c)).stroke_m())
-        .map(|(lo, hi)| (-lo).min(hi))
-        .fold(f64::INFINITY, f64::min);
+    let (extension_m, compression_m) = super::smallest_air_stroke_m(cars.iter());
+    let air_stroke_m = extension_m.min(compression_m);
     let mut seen: Vec<(String, f64)> = Vec::new();
     for case in &spec.road_cases {
         let label = match (case.class, case.speed_mps) {
@@ -132,12 +122,12 @@ pub(super) fn warnings(plan: &Plan) -> Vec<String> {
             Road::Sine { .. } => {}
         }
     }
-    let skyhook = models.iter().any(|m| m.damper == DamperKind::Skyhook);
+    let semi_active = models.iter().any(|m| m.damper != DamperKind::Passive);
     let c_min = &spec.axes[Param::CMin as usize].values;
-    if skyhook && c_min.contains(&0.0) {
+    if semi_active && c_min.contains(&0.0) {
         out.push(
             "note: c_min_n_s_per_m = 0 (the seed's choice, kept) leaves the wheel hop \
-             undamped whenever the skyhook valve is off: expect large tire-force peaks and \
+             undamped whenever a semi-active valve is off: expect large tire-force peaks and \
              lift-offs on rough roads and after bumps; a c_min_n_s_per_m > 0 damps it"
                 .to_string(),
         );

@@ -213,14 +213,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         // amplitude for air_passive and 1.65x for air_skyhook (c_min = 0, the wheel hop
         // undamped while the valve is off). Warn where 1.7x an amplitude exceeds the
         // compression stroke of some air spring in the grid.
-        let min_compression = combos
-            .iter()
-            .filter_map(|(c, _)| {
-                AirSpring::new(AirSpringParams::of(c))
-                    .stroke_m()
-                    .map(|(_, hi)| hi)
-            })
-            .fold(f64::INFINITY, f64::min);
+        let (_, min_compression) = smallest_air_stroke_m(combos.iter().map(|(c, _)| c));
         let mut worst: Vec<(String, f64)> = Vec::new();
         for case in &spec.road_cases {
             let lift = match case.road {
@@ -256,6 +249,15 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
     }
     s
+}
+
+/// The smallest extension and compression stroke (both positive, m) of the air springs
+/// of `cars`; infinite when none has a valid stroke.
+pub(crate) fn smallest_air_stroke_m<'a>(cars: impl Iterator<Item = &'a CarParams>) -> (f64, f64) {
+    cars.filter_map(|c| AirSpring::new(AirSpringParams::of(c)).stroke_m())
+        .fold((f64::INFINITY, f64::INFINITY), |(ext, comp), (lo, hi)| {
+            (ext.min(-lo), comp.min(hi))
+        })
 }
 
 fn human_seconds(s: f64) -> String {

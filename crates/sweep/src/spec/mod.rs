@@ -15,8 +15,8 @@ pub use roads::road_seed;
 
 use crate::error::{Loc, SpecError};
 use quarter_sweep_model::{ControlMode, ModelKind, Param, Road, RoadClass, RoadKind, Section};
-use raw::{RawSection, RawSpec};
-use serde_saphyr::Location;
+use raw::{RawModels, RawSection, RawSpec};
+use serde_saphyr::{Location, Spanned};
 use validate::{Checker, Rule};
 
 /// Largest sweep accepted, in runs.
@@ -49,6 +49,19 @@ impl Axis {
     /// Whether the axis multiplies `model`'s runs.
     pub fn applies_to(&self, model: ModelKind) -> bool {
         self.param.applies_to(model)
+    }
+
+    /// The smallest value.
+    pub fn min(&self) -> f64 {
+        self.values.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    /// The largest value.
+    pub fn max(&self) -> f64 {
+        self.values
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 }
 
@@ -254,24 +267,43 @@ impl Spec {
         };
 
         let models = match &raw.models {
-            None => ModelKind::ALL.to_vec(),
-            Some(list) => {
-                if list.value.is_empty() {
+            None => ModelKind::SEED.to_vec(),
+            Some(Spanned {
+                value: RawModels::Word(word),
+                referenced,
+                ..
+            }) => {
+                if word != "all" {
                     return Err(c.invalid(
-                        &list.referenced,
+                        referenced,
+                        "models",
+                        format!("{word:?}"),
+                        format!("`all` or a list of {}", model_names()),
+                    ));
+                }
+                ModelKind::ALL.to_vec()
+            }
+            Some(Spanned {
+                value: RawModels::List(list),
+                referenced,
+                ..
+            }) => {
+                if list.is_empty() {
+                    return Err(c.invalid(
+                        referenced,
                         "models",
                         "[]",
-                        format!("a non-empty list of {}", model_names()),
+                        format!("`all` or a non-empty list of {}", model_names()),
                     ));
                 }
                 let mut out = Vec::new();
-                for m in &list.value {
+                for m in list {
                     let kind = ModelKind::from_name(&m.value).ok_or_else(|| {
                         c.invalid(
                             &m.referenced,
                             "models",
                             format!("{:?}", m.value),
-                            model_names(),
+                            format!("`all` or a list of {}", model_names()),
                         )
                     })?;
                     if out.contains(&kind) {

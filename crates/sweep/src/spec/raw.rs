@@ -18,7 +18,7 @@ pub(super) struct RawSpec {
     /// The old name of `control`.
     pub skyhook: Option<RawSection>,
     pub tire: Option<RawSection>,
-    pub models: Option<Spanned<Vec<Spanned<String>>>>,
+    pub models: Option<Spanned<RawModels>>,
     pub roads: Spanned<Vec<RawRoad>>,
     pub record: Option<Vec<Spanned<RawRecord>>>,
 }
@@ -34,6 +34,38 @@ pub(super) struct RawSimulation {
 }
 
 pub(super) type P = Option<Spanned<Values>>;
+
+/// `models:` a list of model names, or one word (`all`).
+#[derive(Debug)]
+pub(super) enum RawModels {
+    /// A single word.
+    Word(String),
+    /// A list of names, each with its place in the file.
+    List(Vec<Spanned<String>>),
+}
+
+impl<'de> Deserialize<'de> for RawModels {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawModels;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("`all` or a list of model names")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<RawModels, E> {
+                Ok(RawModels::Word(v.to_string()))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawModels, A::Error> {
+                let mut out = Vec::new();
+                while let Some(m) = seq.next_element::<Spanned<String>>()? {
+                    out.push(m);
+                }
+                Ok(RawModels::List(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
 
 /// A parameter section (`vehicle`, `air_spring`, `control`, `tire`): keys in file order, each
 /// with its value; the keys are checked against the registry afterwards.

@@ -270,14 +270,6 @@ pub(super) fn axes(
     Ok(out)
 }
 
-fn min(a: &Axis) -> f64 {
-    a.values.iter().copied().fold(f64::INFINITY, f64::min)
-}
-
-fn max(a: &Axis) -> f64 {
-    a.values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-}
-
 /// The registry's rules between parameters, over the whole grid, for the parameters a
 /// model of the spec uses.
 pub(super) fn relations(c: &Checker, axes: &[Axis], models: &[ModelKind]) -> Result<(), SpecError> {
@@ -300,23 +292,23 @@ pub(super) fn relations(c: &Checker, axes: &[Axis], models: &[ModelKind]) -> Res
         let key = format!("{}.{}", l.section_written, r.left.key());
         match r.order {
             Order::Above => {
-                let bound = r.factor * max(rt);
-                if min(l) <= bound {
+                let bound = r.factor * rt.max();
+                if l.min() <= bound {
                     return Err(c.invalid(
                         &at,
                         &key,
-                        min(l),
+                        l.min(),
                         format!("{} must exceed {}{why}", r.left.key(), label(bound)),
                     ));
                 }
             }
             Order::AtMost => {
-                let bound = r.factor * min(rt);
-                if max(l) > bound {
+                let bound = r.factor * rt.min();
+                if l.max() > bound {
                     return Err(c.invalid(
                         &at,
                         &key,
-                        max(l),
+                        l.max(),
                         format!("{} must not exceed {}{why}", r.left.key(), label(bound)),
                     ));
                 }
@@ -332,7 +324,7 @@ fn corners(axes: &[Axis], params: &[Param], base: CarParams) -> Vec<CarParams> {
     let mut out = vec![base];
     for &p in params {
         let a = &axes[p as usize];
-        let (lo, hi) = (min(a), max(a));
+        let (lo, hi) = (a.min(), a.max());
         out = out
             .into_iter()
             .flat_map(|car| {
@@ -363,9 +355,9 @@ pub(super) fn stability(
             worst[a.param] = a.values[0];
         }
         worst = worst
-            .with(Param::SprungMass, min(axis(Param::SprungMass)))
-            .with(Param::UnsprungMass, min(axis(Param::UnsprungMass)))
-            .with(Param::TireStiffness, max(axis(Param::TireStiffness)));
+            .with(Param::SprungMass, axis(Param::SprungMass).min())
+            .with(Param::UnsprungMass, axis(Param::UnsprungMass).min())
+            .with(Param::TireStiffness, axis(Param::TireStiffness).max());
         // The masses and the tire are set to their worst values above.
         let set = [Param::SprungMass, Param::UnsprungMass, Param::TireStiffness];
         let of = |used: &dyn Fn(Param) -> bool| -> Vec<Param> {

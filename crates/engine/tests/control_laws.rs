@@ -1,0 +1,237 @@
+//! The semi-active damper laws beyond the seed's skyhook: their limits, bit for bit, and
+//! what each does on a rough road (docs/design.md, "Damper laws").
+//!
+//! The laws' agreement with their plain scalar forms on sine, random and step roads, both
+//! springs and both control timings, is in crates/analysis/tests/kernel_agreement.rs
+//! (every model of `ModelKind::ALL`).
+
+use quarter_sweep_analysis::{MetricConfig, Metrics};
+use quarter_sweep_engine::{run_metrics, Job};
+use quarter_sweep_model::{
+    CarParams, ControlMode, Cutoff, DamperKind, Iso8608, ModelKind, Param, Road, RoadClass,
+    RoadProfile, SpringKind,
+};
+
+const DT_S: f64 = 1e-3;
+
+fn class_c(seed: u64, n_steps: usize) -> RoadProfile {
+    Road::Iso8608(Iso8608 {
+        gd_n0_m3: RoadClass::C.gd_n0_m3(),
+        speed_mps: 20.0,
+        cutoff: Cutoff::default(),
+        seed,
+    })
+    .profile(DT_S, n_steps)
+}
+
+fn sine(n_steps: usize) -> RoadProfile {
+    Road::Sine {
+        amplitude_m: 0.02,
+        frequency_hz: 1.5,
+    }
+    .profile(DT_S, n_steps)
+}
+
+/// The metrics of every car (all runs must be `ok`), through the engine's entry points.
+fn metrics(
+    model: ModelKind,
+    cars: &[CarParams],
+    road: &RoadProfile,
+    control: ControlMode,
+) -> Vec<Metrics> {
+    let config = MetricConfig {
+        dt_s: DT_S,
+        warmup_steps: road.n_steps() / 5,
+        step: None,
+    };
+    let job = Job {
+        model,
+        cars,
+        road,
+        control,
+        metrics: &config,
+    };
+    run_metrics(&job)
+        .into_iter()
+        .map(|l| {
+            assert!(l.outcome.status.is_ok(), "{model}: {:?}", l.outcome);
+            l.metrics.expect("a window")
+        })
+        .collect()
+}
+
+/// Cars that differ in every control parameter (and in the valve's clip).
+fn control_cars() -> Vec<CarParams> {
+    let base = CarParams::default();
+    vec![
+        base,
+        base.with(Param::ZetaSky, 0.2)
+            .with(Param::ZetaGnd, 0.8)
+            .with(Param::CMin, 300.0)
+            .with(Param::CMax, 4000.0),
+        base.with(Param::ZetaSky, 1.2)
+            .with(Param::ZetaGnd, 0.1)
+            .with(Param::CMin, 100.0)
+            .with(Param::CMax, 2500.0)
+            .with(Param::SprungMass, 650.0),
+    ]
+}
+
+fn roads() -> Vec<(&'static str, RoadProfile)> {
+    vec![("class C", class_c(11, 6000)), ("sine", sine(4000))]
+}
+
+fn every_case(mut check: impl FnMut(SpringKind, ControlMode, &str, &RoadProfile)) {
+    for (name, road) in roads() {
+        for spring in SpringKind::ALL {
+            for control in [ControlMode::PerStep, ControlMode::PerStage] {
+                check(spring, control, name, &road);
+            }
+        }
+    }
+}
+
+#[test]
+fn hybrid_at_alpha_1_is_skyhook_and_at_alpha_0_is_groundhook_bit_for_bit() {
+    every_case(|spring, control, name, road| {
+        for (alpha, twin) in [(1.0, DamperKind::Skyhook), (0.0, DamperKind::Groundhook)] {
+            let cars: Vec<_> = control_cars()
+                .into_iter()
+                .map(|c| c.with(Param::HybridAlpha, alpha))
+                .collect();
+            let hybrid = metrics(
+                ModelKind::new(spring, DamperKind::Hybrid),
+                &cars,
+                road,
+                control,
+            );
+            let other = metrics(ModelKind::new(spring, twin), &cars, road, control);
+            assert_eq!(hybrid, other, "{spring:?} {control:?} {name} alpha {alpha}");
+        }
+        // And in between it is neither.
+        let cars = control_cars();
+        let hybrid = metrics(
+            ModelKind::new(spring, DamperKind::Hybrid),
+            &cars,
+            road,
+            control,
+        );
+        let sky = metrics(
+            ModelKind::new(spring, DamperKind::Skyhook),
+            &cars,
+            road,
+            control,
+        );
+        assert_ne!(hybrid, sky, "{spring:?} {control:?} {name}");
+    });
+}
+
+#[test]
+fn every_semi_active_law_with_c_min_equal_to_c_max_is_the_passive_damper() {
+    let c = 1500.0;
+    every_case(|spring, control, name, road| {
+        let cars: Vec<_> = control_cars()
+            .into_iter()
+            .map(|car| {
+                car.with(Param::CMin, c)
+                    .with(Param::CMax, c)
+                    .with(Param::Damping, c)
+            })
+            .collect();
+        let passive = metrics(
+            ModelKind::new(spring, DamperKind::Passive),
+            &cars,
+            road,
+            control,
+        );
+        for damper in DamperKind::SEMI_ACTIVE {
+            let got = metrics(ModelKind::new(spring, damper), &cars, road, control);
+            assert_eq!(got, passive, "{damper:?} {spring:?} {control:?} {name}");
+        }
+    });
+}
+
+/// Means of `f` for models `a` and `b` over 16 class C replicates at 20 m/s (the same
+/// roads for both, 50 s each: the replicate-to-replicate spread of an RMS over a short
+/// road is as large as the laws' differences), over the replicates where both runs are
+/// `ok` (a soft law may leave the air spring's stroke on one).
+fn paired_class_c_means(
+    a: ModelKind,
+    b: ModelKind,
+    car: CarParams,
+    f: impl Fn(&Metrics) -> f64,
+) -> (f64, f64) {
+    let config = MetricConfig {
+        dt_s: DT_S,
+        warmup_steps: 2000,
+        step: None,
+    };
+    let (mut sum_a, mut sum_b, mut n) = (0.0, 0.0, 0);
+    for seed in 0..16 {
+        let road = class_c(100 + seed, 50_000);
+        let run = |model| {
+            let job = Job {
+                model,
+                cars: &[car],
+                road: &road,
+                control: ControlMode::PerStep,
+                metrics: &config,
+            };
+            run_metrics(&job).pop().and_then(|l| l.metrics)
+        };
+        if let (Some(ma), Some(mb)) = (run(a), run(b)) {
+            sum_a += f(&ma);
+            sum_b += f(&mb);
+            n += 1;
+        }
+    }
+    assert!(n >= 8, "{a} and {b}: only {n} of 16 replicates ok");
+    (sum_a / n as f64, sum_b / n as f64)
+}
+
+/// The clip of both tests: `c_min` 300 N s/m damps the wheel hop when a valve is off,
+/// `c_max` 2500 N s/m (about 0.9 of the body's critical damping) keeps an on/off valve from
+/// jarring the body. With the default `c_max` 10,000 pure groundhook and ADD lose to
+/// skyhook and passive respectively (measured: sweeps/control_laws.yaml).
+fn clipped() -> CarParams {
+    CarParams::default()
+        .with(Param::CMin, 300.0)
+        .with(Param::CMax, 2500.0)
+}
+
+#[test]
+fn on_class_c_groundhook_holds_the_road_better_than_skyhook() {
+    // A weak groundhook (zeta_gnd 0.4) leaves the body mode undamped and loses (dlc 0.110
+    // vs 0.085, sweep of 8 replicates): its gain is part of the claim.
+    for spring in SpringKind::ALL {
+        let car = clipped().with(Param::ZetaGnd, 1.5);
+        let (gnd, sky) = paired_class_c_means(
+            ModelKind::new(spring, DamperKind::Groundhook),
+            ModelKind::new(spring, DamperKind::Skyhook),
+            car,
+            |m| m.road_holding.dlc,
+        );
+        eprintln!("{spring:?}: dlc groundhook {gnd:.4} vs skyhook {sky:.4}");
+        assert!(
+            gnd < sky,
+            "{spring:?}: dlc groundhook {gnd} vs skyhook {sky}"
+        );
+    }
+}
+
+#[test]
+fn on_class_c_add_rides_more_comfortably_than_passive() {
+    for spring in SpringKind::ALL {
+        let (add, passive) = paired_class_c_means(
+            ModelKind::new(spring, DamperKind::Add),
+            ModelKind::new(spring, DamperKind::Passive),
+            clipped(),
+            |m| m.rms_acc_m_s2,
+        );
+        eprintln!("{spring:?}: rms_acc add {add:.4} vs passive {passive:.4}");
+        assert!(
+            add < passive,
+            "{spring:?}: rms_acc add {add} vs passive {passive}"
+        );
+    }
+}
