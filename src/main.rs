@@ -69,7 +69,7 @@ enum Command {
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
-        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), non-dominated runs highlighted and written to <figure>.csv\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
+        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), one colour per --by (default model), non-dominated runs\n               highlighted and written to <figure>.csv\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
     )]
     Plot {
         /// The results directory (what `sweep run --out` wrote).
@@ -208,6 +208,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 _ => PlotKind::Pareto {
                     x: x.unwrap_or_else(|| col::RMS_ACC_M_S2.into()),
                     y: y.unwrap_or_else(|| col::RMS_TIRE_FORCE_N.into()),
+                    by: Some(by),
                 },
             };
             let filters = filter

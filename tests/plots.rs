@@ -107,7 +107,7 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
     }
     // The Pareto plot writes its non-dominated set beside the figure.
     let csv = std::fs::read_to_string(scratch.path().join("pareto.csv")).unwrap();
-    assert!(csv.starts_with("run_id,model,road,p0_pa,zeta_sky,rms_acc_m_s2,rms_tire_force_n"));
+    assert!(csv.starts_with("run_id,runs,model,road,p0_pa,zeta_sky,rms_acc_m_s2,rms_tire_force_n"));
     assert!(csv.lines().count() >= 2);
     // Nothing left behind but the figures, their table and the output directory.
     for e in std::fs::read_dir(scratch.path()).unwrap() {

@@ -46,6 +46,13 @@ fn cars() -> Vec<CarParams> {
             .with(Param::ZetaSky, zeta);
         v.push(c);
     }
+    // A valve with a 15 ms lag, a c_min that damps the wheel hop and a lower c_max.
+    v.push(
+        CarParams::default()
+            .with(Param::DamperTimeConstant, 0.015)
+            .with(Param::CMin, 300.0)
+            .with(Param::CMax, 4000.0),
+    );
     v
 }
 

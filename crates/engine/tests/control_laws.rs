@@ -235,3 +235,64 @@ fn on_class_c_add_rides_more_comfortably_than_passive() {
         );
     }
 }
+
+#[test]
+fn a_lag_of_a_nanosecond_is_no_lag_and_a_real_one_matters() {
+    every_case(|spring, control, name, road| {
+        let cars = control_cars();
+        let lagged = |tau: f64| -> Vec<CarParams> {
+            cars.iter()
+                .map(|c| c.with(Param::DamperTimeConstant, tau))
+                .collect()
+        };
+        for damper in DamperKind::SEMI_ACTIVE {
+            let model = ModelKind::new(spring, damper);
+            let none = metrics(model, &cars, road, control);
+            // exp(-dt / 2e-9) underflows to 0: the coefficient is the command, bit for bit.
+            let nano = metrics(model, &lagged(1e-9), road, control);
+            assert_eq!(nano, none, "{model} {control:?} {name}");
+            // A 20 ms valve (a real one's order) changes the ride.
+            let slow = metrics(model, &lagged(0.02), road, control);
+            assert_ne!(slow, none, "{model} {control:?} {name}");
+        }
+        // The continuous skyhook converges to no lag as the lag shrinks.
+        let model = ModelKind::new(spring, DamperKind::Skyhook);
+        let none = metrics(model, &cars, road, control);
+        let short = metrics(model, &lagged(1e-5), road, control);
+        for (a, b) in short.iter().zip(&none) {
+            let rel = (a.rms_acc_m_s2 / b.rms_acc_m_s2 - 1.0).abs();
+            assert!(
+                rel < 1e-3,
+                "{model} {control:?} {name}: tau 10 us moves rms_acc {rel:e}"
+            );
+        }
+    });
+}
+
+#[test]
+fn a_lagged_valve_with_a_constant_command_is_the_passive_damper() {
+    // c_min = c_max = c: the valve starts at c_min and is always commanded c, so its lag
+    // never moves it.
+    let c = 1500.0;
+    every_case(|spring, control, name, road| {
+        let cars: Vec<_> = control_cars()
+            .into_iter()
+            .map(|car| {
+                car.with(Param::CMin, c)
+                    .with(Param::CMax, c)
+                    .with(Param::Damping, c)
+                    .with(Param::DamperTimeConstant, 0.03)
+            })
+            .collect();
+        let passive = metrics(
+            ModelKind::new(spring, DamperKind::Passive),
+            &cars,
+            road,
+            control,
+        );
+        for damper in DamperKind::SEMI_ACTIVE {
+            let got = metrics(ModelKind::new(spring, damper), &cars, road, control);
+            assert_eq!(got, passive, "{damper:?} {spring:?} {control:?} {name}");
+        }
+    });
+}

@@ -291,6 +291,10 @@ registry! {
     /// the body and wheel-hop modes).
     ShAddCrossover = "sh_add_crossover_hz", Control, "Hz", default 2.0, Range::POSITIVE, "",
         Applies { springs: &[], dampers: &[DamperKind::ShAdd] };
+    /// Time constant of the valve: the coefficient follows the command through a
+    /// first-order lag (0: instantaneous).
+    DamperTimeConstant = "damper_time_constant_s", Control, "s", default 0.0,
+        Range::closed(0.0, 10.0), "", Applies { springs: &[], dampers: &DamperKind::SEMI_ACTIVE };
     /// Tire-road contact: `unilateral` (the tire only pushes; the wheel can leave the
     /// road) or `bilateral` (the seed's two-way spring).
     Contact = "contact", Tire, "", default 0.0, Range::closed(0.0, 1.0), "", Applies::ALL,

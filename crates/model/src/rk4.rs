@@ -24,7 +24,7 @@
 //! nothing is reported for it any more. Nothing is allocated inside the time loop.
 
 use crate::lanes::{ChunkObserver, LaneOutcome, LaneStatus, WideSample, LANES};
-use crate::laws::{gather, DamperLaw, Extra, Sensors, SpringLaw, TireLanes};
+use crate::laws::{gather, lag_factors, DamperLaw, Extra, Sensors, SpringLaw, TireLanes};
 use crate::simd::{Wide, WideOp};
 use crate::{CarParams, ControlMode, Param, RoadProfile};
 
@@ -112,9 +112,12 @@ struct Chunk<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> {
     obs: &'a mut O,
     regs: O::Regs<W>,
     y: ChunkState<W, S>,
-    /// The coefficient in force since the last controller update (what an accelerometer
-    /// sees; kept only for laws that read [`Sensors::a_s`]).
+    /// The valve's coefficient in force at the step start: the state of its first-order
+    /// lag (with no lag, the last applied coefficient). What an accelerometer sees.
     c_in_force: W::V,
+    /// `exp(-dt / (2 tau))` and `exp(-dt / tau)` of the valve lag (0 without one).
+    lag_half: W::V,
+    lag_full: W::V,
     alive: W::M,
     all_alive: bool,
     outcome: [LaneOutcome; LANES],
@@ -162,6 +165,8 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
                 spring: rest,
             },
             c_in_force: gather(w, cars, |c| c[Param::CMin]),
+            lag_half: gather(w, cars, |c| lag_factors(c, road.dt_s()).0),
+            lag_full: gather(w, cars, |c| lag_factors(c, road.dt_s()).1),
             alive: w.mask(alive),
             all_alive: alive.iter().all(|a| *a),
             outcome,
@@ -172,6 +177,8 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
     /// Observes step point `k` and, unless it is the last, advances the state to `k + 1`.
     #[inline(always)]
     fn step<const PER_STAGE: bool>(&mut self, w: W, k: usize, n: usize, z: &[f64], dt: f64) {
+        // A passive damper has no valve (and no lag); a constant once inlined.
+        let semi_active = D::KIND != crate::DamperKind::Passive;
         if !self.running {
             return;
         }
@@ -191,7 +198,20 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         };
         let force = |y: &ChunkState<W, S>| S::force(w, spring, w.sub(y.x_s, y.x_u), &y.spring);
         let f1 = force(&y);
-        let (c, valve_on) = D::command(w, damper, &sensors(&y, f1.0, self.c_in_force));
+        let c_k = self.c_in_force;
+        // The valve follows the command `u` through its lag, exactly while `u` is held:
+        // `c(t) = u + (c_k - u) exp(-t / tau)`; the RK4 stages see its value at the step's
+        // midpoint (`c = u` exactly without a lag).
+        let (lag_half, lag_full) = (self.lag_half, self.lag_full);
+        let lagged = |u: W::V| {
+            if semi_active {
+                w.fma(w.sub(c_k, u), lag_half, u)
+            } else {
+                u
+            }
+        };
+        let (u, valve_on) = D::command(w, damper, &sensors(&y, f1.0, c_k));
+        let c = lagged(u);
         let (d1, f_t) = derivatives::<W, S>(w, m, c, &y, f1, z_k);
         self.obs.observe_chunk(
             w,
@@ -217,12 +237,14 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         if k == n {
             return;
         }
-        // The stage's coefficient: the step's (held), or the law's at the stage state.
+        // The stage's command and coefficient: the step's (held), or the law's at the
+        // stage state, through the lag.
         let coeff = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V| {
             if PER_STAGE {
-                D::command(w, damper, &sensors(y, f_sp, c_prev)).0
+                let u = D::command(w, damper, &sensors(y, f_sp, c_prev)).0;
+                (lagged(u), u)
             } else {
-                c
+                (c, u)
             }
         };
         let (z_h, z_1) = (z[2 * k + 1], z[2 * k + 2]);
@@ -230,20 +252,21 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         // only one set of slopes is live at a time.
         let y2 = y.stage(w, 0.5 * dt, &d1);
         let f2 = force(&y2);
-        let c2 = coeff(&y2, f2.0, c);
+        let (c2, _) = coeff(&y2, f2.0, c);
         let (d2, _) = derivatives::<W, S>(w, m, c2, &y2, f2, z_h);
         let sum = d1.stage(w, 2.0, &d2);
         let y3 = y.stage(w, 0.5 * dt, &d2);
         let f3 = force(&y3);
-        let c3 = coeff(&y3, f3.0, c2);
+        let (c3, _) = coeff(&y3, f3.0, c2);
         let (d3, _) = derivatives::<W, S>(w, m, c3, &y3, f3, z_h);
         let sum = sum.stage(w, 2.0, &d3);
         let y4 = y.stage(w, dt, &d3);
         let f4 = force(&y4);
-        let c4 = coeff(&y4, f4.0, c3);
+        let (c4, u_last) = coeff(&y4, f4.0, c3);
         let (d4, _) = derivatives::<W, S>(w, m, c4, &y4, f4, z_1);
-        if D::USES_ACCELERATION {
-            self.c_in_force = c4;
+        if semi_active {
+            // The lag state at the step's end, toward the latest command.
+            self.c_in_force = w.fma(w.sub(c_k, u_last), lag_full, u_last);
         }
         let sum = sum.add(w, &d4);
         let next = y.stage(w, dt / 6.0, &sum);

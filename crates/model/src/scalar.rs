@@ -8,7 +8,8 @@
 
 use crate::lanes::{LaneOutcome, LaneStatus, Observer, Sample};
 use crate::laws::{
-    static_load_n, tire_force_scalar, Contact, DamperLaw, ExtraScalar, Sensors, SpringLaw,
+    lag_factors, static_load_n, tire_force_scalar, Contact, DamperLaw, ExtraScalar, Sensors,
+    SpringLaw,
 };
 use crate::{CarParams, ControlMode, ModelKind, Param, RoadProfile};
 
@@ -133,11 +134,24 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
     let acc = |c: f64, y: [f64; 4], (f_sp, dxs): (f64, S::ScalarState), z: f64| {
         (accelerations(f_sp, inv_ms, inv_mu, tire, c, y, z), dxs)
     };
+    // The valve's lag state (docs: `laws::lag_factors`); a passive damper has none.
+    let semi_active = D::KIND != crate::DamperKind::Passive;
+    let (lag_half, lag_full) = lag_factors(car, dt);
     let mut c_in_force = car[Param::CMin];
     for k in 0..=n {
         let z_k = z[2 * k];
         let f1 = spring_force(&y, &xs);
-        let (c, valve_on) = command(&y, f1.0, c_in_force);
+        let c_k = c_in_force;
+        // The kernel's lag: the command's value through the lag at the step's midpoint.
+        let lagged = |u: f64| {
+            if semi_active {
+                (c_k - u).mul_add(lag_half, u)
+            } else {
+                u
+            }
+        };
+        let (u, valve_on) = command(&y, f1.0, c_k);
+        let c = lagged(u);
         let ((as1, au1, f_t), dx1) = acc(c, y, f1, z_k);
         obs.observe(&Sample {
             step: k,
@@ -159,9 +173,10 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         }
         let stage_c = |y: &[f64; 4], f_sp: f64, c_prev: f64| {
             if PER_STAGE {
-                command(y, f_sp, c_prev).0
+                let u = command(y, f_sp, c_prev).0;
+                (lagged(u), u)
             } else {
-                c
+                (c, u)
             }
         };
         let z_h = z[2 * k + 1];
@@ -169,20 +184,22 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         let d1 = [y[1], as1, y[3], au1];
         let (y2, xs2) = (axpy(y, half, d1), xs.stage(half, dx1));
         let f2 = spring_force(&y2, &xs2);
-        let c2 = stage_c(&y2, f2.0, c);
+        let (c2, _) = stage_c(&y2, f2.0, c);
         let ((as2, au2, _), dx2) = acc(c2, y2, f2, z_h);
         let d2 = [y2[1], as2, y2[3], au2];
         let (y3, xs3) = (axpy(y, half, d2), xs.stage(half, dx2));
         let f3 = spring_force(&y3, &xs3);
-        let c3 = stage_c(&y3, f3.0, c2);
+        let (c3, _) = stage_c(&y3, f3.0, c2);
         let ((as3, au3, _), dx3) = acc(c3, y3, f3, z_h);
         let d3 = [y3[1], as3, y3[3], au3];
         let (y4, xs4) = (axpy(y, dt, d3), xs.stage(dt, dx3));
         let f4 = spring_force(&y4, &xs4);
-        let c4 = stage_c(&y4, f4.0, c3);
+        let (c4, u_last) = stage_c(&y4, f4.0, c3);
         let ((as4, au4, _), dx4) = acc(c4, y4, f4, z_1);
         let d4 = [y4[1], as4, y4[3], au4];
-        c_in_force = c4;
+        if semi_active {
+            c_in_force = (c_k - u_last).mul_add(lag_full, u_last);
+        }
         // d1 + 2 d2 + 2 d3 + d4 in the kernel's order and contraction.
         for i in 0..4 {
             let sum = 2.0f64.mul_add(d3[i], 2.0f64.mul_add(d2[i], d1[i])) + d4[i];

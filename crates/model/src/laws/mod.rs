@@ -179,6 +179,19 @@ pub trait DamperLaw: 'static {
     fn max_coefficient_n_s_per_m(car: &CarParams) -> f64;
 }
 
+/// The valve lag's factors `(exp(-dt / (2 tau)), exp(-dt / tau))` for a step `dt_s`,
+/// `tau = damper_time_constant_s`; `(0, 0)` without a lag. Over a step the coefficient
+/// follows the held command `u` exactly, `c(t) = u + (c_k - u) exp(-t / tau)`: the RK4
+/// stages take its midpoint value, the next step starts from its end value.
+pub fn lag_factors(car: &CarParams, dt_s: f64) -> (f64, f64) {
+    let tau = car[crate::Param::DamperTimeConstant];
+    if tau > 0.0 {
+        ((-0.5 * dt_s / tau).exp(), (-dt_s / tau).exp())
+    } else {
+        (0.0, 0.0)
+    }
+}
+
 /// A semi-active law's clip `[c_min, c_max]` (one car's, or a chunk's as lanes).
 #[derive(Clone, Copy, Debug)]
 pub struct Clip<V> {

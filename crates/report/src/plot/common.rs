@@ -25,7 +25,11 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
     grid: bool,
 ) -> DrawResult<XyChart<'a, DB>> {
     let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 20))
+        // A long title (filters) in a smaller face, so it fits the figure's width.
+        .caption(
+            title,
+            ("sans-serif", if title.len() > 70 { 16 } else { 20 }),
+        )
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(80)

@@ -106,6 +106,8 @@ pub enum PlotKind {
         x: String,
         /// Vertical axis.
         y: String,
+        /// One colour per value of this column (e.g. `damper`); all runs grey without.
+        by: Option<String>,
     },
 }
 
@@ -115,6 +117,7 @@ impl PlotKind {
         Self::Pareto {
             x: col::RMS_ACC_M_S2.into(),
             y: col::RMS_TIRE_FORCE_N.into(),
+            by: None,
         }
     }
 }
@@ -222,7 +225,7 @@ enum Figure {
         title: String,
         x_label: String,
         y_label: String,
-        points: Vec<(f64, f64)>,
+        groups: Vec<(String, Vec<(f64, f64)>)>,
         front: Vec<(f64, f64)>,
         table: String,
     },
@@ -237,7 +240,7 @@ impl Figure {
             PlotKind::Improvement { baseline, metrics } => {
                 improvement::build(results, req, baseline, metrics)
             }
-            PlotKind::Pareto { x, y } => pareto::build(results, req, x, y),
+            PlotKind::Pareto { x, y, by } => pareto::build(results, req, x, y, by.as_deref()),
         }
     }
 
@@ -270,10 +273,10 @@ impl Figure {
                 title,
                 x_label,
                 y_label,
-                points,
+                groups,
                 front,
                 ..
-            } => pareto::draw(root, title, (x_label, y_label), points, front),
+            } => pareto::draw(root, title, (x_label, y_label), groups, front),
         }
     }
 }

@@ -1,5 +1,6 @@
-//! Comfort against road holding: every ok run, the non-dominated ones highlighted and
-//! listed in a CSV beside the figure.
+//! Comfort against road holding: every ok run (one colour per value of a column, e.g.
+//! one per damper law), the non-dominated ones highlighted and listed in a CSV beside the
+//! figure.
 
 use super::common::DrawResult;
 use super::common::*;
@@ -16,34 +17,70 @@ pub(super) fn build(
     req: &PlotRequest,
     xc: &str,
     yc: &str,
+    by: Option<&str>,
 ) -> Result<Figure, ReportError> {
     let t = &results.table;
     let ftext = filters_text(&req.filters);
     let (xv, yv) = (t.num(xc)?, t.num(yc)?);
     let rows = ok_rows(t, &req.filters)?;
-    let pts: Vec<(usize, f64, f64)> = rows
+    // Replicates of one configuration (model, road, speed and every swept axis) are one
+    // point, their mean: the front is a design choice, not a road realisation.
+    let axes = results.swept_axes();
+    let models = t.str(col::MODEL)?;
+    let mut index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    // (first row, sum x, sum y, runs) per configuration, in first-seen order.
+    let mut sums: Vec<(usize, f64, f64, usize)> = Vec::new();
+    for &r in &rows {
+        let (Some(x), Some(y)) = (xv[r], yv[r]) else {
+            continue;
+        };
+        let mut key = format!(
+            "{}|{}|{}",
+            models[r].clone().unwrap_or_default(),
+            road_label(t, r)?,
+            t.columns[col::SPEED_MPS].text(r)
+        );
+        for a in &axes {
+            key.push('|');
+            key.push_str(&t.columns[a].text(r));
+        }
+        match index.get(&key) {
+            Some(&i) => {
+                sums[i].1 += x;
+                sums[i].2 += y;
+                sums[i].3 += 1;
+            }
+            None => {
+                index.insert(key, sums.len());
+                sums.push((r, x, y, 1));
+            }
+        }
+    }
+    let pts: Vec<(usize, f64, f64)> = sums
         .iter()
-        .filter_map(|&r| Some((r, xv[r]?, yv[r]?)))
+        .map(|&(r, x, y, n)| (r, x / n as f64, y / n as f64))
         .collect();
+    let runs_of: std::collections::HashMap<usize, usize> =
+        sums.iter().map(|s| (s.0, s.3)).collect();
+    let runs = |r: usize| runs_of.get(&r).copied().unwrap_or(0);
     if pts.is_empty() {
         return Err(ReportError::NoData {
             what: format!("Pareto front: no ok run{ftext}"),
         });
     }
     let front_rows = pareto_front(&pts);
-    let mut table = String::from("run_id,model,road");
-    let axes = results.swept_axes();
+    let mut table = String::from("run_id,runs,model,road");
     for a in &axes {
         table.push(',');
         table.push_str(a);
     }
     table.push_str(&format!(",{xc},{yc}\n"));
     let ids = t.num(col::RUN_ID)?;
-    let models = t.str(col::MODEL)?;
     for &(r, x, y) in &front_rows {
         table.push_str(&format!(
-            "{},{},{}",
+            "{},{},{},{}",
             ids[r].map(|v| v as u64).unwrap_or_default(),
+            runs(r),
             models[r].clone().unwrap_or_default(),
             road_label(t, r)?
         ));
@@ -53,15 +90,36 @@ pub(super) fn build(
         }
         table.push_str(&format!(",{x},{y}\n"));
     }
+    // The points, grouped by `by` (one group of all ok runs without it).
+    let groups: Vec<(String, Vec<(f64, f64)>)> = match by {
+        None => vec![(
+            "ok runs".to_string(),
+            pts.iter().map(|p| (p.1, p.2)).collect(),
+        )],
+        Some(by) => {
+            let values = t.str(by)?;
+            t.distinct_str(by, &rows)?
+                .into_iter()
+                .map(|name| {
+                    let members = pts
+                        .iter()
+                        .filter(|p| values[p.0].as_deref() == Some(name.as_str()))
+                        .map(|p| (p.1, p.2))
+                        .collect();
+                    (name, members)
+                })
+                .collect()
+        }
+    };
     Ok(Figure::Pareto {
         title: format!(
-            "Comfort vs road holding: {} ok runs, {} non-dominated{ftext}",
+            "Comfort vs road holding: {} configurations, {} non-dominated{ftext}",
             pts.len(),
             front_rows.len()
         ),
         x_label: label(xc),
         y_label: label(yc),
-        points: pts.iter().map(|p| (p.1, p.2)).collect(),
+        groups,
         front: front_rows.iter().map(|p| (p.1, p.2)).collect(),
         table,
     })
@@ -72,27 +130,43 @@ pub(super) fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     (x_label, y_label): (&str, &str),
-    points: &[(f64, f64)],
+    groups: &[(String, Vec<(f64, f64)>)],
     front: &[(f64, f64)],
 ) -> DrawResult<()> {
-    let (x0, x1) = bounds(points.iter().map(|p| p.0));
-    let (y0, y1) = bounds(points.iter().map(|p| p.1));
+    let all = || groups.iter().flat_map(|g| g.1.iter());
+    let (x0, x1) = bounds(all().map(|p| p.0));
+    let (y0, y1) = bounds(all().map(|p| p.1));
     let mut chart = xy_chart(root, title, (x_label, y_label), (x0..x1, y0..y1), true)?;
-    let grey = RGBColor(160, 160, 160);
+    let single = groups.len() == 1;
+    for (i, (name, points)) in groups.iter().enumerate() {
+        // One group: grey, so the front stands out; several: a colour each.
+        let c = if single {
+            RGBColor(160, 160, 160)
+        } else {
+            colour(i)
+        };
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 3, c.filled())))
+            .map_err(err)?
+            .label(name.as_str())
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()));
+    }
+    let front_colour = if single { colour(1) } else { BLACK };
     chart
-        .draw_series(points.iter().map(|&p| Circle::new(p, 3, grey.filled())))
-        .map_err(err)?
-        .label("ok runs")
-        .legend(move |(x, y)| Circle::new((x + 10, y), 4, grey.filled()));
-    let red = colour(1);
-    chart
-        .draw_series(LineSeries::new(front.iter().copied(), red.stroke_width(2)))
+        .draw_series(LineSeries::new(
+            front.iter().copied(),
+            front_colour.stroke_width(2),
+        ))
         .map_err(err)?;
     chart
-        .draw_series(front.iter().map(|&p| Circle::new(p, 5, red.filled())))
+        .draw_series(
+            front
+                .iter()
+                .map(|&p| Circle::new(p, 5, front_colour.stroke_width(2))),
+        )
         .map_err(err)?
         .label("non-dominated")
-        .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.filled()));
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, front_colour.stroke_width(2)));
     legend(&mut chart)
 }
 

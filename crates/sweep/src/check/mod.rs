@@ -67,7 +67,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
     let _ = writeln!(s, "\nruns per model and road:");
     let _ = writeln!(
         s,
-        "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}",
+        "  {:<22}{:>10}{:>10}{:>10}{:>10}{:>12}",
         "model", kinds[0], kinds[1], kinds[2], kinds[3], "total"
     );
     let mut per_model = Vec::new();
@@ -84,7 +84,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         per_model.push((model, total));
         let _ = writeln!(
             s,
-            "  {:<16}{:>10}{:>10}{:>10}{:>10}{:>12}",
+            "  {:<22}{:>10}{:>10}{:>10}{:>10}{:>12}",
             model.name(),
             row[0],
             row[1],
