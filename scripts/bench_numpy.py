@@ -9,7 +9,7 @@
 For each model it runs `sweep run sweeps/bench/<model>.yaml` (4096 cars, 10,000 steps of
 1 ms on a sine road) `--repeat` times and reports the median whole-process rate (and the
 range), then simulates the same cars with the
-same physics in numpy (classic RK4, per-step skyhook control, same metric window), checks
+same physics in numpy (classic RK4, per-step control, same metric window), checks
 that the RMS figures agree, and prints car-steps per second of both and their ratio.
 
 `simulate()` is also used by the tests on small workloads, as an independent
@@ -30,12 +30,14 @@ import numpy as np
 import polars as pl
 
 ROOT = Path(__file__).resolve().parents[1]
-MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook"]
+SEED_MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook"]
+DAMPERS = ["passive", "skyhook", "skyhook_onoff", "groundhook", "hybrid", "add", "sh_add"]
+MODELS = [f"{s}_{d}" for s in ("linear", "air") for d in DAMPERS]
 DEFAULTS = dict(
     sprung_mass_kg=800.0, unsprung_mass_kg=50.0, spring_stiffness_n_per_m=23390.0,
     tire_stiffness_n_per_m=100000.0, damping_n_s_per_m=1200.0, p0_pa=0.7e6, pa_pa=0.1e6,
     v0_m3=0.095, polytropic_n=1.381, h0_m=0.252, zeta_sky=0.4, c_min_n_s_per_m=0.0,
-    c_max_n_s_per_m=10000.0,
+    c_max_n_s_per_m=10000.0, zeta_gnd=0.4, hybrid_alpha=0.5, sh_add_crossover_hz=2.0,
 )
 AE = [-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451]  # seed eq. 5, highest power first
 
@@ -51,12 +53,15 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
     """RK4 of `len(cars)` quarter cars on z = amp sin(2 pi f t); returns RMS/peak metrics."""
     n_cars = len(next(iter(v for v in p.values() if isinstance(v, np.ndarray))))
     g = {k: np.broadcast_to(np.asarray(p.get(k, v), dtype=float), (n_cars,)) for k, v in DEFAULTS.items()}
-    spring, damper = model.split("_")
+    spring, damper = model.split("_", 1)
     inv_ms, inv_mu, ku = 1.0 / g["sprung_mass_kg"], 1.0 / g["unsprung_mass_kg"], g["tire_stiffness_n_per_m"]
     ae0 = AE[-1]
     reservoir = g["v0_m3"] - ae0 * g["h0_m"]
     static = (g["p0_pa"] - g["pa_pa"]) * ae0
     c_sky = 2.0 * g["zeta_sky"] * np.sqrt(g["spring_stiffness_n_per_m"] * g["sprung_mass_kg"])
+    c_gnd = 2.0 * g["zeta_gnd"] * np.sqrt(g["tire_stiffness_n_per_m"] * g["unsprung_mass_kg"])
+    c_min, c_max = g["c_min_n_s_per_m"], g["c_max_n_s_per_m"]
+    omega2 = (2.0 * math.pi * g["sh_add_crossover_hz"]) ** 2  # (w2 is a stage variable below)
 
     def f_spring(travel):
         if spring == "linear":
@@ -66,14 +71,34 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
         vol = reservoir + a * (g["h0_m"] - dh)
         return static - (g["p0_pa"] * (g["v0_m3"] / vol) ** g["polytropic_n"] - g["pa_pa"]) * a
 
-    def coeff(vs, vu):
+    def coeff(xs, vs, xu, vu, c_prev):
+        """The damper law (docs/design.md, "Damper laws"); `c_prev` is the coefficient in
+        force since the last update, for the accelerometer of add and sh_add."""
         if damper == "passive":
             return g["damping_n_s_per_m"]
         rel = vs - vu
-        on = vs * rel > 0
+        if damper in ("add", "sh_add"):
+            a_s = -(f_spring(xs - xu) + c_prev * rel) * inv_ms
+        sky, gnd = vs * rel > 0, -vu * rel > 0
         with np.errstate(divide="ignore", invalid="ignore"):
-            cmd = np.clip(c_sky * vs / rel, g["c_min_n_s_per_m"], g["c_max_n_s_per_m"])
-        return np.where(on, cmd, g["c_min_n_s_per_m"])
+            if damper == "skyhook":
+                on, cmd = sky, np.clip(c_sky * vs / rel, c_min, c_max)
+            elif damper == "groundhook":
+                on, cmd = gnd, np.clip(c_gnd * -vu / rel, c_min, c_max)
+            elif damper == "hybrid":
+                alpha = g["hybrid_alpha"]
+                num = alpha * c_sky * np.where(sky, vs, 0.0) + (1 - alpha) * c_gnd * np.where(gnd, -vu, 0.0)
+                on, cmd = ((alpha > 0) & sky) | ((alpha < 1) & gnd), np.clip(num / rel, c_min, c_max)
+            elif damper == "skyhook_onoff":
+                on, cmd = sky, c_max
+            elif damper == "add":
+                on, cmd = a_s * rel > 0, c_max
+            elif damper == "sh_add":
+                fast = a_s * a_s - omega2 * vs * vs > 0
+                on, cmd = np.where(fast, a_s * rel > 0, sky), c_max
+            else:
+                raise ValueError(f"unknown damper {damper!r}")
+        return np.where(on, cmd, c_min)
 
     def acc(xs, vs, xu, vu, z, c):
         fsp = f_spring(xs - xu)
@@ -86,8 +111,9 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
     s_acc = np.zeros(n_cars); s_disp = np.zeros(n_cars); s_tire = np.zeros(n_cars); peak = np.zeros(n_cars)
     count = 0
     h = dt / 2
+    c = c_min
     for k in range(n_steps + 1):
-        c = coeff(vs, vu)
+        c = coeff(xs, vs, xu, vu, c)
         a1, u1, ft = acc(xs, vs, xu, vu, zh[2 * k], c)
         if k >= warmup_steps:
             count += 1
@@ -106,6 +132,24 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
                           xu + s * (vu + 2 * w2 + 2 * w3 + w4), vu + s * (u1 + 2 * u2 + 2 * u3 + u4))
     return dict(rms_acc_m_s2=np.sqrt(s_acc / count), rms_disp_m=np.sqrt(s_disp / count),
                 rms_tire_force_n=np.sqrt(s_tire / count), peak_acc_m_s2=peak)
+
+
+def bench_spec(model: str) -> Path:
+    """The workload of a law without a file in sweeps/bench: 4096 cars, a 64 x 64 grid of
+    the spring (k_s or P0) x c_max, c_min 300, the same road and steps."""
+    spring = model.split("_", 1)[0]
+    axis = ("vehicle: {spring_stiffness_n_per_m: {start: 15000, stop: 35000, steps: 64}}"
+            if spring == "linear" else "air_spring: {p0_pa: {start: 0.5e6, stop: 0.9e6, steps: 64}}")
+    path = Path(tempfile.gettempdir()) / f"quarter_sweep_bench_{model}.yaml"
+    path.write_text(
+        f"name: bench_{model}\n"
+        "simulation: {dt_s: 0.001, duration_s: 10.0, warmup_s: 1.0}\n"
+        f"{axis}\n"
+        "control: {c_min_n_s_per_m: 300, c_max_n_s_per_m: {start: 2000, stop: 6000, steps: 64}}\n"
+        f"models: [{model}]\n"
+        "roads:\n  - sine: {amplitude_m: 0.02, frequency_hz: 1.5}\n"
+    )
+    return path
 
 
 def params_from_results(df: pl.DataFrame) -> dict:
@@ -127,13 +171,16 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep", default=str(ROOT / "target" / "release" / "sweep"), help="the sweep binary")
     ap.add_argument("--threads", default="0", help="threads for sweep (0 = all cores)")
-    ap.add_argument("--models", nargs="*", default=MODELS)
+    ap.add_argument("--models", nargs="*", default=SEED_MODELS, help=f"any of {' '.join(MODELS)}")
     ap.add_argument("--numpy-cars", type=int, default=4096, help="cars for the numpy run (a prefix of the grid)")
     ap.add_argument("--repeat", type=int, default=11, help="sweep runs per model; the median is reported")
     args = ap.parse_args()
     print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
     for model in args.models:
         spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
+        fixed = {}  # spec values that are not swept, so not columns of the results
+        if not spec.exists():
+            spec, fixed = bench_spec(model), {"c_min_n_s_per_m": 300.0}
         walls = []
         for _ in range(max(1, args.repeat)):
             with tempfile.TemporaryDirectory() as tmp:
@@ -148,7 +195,7 @@ def main() -> int:
         spread = f"({rates[0]:.2e}-{rates[-1]:.2e})"
         sub = df.head(args.numpy_cars)
         t0 = time.perf_counter()
-        theirs = simulate(model, params_from_results(sub), n_steps, dt, warm, 0.02, 1.5)
+        theirs = simulate(model, {**fixed, **params_from_results(sub)}, n_steps, dt, warm, 0.02, 1.5)
         np_wall = time.perf_counter() - t0
         worst = compare(sub, theirs, 1e-9)
         numpy_rate = sub.height * n_steps / np_wall
