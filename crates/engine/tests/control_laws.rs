@@ -126,8 +126,9 @@ fn hybrid_at_alpha_1_is_skyhook_and_at_alpha_0_is_groundhook_bit_for_bit() {
     });
 }
 
-#[test]
-fn every_semi_active_law_with_c_min_equal_to_c_max_is_the_passive_damper() {
+/// Every semi-active law with `c_min = c_max = c` and a valve time constant `tau` gives
+/// the passive damper `c`'s metrics, bit for bit, in every case.
+fn assert_semi_active_equals_passive(tau: f64) {
     let c = 1500.0;
     every_case(|spring, control, name, road| {
         let cars: Vec<_> = control_cars()
@@ -136,6 +137,7 @@ fn every_semi_active_law_with_c_min_equal_to_c_max_is_the_passive_damper() {
                 car.with(Param::CMin, c)
                     .with(Param::CMax, c)
                     .with(Param::Damping, c)
+                    .with(Param::DamperTimeConstant, tau)
             })
             .collect();
         let passive = metrics(
@@ -146,9 +148,17 @@ fn every_semi_active_law_with_c_min_equal_to_c_max_is_the_passive_damper() {
         );
         for damper in DamperKind::SEMI_ACTIVE {
             let got = metrics(ModelKind::new(spring, damper), &cars, road, control);
-            assert_eq!(got, passive, "{damper:?} {spring:?} {control:?} {name}");
+            assert_eq!(
+                got, passive,
+                "{damper:?} {spring:?} {control:?} {name} tau {tau}"
+            );
         }
     });
+}
+
+#[test]
+fn every_semi_active_law_with_c_min_equal_to_c_max_is_the_passive_damper() {
+    assert_semi_active_equals_passive(0.0);
 }
 
 /// Means of `f` for models `a` and `b` over 16 class C replicates at 20 m/s (the same
@@ -273,26 +283,5 @@ fn a_lag_of_a_nanosecond_is_no_lag_and_a_real_one_matters() {
 fn a_lagged_valve_with_a_constant_command_is_the_passive_damper() {
     // c_min = c_max = c: the valve starts at c_min and is always commanded c, so its lag
     // never moves it.
-    let c = 1500.0;
-    every_case(|spring, control, name, road| {
-        let cars: Vec<_> = control_cars()
-            .into_iter()
-            .map(|car| {
-                car.with(Param::CMin, c)
-                    .with(Param::CMax, c)
-                    .with(Param::Damping, c)
-                    .with(Param::DamperTimeConstant, 0.03)
-            })
-            .collect();
-        let passive = metrics(
-            ModelKind::new(spring, DamperKind::Passive),
-            &cars,
-            road,
-            control,
-        );
-        for damper in DamperKind::SEMI_ACTIVE {
-            let got = metrics(ModelKind::new(spring, damper), &cars, road, control);
-            assert_eq!(got, passive, "{damper:?} {spring:?} {control:?} {name}");
-        }
-    });
+    assert_semi_active_equals_passive(0.03);
 }

@@ -11,10 +11,10 @@
 //! an example that uses them does not compile every model's kernel again.
 //! [`with_laws!`](crate::with_laws) maps a run-time [`ModelKind`] to its law types.
 
-use crate::lanes::{ChunkObserver, LaneOutcome, Observer, WideSample, LANES};
+use crate::lanes::{ChunkObserver, LaneOutcome, Observer, PerLane, LANES};
 use crate::laws::{DamperLaw, SpringLaw};
 use crate::rk4::Kernel;
-use crate::simd::{dispatch_on, Backend, Wide};
+use crate::simd::{dispatch_on, Backend};
 use crate::{CarParams, ControlMode, ModelKind, RoadProfile};
 
 /// Calls the macro `$go!(SpringType, DamperType)` for a run-time [`ModelKind`]: the one
@@ -119,24 +119,7 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver>(
 /// A chunk's per-lane observers, called through `dyn`: the one observer type of
 /// [`simulate_dyn_on`], so the kernel of every model is compiled once, in this crate,
 /// whatever observers the callers use.
-struct DynLanes<'a, 'b>(&'a mut [&'b mut dyn Observer]);
-
-impl ChunkObserver for DynLanes<'_, '_> {
-    type Regs<W: Wide> = ();
-    #[inline(always)]
-    fn load<W: Wide>(&mut self, _w: W) {}
-    #[inline]
-    fn observe_chunk<W: Wide>(&mut self, w: W, _regs: &mut (), s: &WideSample<W>) {
-        let s = s.to_arrays(w);
-        for (i, o) in self.0.iter_mut().enumerate() {
-            if s.alive[i] {
-                o.observe(&s.lane(i));
-            }
-        }
-    }
-    #[inline(always)]
-    fn store<W: Wide>(&mut self, _w: W, _regs: ()) {}
-}
+type DynLanes<'a> = PerLane<&'a mut dyn Observer>;
 
 /// Runs every car through the chunk kernel on `backend`, car `i` observed by
 /// `observers[i]`; `None` if this CPU cannot run `backend`. Not generic: the kernels are
@@ -152,7 +135,17 @@ pub fn simulate_dyn_on(
 ) -> Option<Vec<LaneOutcome>> {
     assert_eq!(cars.len(), observers.len(), "one observer per car");
     let mut chunks = observers.chunks_mut(LANES);
-    let make = |_, _| DynLanes(chunks.next().expect("one slice per chunk"));
+    // One short Vec per chunk of 8 cars (not in the time loop).
+    let make = |_, _| -> DynLanes<'_> {
+        PerLane(
+            chunks
+                .next()
+                .expect("one slice per chunk")
+                .iter_mut()
+                .map(|o| &mut **o as &mut dyn Observer)
+                .collect(),
+        )
+    };
     macro_rules! go {
         ($s:ty, $d:ty) => {
             simulate_laws::<$s, $d, DynLanes>(backend, cars, road, control, make)

@@ -243,6 +243,13 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
     }
 }
 
+impl<O: Observer + ?Sized> Observer for &mut O {
+    #[inline(always)]
+    fn observe(&mut self, sample: &Sample) {
+        (**self).observe(sample);
+    }
+}
+
 impl<O: Observer> Observer for Option<O> {
     #[inline(always)]
     fn observe(&mut self, sample: &Sample) {
