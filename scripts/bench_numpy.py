@@ -31,13 +31,14 @@ import polars as pl
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED_MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook"]
-DAMPERS = ["passive", "skyhook", "skyhook_onoff", "groundhook", "hybrid", "add", "sh_add"]
+DAMPERS = ["passive", "skyhook", "skyhook_onoff", "groundhook", "hybrid", "add", "sh_add", "lqr"]
 MODELS = [f"{s}_{d}" for s in ("linear", "air") for d in DAMPERS]
 DEFAULTS = dict(
     sprung_mass_kg=800.0, unsprung_mass_kg=50.0, spring_stiffness_n_per_m=23390.0,
     tire_stiffness_n_per_m=100000.0, damping_n_s_per_m=1200.0, p0_pa=0.7e6, pa_pa=0.1e6,
     v0_m3=0.095, polytropic_n=1.381, h0_m=0.252, zeta_sky=0.4, c_min_n_s_per_m=0.0,
     c_max_n_s_per_m=10000.0, zeta_gnd=0.4, hybrid_alpha=0.5, sh_add_crossover_hz=2.0,
+    lqr_q_acc=1.0, lqr_q_travel=1.0e3, lqr_q_tire=1.0e4, lqr_r=0.0,
 )
 AE = [-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451]  # seed eq. 5, highest power first
 
@@ -47,6 +48,39 @@ def area(dh):
     for c in AE[1:]:
         out = out * dh + c
     return out
+
+
+def air_rest_stiffness(p: dict):
+    """k_air(0) = dF/d(travel) at rest, differentiated by hand from seed eqs. 4-8: with
+    V = V0 at rest and dV/d(dh) = A'(0) h0 - A(0), k = -n P0 / V0 (A'(0) h0 - A(0)) A(0)
+    + (P0 - Pa) A'(0)."""
+    a0, a1 = AE[-1], AE[-2]
+    n, p0, v0 = p["polytropic_n"], p["p0_pa"], p["v0_m3"]
+    return -n * p0 / v0 * (a1 * p["h0_m"] - a0) * a0 + (p0 - p["pa_pa"]) * a1
+
+
+def lqr_gain(g: dict, k_spring) -> np.ndarray:
+    """The clipped-LQR gain of each car, shape (cars, 4), from the stable invariant subspace
+    of the Hamiltonian (numpy's eig, which balances first): the design of docs/design.md
+    ("Damper laws", lqr), solved once per distinct design."""
+    keys = np.stack([g["sprung_mass_kg"], g["unsprung_mass_kg"], np.broadcast_to(k_spring, g["sprung_mass_kg"].shape),
+                     g["tire_stiffness_n_per_m"], g["lqr_q_acc"], g["lqr_q_travel"], g["lqr_q_tire"], g["lqr_r"]], axis=1)
+    designs, inverse = np.unique(keys, axis=0, return_inverse=True)
+    gains = np.empty((len(designs), 4))
+    for i, (ms, mu, k, ku, qa, qt, qw, r) in enumerate(designs):
+        a = np.array([[0, 1, 0, -1], [-k / ms, 0, 0, 0], [0, 0, 0, 1], [k / mu, 0, -ku / mu, 0]], float)
+        b = np.array([0, 1 / ms, 0, -1 / mu])
+        c0, d = -k / ms, 1 / ms
+        q = np.diag([qa * c0 * c0 + qt, 0, qw, 0])
+        n = np.array([qa * c0 * d, 0, 0, 0])
+        rr = qa * d * d + r
+        a_bar, q_bar = a - np.outer(b, n) / rr, q - np.outer(n, n) / rr
+        h = np.block([[a_bar, -np.outer(b, b) / rr], [-q_bar, -a_bar.T]])
+        vals, vecs = np.linalg.eig(h)
+        u = vecs[:, vals.real < 0]
+        x = np.real(np.linalg.solve(u[:4].T, u[4:].T).T)
+        gains[i] = (b @ x + n) / rr
+    return gains[inverse.reshape(-1)]
 
 
 def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, amp: float, freq: float) -> dict:
@@ -62,6 +96,9 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
     c_gnd = 2.0 * g["zeta_gnd"] * np.sqrt(g["tire_stiffness_n_per_m"] * g["unsprung_mass_kg"])
     c_min, c_max = g["c_min_n_s_per_m"], g["c_max_n_s_per_m"]
     omega2 = (2.0 * math.pi * g["sh_add_crossover_hz"]) ** 2  # (w2 is a stage variable below)
+    if damper == "lqr":
+        design_k = g["spring_stiffness_n_per_m"] if spring == "linear" else air_rest_stiffness(g)
+        gain = lqr_gain(g, design_k).T
 
     def f_spring(travel):
         if spring == "linear":
@@ -71,9 +108,10 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
         vol = reservoir + a * (g["h0_m"] - dh)
         return static - (g["p0_pa"] * (g["v0_m3"] / vol) ** g["polytropic_n"] - g["pa_pa"]) * a
 
-    def coeff(xs, vs, xu, vu, c_prev):
+    def coeff(xs, vs, xu, vu, z, c_prev):
         """The damper law (docs/design.md, "Damper laws"); `c_prev` is the coefficient in
-        force since the last update, for the accelerometer of add and sh_add."""
+        force since the last update, for the accelerometer of add and sh_add; `z` the road
+        under the wheel, for lqr's tire deflection."""
         if damper == "passive":
             return g["damping_n_s_per_m"]
         rel = vs - vu
@@ -96,6 +134,9 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
             elif damper == "sh_add":
                 fast = a_s * a_s - omega2 * vs * vs > 0
                 on, cmd = np.where(fast, a_s * rel > 0, sky), c_max
+            elif damper == "lqr":
+                minus_u = gain[0] * (xs - xu) + gain[1] * vs + gain[2] * (xu - z) + gain[3] * vu
+                on, cmd = minus_u * rel > 0, np.clip(minus_u / rel, c_min, c_max)
             else:
                 raise ValueError(f"unknown damper {damper!r}")
         return np.where(on, cmd, c_min)
@@ -113,7 +154,7 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
     h = dt / 2
     c = c_min
     for k in range(n_steps + 1):
-        c = coeff(xs, vs, xu, vu, c)
+        c = coeff(xs, vs, xu, vu, zh[2 * k], c)
         a1, u1, ft = acc(xs, vs, xu, vu, zh[2 * k], c)
         if k >= warmup_steps:
             count += 1

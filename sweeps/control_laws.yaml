@@ -3,8 +3,7 @@
 # each law's gains on a small grid. The valve's clip is c_min 300 N s/m (the wheel hop
 # stays damped while a valve is off) and c_max 2500 or 5000 N s/m. Compare comfort
 # (rms_acc_m_s2, rms_acc_wk_m_s2) against road holding (dlc) per law:
-#   sweep plot out/control_laws --kind pareto --x rms_acc_m_s2 --y dlc --filter road=iso8608
-# (the clipped LQR law joins this study when it lands).
+#   sweep plot out/control_laws pareto --x rms_acc_m_s2 --y dlc --by damper --filter road=iso8608
 name: control_laws
 simulation: {dt_s: 0.001, duration_s: 20.0, warmup_s: 2.0, seed: 1}
 control:
@@ -12,6 +11,8 @@ control:
   zeta_gnd: [0.4, 0.8, 1.5]
   hybrid_alpha: [0.25, 0.5, 0.75]
   sh_add_crossover_hz: [1.0, 2.0, 4.0]
+  lqr_q_travel: [1.0e2, 1.0e3, 1.0e4]
+  lqr_q_tire: [0, 1.0e4, 1.0e5]
   c_min_n_s_per_m: 300
   c_max_n_s_per_m: [2500, 5000]
 models: all

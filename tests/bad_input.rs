@@ -21,6 +21,8 @@ fn catalogue() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>)> {
         ("v0 below bag volume", with_roads("air_spring:\n  v0_m3: 0.01\n"), vec![":2:", "v0_m3", "A_e(0) h0"]),
         ("warmup not below duration", with_roads("simulation:\n  duration_s: 2.0\n  warmup_s: 2.0\n"), vec![":3:", "warmup_s", "duration_s"]),
         ("dt beyond RK4 stability", with_roads("simulation:\n  dt_s: 0.05\n"), vec![":2:", "dt_s", "RK4", "dt_s <="]),
+        ("c_max beyond RK4 stability", with_roads("models: [linear_skyhook, air_lqr]\ncontrol:\n  damper_time_constant_s: 0.01\n  c_max_n_s_per_m: [5000, 2.0e5]\n"), vec![":4:", "control.c_max_n_s_per_m", "200000", "c_max_n_s_per_m <= ", "dt_s <= "]),
+        ("zero LQR travel weight", with_roads("models: [linear_lqr]\ncontrol:\n  lqr_q_travel: 0\n"), vec![":3:", "control.lqr_q_travel", "> 0", "drift"]),
         ("zero-step grid", with_roads("skyhook:\n  zeta_sky: {start: 0.1, stop: 1.0, steps: 0}\n"), vec![":2:", "zeta_sky", "steps"]),
         ("empty list", with_roads("skyhook:\n  zeta_sky: []\n"), vec![":2:", "zeta_sky", "non-empty"]),
         ("unknown grid key", with_roads("skyhook:\n  zeta_sky: {start: 0.1, stop: 1.0, step: 3}\n"), vec![":2:", "zeta_sky", "step"]),

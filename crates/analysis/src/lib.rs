@@ -37,7 +37,10 @@ mod metrics;
 mod output;
 
 pub use comfort::{comfort_class, wk_magnitude, Biquad, WkFilter, COMFORT_CLASSES};
-pub use linear::{FrequencyResponse, LinearError, LinearQuarterCar, Mode, StationaryRms};
+pub use linear::{
+    active_lqr_random_road, active_lqr_random_road_with_gain, ActiveLqr, FrequencyResponse,
+    LinearError, LinearQuarterCar, LqrAnalysisError, Mode, StationaryRms,
+};
 pub use metrics::{
     MetricAccumulator, MetricChunk, MetricConfig, MetricRegs, Metrics, RoadHolding,
     StepCharacteristics, StepTarget,

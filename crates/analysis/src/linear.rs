@@ -16,12 +16,18 @@
 //! Under a random road the road filter `dz/dt = -p z + q w` (p = 2 pi n00 v, see
 //! [`quarter_sweep_model::Iso8608`]) is a fifth state; the stationary covariance `P` of
 //! the augmented system `F` solves `F P + P F^T + g g^T = 0` with `g = [0, 0, 0, 0, q]`,
-//! which is solved here as the 25 x 25 Kronecker system `(I (x) F + F (x) I) vec P =
-//! -vec(g g^T)` with faer's LU.
+//! which is solved as a linear system in the 15 entries of the symmetric `P` (the
+//! Kronecker system `(I (x) F + F (x) I) vec P = -vec(g g^T)` with its symmetric pairs
+//! merged) with faer's LU ([`quarter_sweep_model::linalg::lyapunov`]).
+//!
+//! [`active_lqr_random_road`] does the same for the active LQR law of the `lqr` damper
+//! (a force actuator, unclipped, `u = -K x`): the lower bound of what the clipped law can
+//! reach in its own cost.
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
-use quarter_sweep_model::laws::Air;
+use quarter_sweep_model::laws::{Air, LqrDesign};
+use quarter_sweep_model::linalg::{lyapunov, Matrix, RiccatiError};
 use quarter_sweep_model::{CarParams, Iso8608, Param, SpringLaw};
 
 /// Errors of the linear analysis.
@@ -263,46 +269,157 @@ impl LinearQuarterCar {
         const N: usize = 5;
         let a = self.state_matrix();
         let b = self.input_vector();
-        let p = road.pole_rad_s();
-        let q = road.noise_intensity();
-        let f = Mat::<f64>::from_fn(N, N, |i, j| match (i, j) {
-            (4, 4) => -p,
-            (4, _) => 0.0,
-            (_, 4) => b[i],
-            _ => a[(i, j)],
+        let f: Matrix<N> = std::array::from_fn(|i| {
+            std::array::from_fn(|j| match (i, j) {
+                (4, 4) => -road.pole_rad_s(),
+                (4, _) => 0.0,
+                (_, 4) => b[i],
+                _ => a[(i, j)],
+            })
         });
-        // Column-major vec: vec(F P) = (I (x) F) vec P, vec(P F^T) = (F (x) I) vec P.
-        let kron = Mat::<f64>::from_fn(N * N, N * N, |r, c| {
-            let (ri, rj) = (r % N, r / N);
-            let (ci, cj) = (c % N, c / N);
-            let mut v = 0.0;
-            if rj == cj {
-                v += f[(ri, ci)];
-            }
-            if ri == ci {
-                v += f[(rj, cj)];
-            }
-            v
-        });
-        let rhs = Mat::<f64>::from_fn(N * N, 1, |r, _| if r == N * N - 1 { -q * q } else { 0.0 });
-        let vec_p = kron.partial_piv_lu().solve(&rhs);
-        let cov = |i: usize, j: usize| vec_p[(i + N * j, 0)];
-        let quad = |c: [f64; N]| {
-            let mut s = 0.0;
-            for i in 0..N {
-                for j in 0..N {
-                    s += c[i] * cov(i, j) * c[j];
-                }
-            }
-            s.max(0.0).sqrt()
-        };
-        let acc_row = [f[(1, 0)], f[(1, 1)], f[(1, 2)], f[(1, 3)], f[(1, 4)]];
+        let acc_row = f[1];
         let ku = self.tire_stiffness_n_per_m;
+        let [rms_acc_m_s2, rms_disp_m, rms_travel_m, rms_tire_force_n] = stationary_rms(
+            &f,
+            road,
+            [
+                acc_row,
+                [1.0, 0.0, 0.0, 0.0, 0.0],
+                [1.0, 0.0, -1.0, 0.0, 0.0],
+                [0.0, 0.0, ku, 0.0, -ku],
+            ],
+        );
         Ok(StationaryRms {
-            rms_acc_m_s2: quad(acc_row),
-            rms_disp_m: quad([1.0, 0.0, 0.0, 0.0, 0.0]),
-            rms_travel_m: quad([1.0, 0.0, -1.0, 0.0, 0.0]),
-            rms_tire_force_n: quad([0.0, 0.0, ku, 0.0, -ku]),
+            rms_acc_m_s2,
+            rms_disp_m,
+            rms_travel_m,
+            rms_tire_force_n,
         })
     }
+}
+
+/// The RMS of the outputs `rows` (each a row `c`, output `c x`) of the stable system `F`
+/// (the car plus the road filter as its fifth state) driven through the filter by the
+/// road's white noise: `sqrt(c P c^T)` with `F P + P F^T + g g^T = 0`.
+fn stationary_rms<const R: usize>(f: &Matrix<5>, road: &Iso8608, rows: [[f64; 5]; R]) -> [f64; R] {
+    let q = road.noise_intensity();
+    let mut g = [[0.0; 5]; 5];
+    g[4][4] = q * q;
+    let p = lyapunov(f, &g);
+    rows.map(|c| {
+        let mut s = 0.0;
+        for i in 0..5 {
+            for j in 0..5 {
+                s += c[i] * p[i][j] * c[j];
+            }
+        }
+        s.max(0.0).sqrt()
+    })
+}
+
+/// Stationary RMS responses and cost of the active LQR law under a random road.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActiveLqr {
+    /// The gain `K` of `u = -K x`, `x = [x_s - x_u, v_s, x_u - z, v_u]`.
+    pub gain: [f64; 4],
+    /// RMS sprung-mass acceleration, m/s^2.
+    pub rms_acc_m_s2: f64,
+    /// RMS suspension travel, m.
+    pub rms_travel_m: f64,
+    /// RMS dynamic tire force, N.
+    pub rms_tire_force_n: f64,
+    /// RMS actuator force, N.
+    pub rms_force_n: f64,
+    /// The design cost `q_acc a^2 + q_travel travel^2 + q_tire (F_t / k_u)^2 + r u^2` of
+    /// these RMS values.
+    pub cost: f64,
+}
+
+/// The active LQR law of `design` with gain `gain` on the undamped car it was designed
+/// on, under `road` (the road filter as a fifth state, as in
+/// [`LinearQuarterCar::random_road_rms`]). Pass the design's own gain for the optimum;
+/// any other stabilising gain gives its (higher) cost.
+pub fn active_lqr_random_road_with_gain(
+    design: &LqrDesign,
+    gain: [f64; 4],
+    road: &Iso8608,
+) -> Result<ActiveLqr, LinearError> {
+    let (ms, mu) = (design.sprung_mass_kg, design.unsprung_mass_kg);
+    let (k, ku) = (
+        design.spring_stiffness_n_per_m,
+        design.tire_stiffness_n_per_m,
+    );
+    // u = -K [x_s - x_u, v_s, x_u - z, v_u] in the coordinates [x_s, v_s, x_u, v_u, z].
+    let u = [-gain[0], -gain[1], gain[0] - gain[2], -gain[3], gain[2]];
+    let acc: [f64; 5] = std::array::from_fn(|j| {
+        let spring = match j {
+            0 => -k / ms,
+            2 => k / ms,
+            _ => 0.0,
+        };
+        spring + u[j] / ms
+    });
+    let wheel: [f64; 5] = std::array::from_fn(|j| {
+        let forces = match j {
+            0 => k,
+            2 => -(k + ku),
+            4 => ku,
+            _ => 0.0,
+        };
+        (forces - u[j]) / mu
+    });
+    let f: Matrix<5> = [
+        [0.0, 1.0, 0.0, 0.0, 0.0],
+        acc,
+        [0.0, 0.0, 0.0, 1.0, 0.0],
+        wheel,
+        [0.0, 0.0, 0.0, 0.0, -road.pole_rad_s()],
+    ];
+    let fm = Mat::<f64>::from_fn(5, 5, |i, j| f[i][j]);
+    let worst = fm
+        .eigenvalues()
+        .map_err(|_| LinearError::Eigen { n: 5 })?
+        .iter()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if worst >= 0.0 {
+        return Err(LinearError::Unstable { re: worst });
+    }
+    let [rms_acc_m_s2, rms_travel_m, rms_tire_force_n, rms_force_n] = stationary_rms(
+        &f,
+        road,
+        [acc, [1.0, 0.0, -1.0, 0.0, 0.0], [0.0, 0.0, ku, 0.0, -ku], u],
+    );
+    let deflection = rms_tire_force_n / ku;
+    Ok(ActiveLqr {
+        gain,
+        rms_acc_m_s2,
+        rms_travel_m,
+        rms_tire_force_n,
+        rms_force_n,
+        cost: design.q_acc * rms_acc_m_s2 * rms_acc_m_s2
+            + design.q_travel_1_s4 * rms_travel_m * rms_travel_m
+            + design.q_tire_1_s4 * deflection * deflection
+            + design.r_1_kg2 * rms_force_n * rms_force_n,
+    })
+}
+
+/// [`active_lqr_random_road_with_gain`] with the design's optimal gain.
+pub fn active_lqr_random_road(
+    design: &LqrDesign,
+    road: &Iso8608,
+) -> Result<ActiveLqr, LqrAnalysisError> {
+    let gain = design.gain()?;
+    Ok(active_lqr_random_road_with_gain(design, gain, road)?)
+}
+
+/// Errors of [`active_lqr_random_road`].
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum LqrAnalysisError {
+    /// The design has no gain.
+    #[error(transparent)]
+    Riccati(#[from] RiccatiError),
+    /// The closed loop has no stationary response.
+    #[error(transparent)]
+    Linear(#[from] LinearError),
 }

@@ -53,6 +53,14 @@ fn cars() -> Vec<CarParams> {
             .with(Param::CMin, 300.0)
             .with(Param::CMax, 4000.0),
     );
+    // Other LQR weights (an input weight too) on a heavier body.
+    v.push(
+        CarParams::default()
+            .with(Param::SprungMass, 1100.0)
+            .with(Param::LqrQTravel, 2e4)
+            .with(Param::LqrQTire, 1e5)
+            .with(Param::LqrR, 1e-7),
+    );
     v
 }
 

@@ -161,7 +161,7 @@ macro_rules! entry_points {
 }
 
 use quarter_sweep_model::laws::{
-    Add, Air, Groundhook, Hybrid, Linear, Passive, ShAdd, Skyhook, SkyhookOnOff,
+    Add, Air, Groundhook, Hybrid, Linear, Lqr, Passive, ShAdd, Skyhook, SkyhookOnOff,
 };
 
 entry_points! {
@@ -172,6 +172,7 @@ entry_points! {
     linear_hybrid: Linear, Hybrid;
     linear_add: Linear, Add;
     linear_sh_add: Linear, ShAdd;
+    linear_lqr: Linear, Lqr;
     air_passive: Air, Passive;
     air_skyhook: Air, Skyhook;
     air_skyhook_onoff: Air, SkyhookOnOff;
@@ -179,6 +180,7 @@ entry_points! {
     air_hybrid: Air, Hybrid;
     air_add: Air, Add;
     air_sh_add: Air, ShAdd;
+    air_lqr: Air, Lqr;
 }
 
 /// The metrics of every car of `job`, on the fastest back end this CPU runs.

@@ -30,7 +30,7 @@ use crate::{CarParams, ControlMode, ModelKind, RoadProfile};
 macro_rules! with_laws {
     ($model:expr, $go:ident) => {{
         use $crate::laws::{
-            Add, Air, Groundhook, Hybrid, Linear, Passive, ShAdd, Skyhook, SkyhookOnOff,
+            Add, Air, Groundhook, Hybrid, Linear, Lqr, Passive, ShAdd, Skyhook, SkyhookOnOff,
         };
         use $crate::{DamperKind, SpringKind};
         let model: $crate::ModelKind = $model;
@@ -44,6 +44,7 @@ macro_rules! with_laws {
                     DamperKind::Hybrid => $go!($spring, Hybrid),
                     DamperKind::Add => $go!($spring, Add),
                     DamperKind::ShAdd => $go!($spring, ShAdd),
+                    DamperKind::Lqr => $go!($spring, Lqr),
                 }
             };
         }

@@ -50,11 +50,13 @@ pub enum DamperKind {
     Add,
     /// Mixed skyhook-ADD, Savaresi and Spelta 2007 ([`crate::laws::ShAdd`]).
     ShAdd,
+    /// Clipped optimal control, Hrovat 1997 ([`crate::laws::Lqr`]).
+    Lqr,
 }
 
 impl DamperKind {
     /// Every damper, in the canonical order.
-    pub const ALL: [Self; 7] = [
+    pub const ALL: [Self; 8] = [
         Self::Passive,
         Self::Skyhook,
         Self::SkyhookOnOff,
@@ -62,15 +64,17 @@ impl DamperKind {
         Self::Hybrid,
         Self::Add,
         Self::ShAdd,
+        Self::Lqr,
     ];
     /// The semi-active dampers (every one but `passive`).
-    pub const SEMI_ACTIVE: [Self; 6] = [
+    pub const SEMI_ACTIVE: [Self; 7] = [
         Self::Skyhook,
         Self::SkyhookOnOff,
         Self::Groundhook,
         Self::Hybrid,
         Self::Add,
         Self::ShAdd,
+        Self::Lqr,
     ];
 
     /// The name in specs and output (`passive`, `skyhook`, `skyhook_onoff`, ...).
@@ -83,6 +87,7 @@ impl DamperKind {
             Self::Hybrid => "hybrid",
             Self::Add => "add",
             Self::ShAdd => "sh_add",
+            Self::Lqr => "lqr",
         }
     }
 }

@@ -38,6 +38,7 @@ mod fastmath;
 mod kinds;
 pub mod lanes;
 pub mod laws;
+pub mod linalg;
 pub mod registry;
 pub mod rk4;
 mod road;

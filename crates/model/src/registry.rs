@@ -291,6 +291,21 @@ registry! {
     /// the body and wheel-hop modes).
     ShAddCrossover = "sh_add_crossover_hz", Control, "Hz", default 2.0, Range::POSITIVE, "",
         Applies { springs: &[], dampers: &[DamperKind::ShAdd] };
+    /// Clipped LQR: weight of the body acceleration `a_s^2` in the design cost (the
+    /// other weights are relative to it).
+    LqrQAcc = "lqr_q_acc", Control, "", default 1.0, Range::POSITIVE,
+        "it also keeps the input weight q_acc / m_s^2 + r positive",
+        Applies { springs: &[], dampers: &[DamperKind::Lqr] };
+    /// Clipped LQR: weight of the suspension travel `(x_s - x_u)^2`.
+    LqrQTravel = "lqr_q_travel", Control, "1/s^4", default 1.0e3, Range::POSITIVE,
+        "without it the body's drift is not in the cost and no optimal gain exists",
+        Applies { springs: &[], dampers: &[DamperKind::Lqr] };
+    /// Clipped LQR: weight of the tire deflection `(x_u - z)^2` (road holding).
+    LqrQTire = "lqr_q_tire", Control, "1/s^4", default 1.0e4, Range::NON_NEGATIVE, "",
+        Applies { springs: &[], dampers: &[DamperKind::Lqr] };
+    /// Clipped LQR: weight of the actuator force `u^2`.
+    LqrR = "lqr_r", Control, "1/kg^2", default 0.0, Range::NON_NEGATIVE, "",
+        Applies { springs: &[], dampers: &[DamperKind::Lqr] };
     /// Time constant of the valve: the coefficient follows the command through a
     /// first-order lag (0: instantaneous).
     DamperTimeConstant = "damper_time_constant_s", Control, "s", default 0.0,

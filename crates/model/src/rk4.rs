@@ -128,7 +128,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
     #[inline(always)]
     fn new(w: W, cars: &[CarParams; LANES], road: &RoadProfile, obs: &'a mut O) -> Self {
         let (spring, alive) = S::lanes(w, cars);
-        let damper = D::lanes(w, cars);
+        let damper = D::lanes::<W, S>(w, cars);
         let masses = Masses {
             inv_ms: gather(w, cars, |c| 1.0 / c[Param::SprungMass]),
             inv_mu: gather(w, cars, |c| 1.0 / c[Param::UnsprungMass]),
@@ -187,9 +187,11 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         let z_k = z[2 * k];
         // What the controller measures at `y`, with the spring force there and the
         // coefficient in force `c_prev`.
-        let sensors = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V| Sensors {
+        let sensors = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V, z: f64| Sensors {
             v_s: y.v_s,
             v_u: y.v_u,
+            travel_m: w.sub(y.x_s, y.x_u),
+            tire_deflection_m: w.sub(y.x_u, w.splat(z)),
             a_s: if D::USES_ACCELERATION {
                 w.mul(w.neg(w.fma(c_prev, w.sub(y.v_s, y.v_u), f_sp)), m.inv_ms)
             } else {
@@ -210,7 +212,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
                 u
             }
         };
-        let (u, valve_on) = D::command(w, damper, &sensors(&y, f1.0, c_k));
+        let (u, valve_on) = D::command(w, damper, &sensors(&y, f1.0, c_k, z_k));
         let c = lagged(u);
         let (d1, f_t) = derivatives::<W, S>(w, m, c, &y, f1, z_k);
         self.obs.observe_chunk(
@@ -239,9 +241,9 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         }
         // The stage's command and coefficient: the step's (held), or the law's at the
         // stage state, through the lag.
-        let coeff = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V| {
+        let coeff = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V, z: f64| {
             if PER_STAGE {
-                let u = D::command(w, damper, &sensors(y, f_sp, c_prev)).0;
+                let u = D::command(w, damper, &sensors(y, f_sp, c_prev, z)).0;
                 (lagged(u), u)
             } else {
                 (c, u)
@@ -252,17 +254,17 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         // only one set of slopes is live at a time.
         let y2 = y.stage(w, 0.5 * dt, &d1);
         let f2 = force(&y2);
-        let (c2, _) = coeff(&y2, f2.0, c);
+        let (c2, _) = coeff(&y2, f2.0, c, z_h);
         let (d2, _) = derivatives::<W, S>(w, m, c2, &y2, f2, z_h);
         let sum = d1.stage(w, 2.0, &d2);
         let y3 = y.stage(w, 0.5 * dt, &d2);
         let f3 = force(&y3);
-        let (c3, _) = coeff(&y3, f3.0, c2);
+        let (c3, _) = coeff(&y3, f3.0, c2, z_h);
         let (d3, _) = derivatives::<W, S>(w, m, c3, &y3, f3, z_h);
         let sum = sum.stage(w, 2.0, &d3);
         let y4 = y.stage(w, dt, &d3);
         let f4 = force(&y4);
-        let (c4, u_last) = coeff(&y4, f4.0, c3);
+        let (c4, u_last) = coeff(&y4, f4.0, c3, z_1);
         let (d4, _) = derivatives::<W, S>(w, m, c4, &y4, f4, z_1);
         if semi_active {
             // The lag state at the step's end, toward the latest command.

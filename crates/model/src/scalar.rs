@@ -98,7 +98,7 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
             last_step: 0,
         };
     };
-    let damper = D::scalar(car);
+    let damper = D::scalar::<S>(car);
     let inv_ms = 1.0 / car[Param::SprungMass];
     let inv_mu = 1.0 / car[Param::UnsprungMass];
     let tire = (car[Param::TireStiffness], Contact::of(car).cap_n(car));
@@ -114,12 +114,14 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
     let mut xs = S::rest_scalar(&spring);
     // What the controller measures at `y`, with the spring force there and the
     // coefficient in force `c_prev` (the kernel's expression for `a_s`).
-    let command = |y: &[f64; 4], f_sp: f64, c_prev: f64| {
+    let command = |y: &[f64; 4], f_sp: f64, c_prev: f64, z: f64| {
         D::command_scalar(
             &damper,
             &Sensors {
                 v_s: y[1],
                 v_u: y[3],
+                travel_m: y[0] - y[2],
+                tire_deflection_m: y[2] - z,
                 a_s: if D::USES_ACCELERATION {
                     -c_prev.mul_add(y[1] - y[3], f_sp) * inv_ms
                 } else {
@@ -150,7 +152,7 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
                 u
             }
         };
-        let (u, valve_on) = command(&y, f1.0, c_k);
+        let (u, valve_on) = command(&y, f1.0, c_k, z_k);
         let c = lagged(u);
         let ((as1, au1, f_t), dx1) = acc(c, y, f1, z_k);
         obs.observe(&Sample {
@@ -171,9 +173,9 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         if k == n {
             break;
         }
-        let stage_c = |y: &[f64; 4], f_sp: f64, c_prev: f64| {
+        let stage_c = |y: &[f64; 4], f_sp: f64, c_prev: f64, z: f64| {
             if PER_STAGE {
-                let u = command(y, f_sp, c_prev).0;
+                let u = command(y, f_sp, c_prev, z).0;
                 (lagged(u), u)
             } else {
                 (c, u)
@@ -184,17 +186,17 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         let d1 = [y[1], as1, y[3], au1];
         let (y2, xs2) = (axpy(y, half, d1), xs.stage(half, dx1));
         let f2 = spring_force(&y2, &xs2);
-        let (c2, _) = stage_c(&y2, f2.0, c);
+        let (c2, _) = stage_c(&y2, f2.0, c, z_h);
         let ((as2, au2, _), dx2) = acc(c2, y2, f2, z_h);
         let d2 = [y2[1], as2, y2[3], au2];
         let (y3, xs3) = (axpy(y, half, d2), xs.stage(half, dx2));
         let f3 = spring_force(&y3, &xs3);
-        let (c3, _) = stage_c(&y3, f3.0, c2);
+        let (c3, _) = stage_c(&y3, f3.0, c2, z_h);
         let ((as3, au3, _), dx3) = acc(c3, y3, f3, z_h);
         let d3 = [y3[1], as3, y3[3], au3];
         let (y4, xs4) = (axpy(y, dt, d3), xs.stage(dt, dx3));
         let f4 = spring_force(&y4, &xs4);
-        let (c4, u_last) = stage_c(&y4, f4.0, c3);
+        let (c4, u_last) = stage_c(&y4, f4.0, c3, z_1);
         let ((as4, au4, _), dx4) = acc(c4, y4, f4, z_1);
         let d4 = [y4[1], as4, y4[3], au4];
         if semi_active {

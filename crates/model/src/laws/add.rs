@@ -2,7 +2,7 @@
 //! acceleration and the damper's relative velocity share a sign, `a_s v_rel > 0`, else
 //! `c_min`. `a_s` is what an accelerometer on the body reads ([`Sensors::a_s`]).
 
-use super::{Clip, DamperLaw, Sensors};
+use super::{Clip, DamperLaw, Sensors, SpringLaw};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, DamperKind};
@@ -17,7 +17,7 @@ impl DamperLaw for Add {
     type Lanes<W: Wide> = Clip<W::V>;
 
     #[inline(always)]
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> Clip<W::V> {
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> Clip<W::V> {
         Clip::gather(w, cars)
     }
 
@@ -28,7 +28,7 @@ impl DamperLaw for Add {
     }
 
     type Scalar = Clip<f64>;
-    fn scalar(car: &CarParams) -> Clip<f64> {
+    fn scalar<S: SpringLaw>(car: &CarParams) -> Clip<f64> {
         Clip::of(car)
     }
     #[inline(always)]

@@ -3,7 +3,7 @@
 //! `-v_u v_rel > 0` the valve is on and `c = clamp(-c_gnd v_u / v_rel, c_min, c_max)`;
 //! otherwise `c = c_min`. It trades body comfort for tire-load control.
 
-use super::{gather, Clip, DamperLaw, Sensors};
+use super::{gather, Clip, DamperLaw, Sensors, SpringLaw};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, DamperKind, Param};
@@ -29,7 +29,7 @@ impl DamperLaw for Groundhook {
     type Lanes<W: Wide> = GroundhookLanes<W::V>;
 
     #[inline(always)]
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> GroundhookLanes<W::V> {
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> GroundhookLanes<W::V> {
         GroundhookLanes {
             c_gnd: gather(w, cars, c_gnd_n_s_per_m),
             clip: Clip::gather(w, cars),
@@ -47,7 +47,7 @@ impl DamperLaw for Groundhook {
     }
 
     type Scalar = GroundhookLanes<f64>;
-    fn scalar(car: &CarParams) -> GroundhookLanes<f64> {
+    fn scalar<S: SpringLaw>(car: &CarParams) -> GroundhookLanes<f64> {
         GroundhookLanes {
             c_gnd: c_gnd_n_s_per_m(car),
             clip: Clip::of(car),

@@ -4,7 +4,7 @@
 //! `c_min` when neither half is on. `alpha = 1` is [`super::Skyhook`] and `alpha = 0` is
 //! [`super::Groundhook`], bit for bit.
 
-use super::{c_gnd_n_s_per_m, c_sky_n_s_per_m, gather, Clip, DamperLaw, Sensors};
+use super::{c_gnd_n_s_per_m, c_sky_n_s_per_m, gather, Clip, DamperLaw, Sensors, SpringLaw};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, DamperKind, Param};
@@ -39,7 +39,7 @@ impl DamperLaw for Hybrid {
     type Lanes<W: Wide> = HybridLanes<W::V, W::M>;
 
     #[inline(always)]
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> HybridLanes<W::V, W::M> {
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> HybridLanes<W::V, W::M> {
         HybridLanes {
             sky: gather(w, cars, |c| halves(c).0),
             gnd: gather(w, cars, |c| halves(c).1),
@@ -66,7 +66,7 @@ impl DamperLaw for Hybrid {
     }
 
     type Scalar = HybridLanes<f64, bool>;
-    fn scalar(car: &CarParams) -> HybridLanes<f64, bool> {
+    fn scalar<S: SpringLaw>(car: &CarParams) -> HybridLanes<f64, bool> {
         let (sky, gnd) = halves(car);
         HybridLanes {
             sky,

@@ -20,6 +20,7 @@ mod air;
 mod groundhook;
 mod hybrid;
 mod linear;
+mod lqr;
 mod onoff;
 mod passive;
 mod sh_add;
@@ -33,6 +34,7 @@ pub use air::{
 pub use groundhook::{c_gnd_n_s_per_m, Groundhook};
 pub use hybrid::Hybrid;
 pub use linear::Linear;
+pub use lqr::{Lqr, LqrDesign};
 pub use onoff::SkyhookOnOff;
 pub use passive::Passive;
 pub use sh_add::ShAdd;
@@ -150,6 +152,10 @@ pub struct Sensors<V> {
     pub v_s: V,
     /// Unsprung-mass velocity, m/s.
     pub v_u: V,
+    /// Suspension travel `x_s - x_u`, m.
+    pub travel_m: V,
+    /// Tire deflection `x_u - z` against the road under the wheel at that instant, m.
+    pub tire_deflection_m: V,
     /// Sprung-mass acceleration as an accelerometer on the body reads it, m/s^2: the
     /// spring force at the current state with the damper coefficient in force since the
     /// last controller update (`c_min` before the first). Only laws that declare
@@ -165,14 +171,15 @@ pub trait DamperLaw: 'static {
     const USES_ACCELERATION: bool = false;
     /// Per-chunk constants.
     type Lanes<W: Wide>: Copy;
-    /// Gathers the constants of eight cars.
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> Self::Lanes<W>;
+    /// Gathers the constants of eight cars on spring `S` (a law designed on a model of
+    /// the car, [`Lqr`], needs the spring's stiffness at rest).
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> Self::Lanes<W>;
     /// The coefficient (N s/m) and the valve state.
     fn command<W: Wide>(w: W, lanes: &Self::Lanes<W>, s: &Sensors<W::V>) -> (W::V, W::M);
     /// The scalar form's constants.
     type Scalar: Copy;
-    /// The scalar constants of one car.
-    fn scalar(car: &CarParams) -> Self::Scalar;
+    /// The scalar constants of one car on spring `S`.
+    fn scalar<S: SpringLaw>(car: &CarParams) -> Self::Scalar;
     /// The scalar coefficient and valve state.
     fn command_scalar(s: &Self::Scalar, sensors: &Sensors<f64>) -> (f64, bool);
     /// The largest coefficient it can command, N s/m (for the RK4 stability check).

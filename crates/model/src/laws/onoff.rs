@@ -2,7 +2,7 @@
 //! the body moves the same way as the damper works against it, `v_s (v_s - v_u) > 0`, and
 //! fully open (`c_min`) otherwise.
 
-use super::{Clip, DamperLaw, Sensors};
+use super::{Clip, DamperLaw, Sensors, SpringLaw};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, DamperKind};
@@ -16,7 +16,7 @@ impl DamperLaw for SkyhookOnOff {
     type Lanes<W: Wide> = Clip<W::V>;
 
     #[inline(always)]
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> Clip<W::V> {
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> Clip<W::V> {
         Clip::gather(w, cars)
     }
 
@@ -27,7 +27,7 @@ impl DamperLaw for SkyhookOnOff {
     }
 
     type Scalar = Clip<f64>;
-    fn scalar(car: &CarParams) -> Clip<f64> {
+    fn scalar<S: SpringLaw>(car: &CarParams) -> Clip<f64> {
         Clip::of(car)
     }
     #[inline(always)]

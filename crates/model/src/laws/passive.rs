@@ -1,6 +1,6 @@
 //! The passive damper: `F_d = c_s (v_s - v_u)`.
 
-use super::{gather, DamperLaw, Sensors};
+use super::{gather, DamperLaw, Sensors, SpringLaw};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, DamperKind, Param};
@@ -14,7 +14,7 @@ impl DamperLaw for Passive {
     type Lanes<W: Wide> = W::V;
 
     #[inline(always)]
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> W::V {
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> W::V {
         gather(w, cars, |c| c[Param::Damping])
     }
     #[inline(always)]
@@ -23,7 +23,7 @@ impl DamperLaw for Passive {
     }
 
     type Scalar = f64;
-    fn scalar(car: &CarParams) -> f64 {
+    fn scalar<S: SpringLaw>(car: &CarParams) -> f64 {
         car[Param::Damping]
     }
     #[inline(always)]

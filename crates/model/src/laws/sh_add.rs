@@ -4,7 +4,7 @@
 //! `c = c_max` if `a_s v_rel > 0`); `c_min` otherwise. `a_s` is the accelerometer's
 //! reading ([`Sensors::a_s`]).
 
-use super::{gather, Clip, DamperLaw, Sensors};
+use super::{gather, Clip, DamperLaw, Sensors, SpringLaw};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, DamperKind, Param};
@@ -32,7 +32,7 @@ impl DamperLaw for ShAdd {
     type Lanes<W: Wide> = ShAddLanes<W::V>;
 
     #[inline(always)]
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> ShAddLanes<W::V> {
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> ShAddLanes<W::V> {
         ShAddLanes {
             w2: gather(w, cars, w2),
             clip: Clip::gather(w, cars),
@@ -54,7 +54,7 @@ impl DamperLaw for ShAdd {
     }
 
     type Scalar = ShAddLanes<f64>;
-    fn scalar(car: &CarParams) -> ShAddLanes<f64> {
+    fn scalar<S: SpringLaw>(car: &CarParams) -> ShAddLanes<f64> {
         ShAddLanes {
             w2: w2(car),
             clip: Clip::of(car),

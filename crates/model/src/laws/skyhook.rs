@@ -4,7 +4,7 @@
 //! `c = clamp(c_sky v_s / (v_s - v_u), c_min, c_max)`; otherwise `c = c_min`. The seed's
 //! eq. 12 divides by `v_u - v_s`, which would make `c` negative whenever the valve is on.
 
-use super::{gather, DamperLaw, Sensors};
+use super::{gather, DamperLaw, Sensors, SpringLaw};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, DamperKind, Param};
@@ -39,7 +39,7 @@ impl DamperLaw for Skyhook {
     type Lanes<W: Wide> = SkyhookLanes<W::V>;
 
     #[inline(always)]
-    fn lanes<W: Wide>(w: W, cars: &[CarParams; LANES]) -> SkyhookLanes<W::V> {
+    fn lanes<W: Wide, S: SpringLaw>(w: W, cars: &[CarParams; LANES]) -> SkyhookLanes<W::V> {
         SkyhookLanes {
             c_sky: gather(w, cars, c_sky_n_s_per_m),
             c_min: gather(w, cars, |c| c[Param::CMin]),
@@ -57,7 +57,7 @@ impl DamperLaw for Skyhook {
     }
 
     type Scalar = SkyhookScalar;
-    fn scalar(car: &CarParams) -> SkyhookScalar {
+    fn scalar<S: SpringLaw>(car: &CarParams) -> SkyhookScalar {
         SkyhookScalar {
             c_sky: c_sky_n_s_per_m(car),
             c_min: car[Param::CMin],

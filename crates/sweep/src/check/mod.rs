@@ -5,9 +5,10 @@ mod contact;
 use crate::plan::Plan;
 use quarter_sweep_analysis::{LinearQuarterCar, MetricConfig};
 use quarter_sweep_engine::{run_metrics, Job};
+use quarter_sweep_model::laws::{Air, Linear, LqrDesign};
 use quarter_sweep_model::{
-    AirSpring, AirSpringParams, CarParams, ControlMode, ModelKind, Param, Road, RoadKind,
-    SpringKind, GRAVITY_M_S2,
+    AirSpring, AirSpringParams, CarParams, ControlMode, DamperKind, ModelKind, Param, Road,
+    RoadKind, SpringKind, GRAVITY_M_S2,
 };
 use std::fmt::Write;
 use std::time::Instant;
@@ -241,6 +242,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             );
         }
     }
+    lqr_gains(&mut s, spec);
     let warnings = contact::warnings(plan);
     if !warnings.is_empty() {
         let _ = writeln!(s, "\ntire and stroke (linear estimates):");
@@ -249,6 +251,42 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
     }
     s
+}
+
+/// The clipped-LQR gains at the spec's first value of every axis, one line per `lqr`
+/// model, with 12 significant digits (enough to compare with another Riccati solver).
+fn lqr_gains(s: &mut String, spec: &crate::Spec) {
+    let models: Vec<ModelKind> = spec
+        .models
+        .iter()
+        .copied()
+        .filter(|m| m.damper == DamperKind::Lqr)
+        .collect();
+    if models.is_empty() {
+        return;
+    }
+    let mut car = CarParams::default();
+    for a in &spec.axes {
+        car[a.param] = a.values[0];
+    }
+    let _ = writeln!(
+        s,
+        "\nclipped LQR gain K of u = -K x, x = [x_s - x_u, v_s, x_u - z, v_u] (N/m, N s/m, N/m, N s/m), at the first value of every axis:"
+    );
+    for model in models {
+        let design = match model.spring {
+            SpringKind::Linear => LqrDesign::of::<Linear>(&car),
+            SpringKind::Air => LqrDesign::of::<Air>(&car),
+        };
+        let line = match design.gain() {
+            Ok(k) => format!(
+                "[{:.11e}, {:.11e}, {:.11e}, {:.11e}] (design stiffness {:.11e} N/m)",
+                k[0], k[1], k[2], k[3], design.spring_stiffness_n_per_m
+            ),
+            Err(e) => format!("no gain: {e}"),
+        };
+        let _ = writeln!(s, "  {:<22}{line}", model.name());
+    }
 }
 
 /// The smallest extension and compression stroke (both positive, m) of the air springs

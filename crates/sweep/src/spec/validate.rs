@@ -382,17 +382,48 @@ pub(super) fn stability(
             }};
         }
         let (k, cd) = with_laws!(model, bounds);
-        let mut lin = LinearQuarterCar::linear(&worst);
-        lin.spring_stiffness_n_per_m = k;
-        lin.damping_n_s_per_m = cd;
-        let fastest = lin
-            .state_matrix()
-            .eigenvalues()
-            .map(|v| v.iter().map(|l| l.norm()).fold(0.0, f64::max))
-            .unwrap_or(0.0);
-        if fastest * sim.dt_s > RK4_STABILITY_LIMIT {
-            return Err(c.invalid(&dt_loc.unwrap_or(Location::UNKNOWN), "simulation.dt_s", sim.dt_s, format!("{model}: the fastest mode has |lambda| = {fastest:.1} 1/s, so explicit RK4 needs dt_s <= {RK4_STABILITY_LIMIT}/|lambda| = {:.6} s", RK4_STABILITY_LIMIT / fastest)));
+        let fastest = |c: f64| {
+            let mut lin = LinearQuarterCar::linear(&worst);
+            lin.spring_stiffness_n_per_m = k;
+            lin.damping_n_s_per_m = c;
+            lin.state_matrix()
+                .eigenvalues()
+                .map(|v| v.iter().map(|l| l.norm()).fold(0.0, f64::max))
+                .unwrap_or(0.0)
+        };
+        let fast = fastest(cd);
+        if fast * sim.dt_s <= RK4_STABILITY_LIMIT {
+            continue;
         }
+        let dt_max = RK4_STABILITY_LIMIT / fast;
+        if fastest(0.0) * sim.dt_s > RK4_STABILITY_LIMIT {
+            // The springs and the tire alone are too stiff for this dt.
+            return Err(c.invalid(&dt_loc.unwrap_or(Location::UNKNOWN), "simulation.dt_s", sim.dt_s, format!("{model}: the fastest mode has |lambda| = {fast:.1} 1/s, so explicit RK4 needs dt_s <= {RK4_STABILITY_LIMIT}/|lambda| = {dt_max:.6} s")));
+        }
+        // The damper's largest coefficient makes the fastest mode: name it, and the largest
+        // coefficient this dt takes (|lambda| grows with c once the damping dominates).
+        let (mut lo, mut hi) = (0.0, cd);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if fastest(mid) * sim.dt_s <= RK4_STABILITY_LIMIT {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let param = if model.damper == quarter_sweep_model::DamperKind::Passive {
+            Param::Damping
+        } else {
+            Param::CMax
+        };
+        let key = format!("{}.{}", axis(param).section_written, param.key());
+        let at = axis(param).loc.or(dt_loc).unwrap_or(Location::UNKNOWN);
+        let lag = if param == Param::CMax {
+            " (a valve lag does not relax this: the coefficient reaches its command)"
+        } else {
+            ""
+        };
+        return Err(c.invalid(&at, &key, cd, format!("{model}: with the damper at {cd} N s/m the fastest mode has |lambda| = {fast:.1} 1/s, more than explicit RK4 takes at dt_s = {}: use {} <= {lo:.0} N s/m at this dt_s, or dt_s <= {dt_max:.6} s{lag}", sim.dt_s, param.key())));
     }
     Ok(())
 }
