@@ -285,3 +285,69 @@ fn a_lagged_valve_with_a_constant_command_is_the_passive_damper() {
     // never moves it.
     assert_semi_active_equals_passive(0.03);
 }
+
+/// `skyhook` with `c_max -> large` is the ideal semi-active skyhook, the force
+/// `F_d = c_sky v_s` wherever `v_s v_rel > 0` (0 elsewhere, `c_min` 0). Evaluated in every
+/// RK4 stage the commanded coefficient times `v_rel` is that force exactly, however large
+/// the coefficient gets near `v_rel = 0`: the run equals a plain RK4 of the ideal force law
+/// (written here, sharing only the road samples). The default `c_max` (10,000) clips and
+/// differs.
+#[test]
+fn skyhook_with_an_unbounded_c_max_is_the_ideal_skyhook_force() {
+    let road = sine(6000);
+    let car = CarParams::default();
+    let (ms, mu, ks, ku) = (
+        car[Param::SprungMass],
+        car[Param::UnsprungMass],
+        car[Param::SpringStiffness],
+        car[Param::TireStiffness],
+    );
+    let c_sky = quarter_sweep_model::c_sky_n_s_per_m(&car);
+    let w = quarter_sweep_model::static_load_n(&car);
+    let deriv = |y: [f64; 4], z: f64| {
+        let [xs, vs, xu, vu] = y;
+        let f_sp = ks * (xs - xu);
+        let f_d = if vs * (vs - vu) > 0.0 {
+            c_sky * vs
+        } else {
+            0.0
+        };
+        let f_t = (ku * (xu - z)).min(w);
+        [vs, (-f_sp - f_d) / ms, vu, (f_sp + f_d - f_t) / mu]
+    };
+    let z = road.half_step_m();
+    let dt = road.dt_s();
+    let mut y = [0.0; 4];
+    let mut reference = vec![y];
+    for k in 0..road.n_steps() {
+        let add = |y: [f64; 4], h: f64, d: [f64; 4]| std::array::from_fn(|i| y[i] + h * d[i]);
+        let d1 = deriv(y, z[2 * k]);
+        let d2 = deriv(add(y, dt / 2.0, d1), z[2 * k + 1]);
+        let d3 = deriv(add(y, dt / 2.0, d2), z[2 * k + 1]);
+        let d4 = deriv(add(y, dt, d3), z[2 * k + 2]);
+        y = std::array::from_fn(|i| y[i] + dt / 6.0 * (d1[i] + 2.0 * d2[i] + 2.0 * d3[i] + d4[i]));
+        reference.push(y);
+    }
+    let worst = |c_max: f64| {
+        let mut rec = quarter_sweep_model::Recorder::with_steps(road.n_steps());
+        let out = quarter_sweep_model::simulate_car(
+            &car.with(Param::CMax, c_max),
+            ModelKind::LINEAR_SKYHOOK,
+            &road,
+            ControlMode::PerStage,
+            &mut rec,
+        );
+        assert!(out.status.is_ok(), "c_max {c_max}: {out:?}");
+        let scale = reference.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
+        rec.samples
+            .iter()
+            .zip(&reference)
+            .map(|(s, r)| (s.x_s_m - r[0]).abs().max((s.x_u_m - r[2]).abs()))
+            .fold(0.0, f64::max)
+            / scale
+    };
+    let unbounded = worst(1e15);
+    assert!(unbounded < 1e-9, "c_max 1e15: {unbounded:e}");
+    let clipped = worst(10_000.0);
+    assert!(clipped > 1e-6, "c_max 1e4 clips: {clipped:e}");
+}
