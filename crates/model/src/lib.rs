@@ -11,8 +11,10 @@
 //!
 //! - Parameters: [`registry`] declares each once ([`Param`], [`CarParams`]).
 //! - Springs: `linear` and `air` (seed eqs. 4-8 with a bag-plus-reservoir volume).
-//! - Dampers: `passive` and the seed's semi-active `skyhook`, controlled
-//!   [`ControlMode::PerStep`] or [`ControlMode::PerStage`].
+//! - Dampers: `passive`, the seed's semi-active `skyhook`, and `skyhook_onoff`,
+//!   `groundhook`, `hybrid`, `add`, `sh_add` and the clipped optimal `lqr` (its gain from
+//!   the Riccati equation in [`linalg`], with faer), controlled [`ControlMode::PerStep`]
+//!   or [`ControlMode::PerStage`], with an optional valve lag.
 //! - Roads ([`Road`]): `step`, `bump`, `sine` and ISO 8608 random roads, sampled once on
 //!   a `dt/2` grid into a shared [`RoadProfile`].
 //!
