@@ -351,3 +351,45 @@ fn skyhook_with_an_unbounded_c_max_is_the_ideal_skyhook_force() {
     let clipped = worst(10_000.0);
     assert!(clipped > 1e-6, "c_max 1e4 clips: {clipped:e}");
 }
+
+/// A car whose LQR design has no solution (no acceleration weight and no input weight:
+/// the input is free, `R = 0`; the spec's ranges refuse it) is reported as
+/// `diverged`, on the lanes and on the scalar path, never run with the valve off as if
+/// nothing were wrong.
+#[test]
+fn an_lqr_car_without_a_gain_is_diverged_not_passive() {
+    let road = sine(2000);
+    let bad = CarParams::default().with(Param::LqrQAcc, 0.0);
+    let good = CarParams::default();
+    for spring in SpringKind::ALL {
+        let model = ModelKind::new(spring, DamperKind::Lqr);
+        let config = MetricConfig {
+            dt_s: DT_S,
+            warmup_steps: 0,
+            step: None,
+        };
+        let lanes = run_metrics(&Job {
+            model,
+            cars: &[good, bad, good],
+            road: &road,
+            control: ControlMode::PerStep,
+            metrics: &config,
+        });
+        let status: Vec<_> = lanes.iter().map(|l| l.outcome.status).collect();
+        use quarter_sweep_model::LaneStatus;
+        assert_eq!(
+            status,
+            [LaneStatus::Ok, LaneStatus::Diverged, LaneStatus::Ok],
+            "{model}"
+        );
+        let mut rec = quarter_sweep_model::Recorder::with_steps(road.n_steps());
+        let scalar = quarter_sweep_model::simulate_car_scalar(
+            &bad,
+            model,
+            &road,
+            ControlMode::PerStep,
+            &mut rec,
+        );
+        assert_eq!(scalar.status, LaneStatus::Diverged, "{model} scalar");
+    }
+}

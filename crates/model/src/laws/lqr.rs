@@ -131,8 +131,9 @@ impl LqrDesign {
     }
 }
 
-/// The gain of one car, NaN where the design has no solution (the run then diverges and
-/// says so in its status; the registry's ranges keep every design solvable). The last
+/// The gain of one car, NaN where the design has no solution (the registry's ranges keep
+/// every design solvable; [`clip_of`] then makes the run diverge and say so in its
+/// status rather than run with the valve off). The last
 /// design solved on this thread is remembered: a sweep's chunks mostly share one (the
 /// same bits either way, so results do not depend on which thread ran what).
 fn gain_or_nan<S: SpringLaw>(car: &CarParams) -> [f64; 4] {
@@ -149,6 +150,20 @@ fn gain_or_nan<S: SpringLaw>(car: &CarParams) -> [f64; 4] {
     let k = design.gain().unwrap_or([f64::NAN; 4]);
     LAST.set(Some((design, k)));
     k
+}
+
+/// The clip of a car with gain `k`: NaN where the gain is, so that the coefficient and
+/// the state become NaN at the first step (status `diverged`) instead of `c_min` for
+/// ever (a NaN command fails the valve's `-u v_rel > 0` test).
+fn clip_of(car: &CarParams, k: &[f64; 4]) -> Clip<f64> {
+    if k.iter().all(|v| v.is_finite()) {
+        Clip::of(car)
+    } else {
+        Clip {
+            c_min: f64::NAN,
+            c_max: f64::NAN,
+        }
+    }
 }
 
 /// A chunk's (or one car's) LQR constants.
@@ -176,9 +191,13 @@ impl DamperLaw for Lqr {
                 gain_or_nan::<S>(&cars[i])
             };
         }
+        let clips: [Clip<f64>; LANES] = std::array::from_fn(|i| clip_of(&cars[i], &gains[i]));
         LqrLanes {
             k: std::array::from_fn(|j| w.load(&std::array::from_fn(|i| gains[i][j]))),
-            clip: Clip::gather(w, cars),
+            clip: Clip {
+                c_min: w.load(&clips.map(|c| c.c_min)),
+                c_max: w.load(&clips.map(|c| c.c_max)),
+            },
         }
     }
 
@@ -203,9 +222,10 @@ impl DamperLaw for Lqr {
 
     type Scalar = LqrLanes<f64>;
     fn scalar<S: SpringLaw>(car: &CarParams) -> LqrLanes<f64> {
+        let k = gain_or_nan::<S>(car);
         LqrLanes {
-            k: gain_or_nan::<S>(car),
-            clip: Clip::of(car),
+            k,
+            clip: clip_of(car, &k),
         }
     }
     #[inline(always)]
