@@ -7,8 +7,8 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use quarter_sweep::{
-    check_report, Plan, RunError, RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE,
-    DEFAULT_CHECKPOINT_RUNS,
+    check_output_dir, check_report, worker_threads, Plan, RunError, RunOptions, Shard, Spec,
+    DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS,
 };
 use quarter_sweep_io::columns as col;
 use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
@@ -66,6 +66,9 @@ enum Command {
         /// No progress bar and no summary.
         #[arg(long)]
         quiet: bool,
+        /// Allow more than 4 threads per available core (never more than 1024).
+        #[arg(long)]
+        oversubscribe: bool,
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
@@ -127,17 +130,11 @@ enum Command {
         /// Threads assumed by the time estimate; 0 means all cores.
         #[arg(long, value_name = "N", default_value_t = 0)]
         threads: usize,
+        /// The output directory `sweep run` would write (checked: it must be writable,
+        /// and on its parent's file system) [default: out/<spec name>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
-}
-
-fn cores(threads: usize) -> usize {
-    if threads == 0 {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    } else {
-        threads
-    }
 }
 
 fn main() {
@@ -250,10 +247,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     .display()
             )?;
         }
-        Command::Check { spec, threads } => {
+        Command::Check { spec, threads, out } => {
             let spec = Spec::load(&spec)?;
+            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
             let plan = Plan::new(spec);
-            write!(stdout, "{}", check_report(&plan, cores(threads)))?;
+            let threads = worker_threads(threads, true)?;
+            write!(stdout, "{}", check_report(&plan, threads))?;
+            writeln!(stdout, "{}", check_output_dir(&out_dir)?)?;
         }
         Command::Run {
             spec,
@@ -264,6 +264,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             resume,
             checkpoint_every,
             quiet,
+            oversubscribe,
         } => {
             let spec_path = spec;
             let spec = Spec::load(&spec_path)?;
@@ -290,6 +291,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 resume,
                 checkpoint_runs: checkpoint_every,
                 cancel: Some(cancel),
+                oversubscribe,
             };
             let summary = match quarter_sweep::run(&plan, &opts) {
                 Err(e @ RunError::Interrupted { .. }) => {

@@ -6,5 +6,6 @@ mod bad_input;
 mod determinism;
 mod end_to_end;
 mod golden;
+mod hostile;
 mod plots;
 mod resume;

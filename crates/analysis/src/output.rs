@@ -473,7 +473,7 @@ impl AtomicParquetWriter {
                     .set_column_dictionary_enabled(ColumnPath::from(field.name().as_str()), true);
             }
         }
-        let file = File::create(&temp_path).map_err(|source| OutputError::Io {
+        let file = quarter_sweep_io::create_temp(&temp_path).map_err(|source| OutputError::Io {
             op: "creating",
             path: temp_path.clone(),
             source,

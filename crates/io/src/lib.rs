@@ -182,6 +182,26 @@ pub fn temp_beside(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.partial", std::process::id()))
 }
 
+/// Creates the temporary file `path` for writing, as a new file: a file or symbolic link
+/// already at `path` (a killed process's leftover, or one planted there) is removed, never
+/// written through, and the file is then created with `O_CREAT | O_EXCL`, which does not
+/// follow a symbolic link. Every temporary file of the tool is opened here.
+pub fn create_temp(path: &Path) -> std::io::Result<File> {
+    let open = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+    };
+    match open() {
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            std::fs::remove_file(path)?;
+            open()
+        }
+        r => r,
+    }
+}
+
 /// Renames the finished temporary file `temp` to `path`, after fsyncing it, and fsyncs
 /// the directory: readers see the old file or the whole new one, never a part.
 pub fn publish(temp: &Path, path: &Path) -> Result<(), IoError> {
@@ -202,7 +222,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
         std::fs::create_dir_all(dir).map_err(fs("creating", dir))?;
     }
     let temp = temp_beside(path);
-    let result = File::create(&temp)
+    let result = create_temp(&temp)
         .and_then(|mut f| f.write_all(bytes))
         .map_err(fs("writing", &temp))
         .and_then(|()| publish(&temp, path));
@@ -229,6 +249,20 @@ mod tests {
         for p in [l.timeseries(), l.report_dir(), l.figures_dir()] {
             assert!(!p.starts_with("out/x/"), "{p:?}");
         }
+    }
+
+    #[test]
+    #[cfg(unix)]
+    fn a_link_planted_at_the_temporary_name_is_replaced_not_written_through() {
+        let dir = tempfile::tempdir().unwrap();
+        let victim = dir.path().join("victim.txt");
+        std::fs::write(&victim, b"precious").unwrap();
+        let path = dir.path().join("report.md");
+        std::os::unix::fs::symlink(&victim, temp_beside(&path)).unwrap();
+        write_atomic(&path, b"# report\n").unwrap();
+        assert_eq!(std::fs::read(&victim).unwrap(), b"precious");
+        assert_eq!(std::fs::read(&path).unwrap(), b"# report\n");
+        assert!(!temp_beside(&path).exists() && !temp_beside(&path).is_symlink());
     }
 
     #[test]

@@ -32,7 +32,9 @@ mod plot;
 mod report;
 
 pub use data::{Column, Results, Table};
-pub use plot::{label, pareto_front, plot, road_label, PlotKind, PlotRequest};
+pub use plot::{
+    label, pareto_front, plot, road_label, PlotKind, PlotRequest, MAX_SIDE_PX, MIN_SIDE_PX,
+};
 pub use report::{write_report, ReportSummary, REPORT_METRICS, ROAD_HOLDING_METRICS};
 
 use std::path::PathBuf;
@@ -125,6 +127,20 @@ pub enum ReportError {
     BadOutput {
         /// The file.
         file: PathBuf,
+    },
+    /// A figure size outside the drawable range.
+    #[error("{file}: a figure of {width} x {height} px cannot be drawn: each side must be {min} to {max} px (a {max} x {max} PNG already takes 800 MB to draw)")]
+    BadSize {
+        /// The file.
+        file: PathBuf,
+        /// Width asked for, px.
+        width: u32,
+        /// Height asked for, px.
+        height: u32,
+        /// Smallest side, px.
+        min: u32,
+        /// Largest side, px.
+        max: u32,
     },
     /// plotters failed.
     #[error("drawing {file}: {why}")]

@@ -135,7 +135,7 @@ impl Checkpoint {
 
     /// Fails with [`RunError::Busy`] if another process holds the checkpoint at `dir`.
     pub fn ensure_free(dir: &Path) -> Result<(), RunError> {
-        if dir.exists() {
+        if Self::vet(dir)? {
             drop(lock(dir)?);
         }
         Ok(())
@@ -156,21 +156,65 @@ impl Checkpoint {
             .sum()
     }
 
-    /// A fresh, empty checkpoint directory at `dir` (any old one is removed). Its
-    /// identity is written by [`Self::seal_identity`] before the first part: a sweep of
-    /// one wave never needs it.
-    pub fn create(dir: PathBuf) -> Result<Self, RunError> {
-        std::fs::create_dir_all(&dir).map_err(io_err("creating", &dir))?;
-        let lock = lock(&dir)?;
-        // Emptied, not removed: the lock is on this directory.
-        for entry in std::fs::read_dir(&dir).map_err(io_err("listing", &dir))? {
-            let path = entry.map_err(io_err("listing", &dir))?.path();
-            if path.is_dir() {
-                std::fs::remove_dir_all(&path).map_err(io_err("removing", &path))?;
-            } else {
-                std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
+    /// Refuses a checkpoint path this tool must not use, before anything is read, written
+    /// or removed there: a symbolic link (never followed), anything but a directory, and
+    /// a directory that another user owns or that others may write into (they could
+    /// plant files in it). Returns whether a directory is there.
+    pub fn vet(dir: &Path) -> Result<bool, RunError> {
+        let unsafe_ = |why: String| RunError::UnsafeCheckpoint {
+            path: dir.to_path_buf(),
+            why,
+        };
+        let meta = match std::fs::symlink_metadata(dir) {
+            Ok(m) => m,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
+            Err(e) => return Err(io_err("inspecting", dir)(e)),
+        };
+        if meta.file_type().is_symlink() {
+            let target = std::fs::read_link(dir)
+                .map(|t| t.display().to_string())
+                .unwrap_or_else(|_| "?".into());
+            return Err(unsafe_(format!(
+                "it is a symbolic link (to {target}), and a checkpoint is never followed through a link"
+            )));
+        }
+        if !meta.is_dir() {
+            return Err(unsafe_("it is not a directory".into()));
+        }
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            let me = rustix::process::geteuid().as_raw();
+            if meta.uid() != me {
+                return Err(unsafe_(format!(
+                    "it is owned by user id {}, not by this user (id {me})",
+                    meta.uid()
+                )));
+            }
+            if meta.mode() & 0o022 != 0 {
+                return Err(unsafe_(format!(
+                    "other users may write into it (mode {:o}); this tool creates it with mode 700",
+                    meta.mode() & 0o777
+                )));
             }
         }
+        Ok(true)
+    }
+
+    /// A fresh, empty checkpoint directory at `dir`, created with mode 700 (an old one
+    /// left by this tool is emptied of the files this tool writes there). Its identity is
+    /// written by [`Self::seal_identity`] before the first part: a sweep of one wave never
+    /// needs it.
+    pub fn create(dir: PathBuf) -> Result<Self, RunError> {
+        if !Self::vet(&dir)? {
+            let mut builder = std::fs::DirBuilder::new();
+            #[cfg(unix)]
+            std::os::unix::fs::DirBuilderExt::mode(&mut builder, 0o700);
+            builder.create(&dir).map_err(io_err("creating", &dir))?;
+        }
+        let lock = lock(&dir)?;
+        // Emptied, not removed: the lock is on this directory.
+        remove_own_files(&dir)?;
         Ok(Self {
             dir,
             identity_sealed: Cell::new(false),
@@ -200,6 +244,7 @@ impl Checkpoint {
     /// Opens an existing checkpoint, checks it belongs to `id`, removes temporary files
     /// and parts past the first gap, and returns the sealed parts in run order.
     pub fn open(dir: PathBuf, id: &Identity) -> Result<(Self, Vec<Part>), RunError> {
+        Self::vet(&dir)?;
         let lock = lock(&dir)?;
         let bad = |message: String| RunError::BadCheckpoint {
             path: dir.clone(),
@@ -303,14 +348,94 @@ impl Checkpoint {
         self.dir.join(format!("{name}.partial"))
     }
 
-    /// Removes the checkpoint once its results are published.
+    /// Removes the checkpoint once its results are published: the files this tool wrote,
+    /// then the (empty) directory. Anything else found there stays, and is named.
     pub fn remove(self) -> Result<(), RunError> {
-        std::fs::remove_dir_all(&self.dir).map_err(io_err("removing", &self.dir))?;
+        remove_own_files(&self.dir)?;
+        std::fs::remove_dir(&self.dir).map_err(io_err("removing", &self.dir))?;
         if let Some(parent) = self.dir.parent() {
             sync_dir(parent);
         }
         Ok(())
     }
+
+    /// Fails fast, before anything is simulated, when the finished files cannot be
+    /// renamed from this checkpoint into `out_dir`: a read-only `out_dir`, or one on
+    /// another file system (a mount point), which would otherwise fail only at the end.
+    pub fn check_rename_into(&self, out_dir: &Path) -> Result<(), RunError> {
+        probe_rename(&self.dir, out_dir)
+    }
+}
+
+/// Whether `name` is a file this tool writes in a checkpoint directory.
+fn is_own_file(name: &str) -> bool {
+    name == MANIFEST
+        || name == SPEC_COPY
+        || name.ends_with(".partial")
+        || parse_part_name(name).is_some()
+}
+
+/// Removes the files this tool writes in the checkpoint `dir` (regular files only; a
+/// symbolic link is removed itself, never followed). Refuses, removing nothing, when the
+/// directory holds anything else.
+fn remove_own_files(dir: &Path) -> Result<(), RunError> {
+    let mut own = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(io_err("listing", dir))? {
+        let entry = entry.map_err(io_err("listing", dir))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let kind = entry
+            .file_type()
+            .map_err(io_err("inspecting", &entry.path()))?;
+        if kind.is_dir() || !is_own_file(&name) {
+            return Err(RunError::UnsafeCheckpoint {
+                path: dir.to_path_buf(),
+                why: format!(
+                    "it holds {name:?}, which this tool did not write there (nothing was removed)"
+                ),
+            });
+        }
+        own.push(entry.path());
+    }
+    for path in own {
+        std::fs::remove_file(&path).map_err(io_err("removing", &path))?;
+    }
+    Ok(())
+}
+
+/// Creates a probe file in `from` and renames it into `into` (then removes it), mapping
+/// the two failures a user can act on to a clear [`RunError::OutDirUnusable`].
+pub(crate) fn probe_rename(from: &Path, into: &Path) -> Result<(), RunError> {
+    let name = format!(".quarter-sweep-probe.{}.partial", std::process::id());
+    let probe = from.join(&name);
+    quarter_sweep_io::create_temp(&probe).map_err(io_err("creating", &probe))?;
+    let target = into.join(&name);
+    let renamed = std::fs::rename(&probe, &target);
+    let _ = std::fs::remove_file(&probe);
+    let _ = std::fs::remove_file(&target);
+    renamed.map_err(|source| {
+        let why = if source.kind() == std::io::ErrorKind::CrossesDevices {
+            let parent = into
+                .canonicalize()
+                .ok()
+                .and_then(|p| p.parent().map(Path::to_path_buf))
+                .unwrap_or_else(|| from.to_path_buf());
+            format!(
+                "it is on another file system than its parent {} (a mount point?), where the \
+                 checkpoint lives and finished files are renamed into it from, which cannot \
+                 cross file systems; write into a directory inside it instead, e.g. --out {}",
+                parent.display(),
+                into.join("sweep").display()
+            )
+        } else if source.kind() == std::io::ErrorKind::ReadOnlyFilesystem {
+            "it is on a read-only file system".to_string()
+        } else {
+            format!("a file cannot be renamed into it ({source})")
+        };
+        RunError::OutDirUnusable {
+            path: into.to_path_buf(),
+            why,
+        }
+    })
 }
 
 #[cfg(test)]
@@ -340,5 +465,36 @@ mod tests {
         );
         let d = first_difference("a\n", "a\nb\n");
         assert!(d.contains("line 2") && d.contains("<end of file>"), "{d}");
+    }
+
+    #[test]
+    fn a_rename_across_file_systems_is_refused_up_front_with_the_remedy() {
+        // /dev/shm is a tmpfs on Linux; the scratch directory sits on the disk.
+        let disk = tempfile::tempdir().unwrap();
+        let Ok(shm) = tempfile::tempdir_in("/dev/shm") else {
+            eprintln!("note: no /dev/shm here; the cross-device case is not exercised");
+            return;
+        };
+        use std::os::unix::fs::MetadataExt;
+        let dev = |p: &Path| std::fs::metadata(p).unwrap().dev();
+        if dev(disk.path()) == dev(shm.path()) {
+            eprintln!("note: /dev/shm is on the scratch file system here; not exercised");
+            return;
+        }
+        let e = probe_rename(shm.path(), disk.path()).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(e, RunError::OutDirUnusable { .. })
+                && msg.contains("another file system")
+                && msg.contains("--out"),
+            "{msg}"
+        );
+        // Nothing is left behind on either side, and a same-file-system probe passes.
+        assert_eq!(std::fs::read_dir(shm.path()).unwrap().count(), 0);
+        assert_eq!(std::fs::read_dir(disk.path()).unwrap().count(), 0);
+        let sub = disk.path().join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        probe_rename(disk.path(), &sub).unwrap();
+        assert_eq!(std::fs::read_dir(&sub).unwrap().count(), 0);
     }
 }

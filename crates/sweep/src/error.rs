@@ -43,6 +43,30 @@ pub enum SpecError {
         /// Where the first invalid byte is.
         loc: Loc,
     },
+    /// The path is not a regular file.
+    #[error("{file}: cannot read the spec: it is {what}; a spec is a YAML text file")]
+    NotAFile {
+        /// The path.
+        file: String,
+        /// What it is.
+        what: &'static str,
+    },
+    /// The file is larger than a spec can be.
+    #[error("{file}: the spec is {bytes} bytes, more than the {max} a spec may have; is it the right file?")]
+    TooBig {
+        /// The path.
+        file: String,
+        /// Its size (or what was read of it).
+        bytes: u64,
+        /// The limit.
+        max: u64,
+    },
+    /// The file holds a NUL byte: binary data, not YAML text.
+    #[error("{loc}: the spec holds a NUL byte (here): it is binary data, not YAML text")]
+    NotText {
+        /// Where the first NUL byte is.
+        loc: Loc,
+    },
     /// The file holds no YAML document.
     #[error(
         "{file}: the spec is empty; it needs at least a `roads:` list (see README, Spec reference)"
@@ -110,6 +134,16 @@ pub enum RunError {
         /// The cause.
         message: String,
     },
+    /// More worker threads than allowed.
+    #[error("--threads {threads} is more than {allowed} ({cores} core(s) available here): extra threads only add overhead; use --threads 0 for one per core{}", if *allowed < 1024 { ", or --oversubscribe to allow up to 1024" } else { "" })]
+    TooManyThreads {
+        /// Threads asked for.
+        threads: usize,
+        /// Cores available to this process.
+        cores: usize,
+        /// The most allowed.
+        allowed: usize,
+    },
     /// A file operation of the I/O layer failed.
     #[error(transparent)]
     Io(#[from] quarter_sweep_io::IoError),
@@ -131,6 +165,22 @@ pub enum RunError {
         path: PathBuf,
         /// What is wrong.
         message: String,
+    },
+    /// The checkpoint path holds something this tool must not use or remove.
+    #[error("{path} cannot be used as this sweep's checkpoint: {why}. Move it away and run again")]
+    UnsafeCheckpoint {
+        /// The checkpoint path.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// The output directory cannot receive the finished files.
+    #[error("the output directory {path} cannot be used: {why}")]
+    OutDirUnusable {
+        /// The output directory.
+        path: PathBuf,
+        /// Why.
+        why: String,
     },
     /// `--resume` with another spec, version or shard than the checkpoint's.
     #[error("cannot resume: the unfinished sweep in {checkpoint} was started with {what}. Run this spec with another --out, or remove {checkpoint} to start over")]

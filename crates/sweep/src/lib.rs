@@ -39,11 +39,12 @@ mod spec;
 pub use check::{check_report, estimate_car_steps_per_s, RECORD_WARN_BYTES};
 pub use error::{Loc, RunError, SpecError};
 pub use exec::{
-    run, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS, TOOL_VERSION,
-    WAVE_CAR_STEPS,
+    check_output_dir, run, worker_threads, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE,
+    DEFAULT_CHECKPOINT_RUNS, MAX_THREADS, OVERSUBSCRIBE_FACTOR, TOOL_VERSION, WAVE_CAR_STEPS,
 };
 pub use param::Values;
 pub use plan::{Batch, Group, Plan};
 pub use spec::{
-    road_seed, Axis, RecordFilter, RoadCase, Simulation, Spec, MAX_RUNS, RK4_STABILITY_LIMIT,
+    road_seed, Axis, RecordFilter, RoadCase, Simulation, Spec, MAX_RUNS, MAX_SPEC_BYTES,
+    RK4_STABILITY_LIMIT,
 };

@@ -40,8 +40,13 @@ impl Values {
         self.len() == 0
     }
 
-    /// Expands to the values. The grid computes `start + i * step` for each `i`, never
-    /// accumulating a float step, and ends exactly at `stop`. Words have no numeric
+    /// Expands to the values. A grid point is `start + i (stop - start) / (steps - 1)`
+    /// computed exactly, in decimal, from `start` and `stop` as written (their shortest
+    /// decimals), and rounded once to the nearest double: `{start: 0.1, stop: 0.5, steps:
+    /// 5}` gives 0.3, not the 0.30000000000000004 of float arithmetic, so that filtering
+    /// a column on the value written finds it. (When the exact decimal does not fit 128-bit
+    /// integers, as for ends 600 decades apart, the float formula is used, never
+    /// accumulating a step.) The grid ends exactly at `stop`. Words have no numeric
     /// values (empty); a word parameter maps them through the registry.
     pub fn values(&self) -> Vec<f64> {
         match self {
@@ -55,13 +60,61 @@ impl Values {
                         if i + 1 == n {
                             *stop
                         } else {
-                            start + i as f64 * (stop - start) / (n - 1) as f64
+                            exact_grid_point(*start, *stop, i, n).unwrap_or_else(|| {
+                                start + i as f64 * (stop - start) / (n - 1) as f64
+                            })
                         }
                     })
                     .collect()
             }
         }
     }
+}
+
+/// `x` as `m * 10^e` with `m` the digits of its shortest round-trip decimal.
+fn shortest_decimal(x: f64) -> Option<(i128, i32)> {
+    if !x.is_finite() {
+        return None;
+    }
+    let text = format!("{x:e}");
+    let (mantissa, exp) = text.split_once('e')?;
+    let exp: i32 = exp.parse().ok()?;
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits: i128 = format!("{int}{frac}").parse().ok()?;
+    Some((digits, exp - frac.len() as i32))
+}
+
+/// Grid point `i` of `n` between `start` and `stop`, exact in decimal and rounded once:
+/// `None` when the integers involved overflow.
+fn exact_grid_point(start: f64, stop: f64, i: u64, n: u64) -> Option<f64> {
+    let (ms, es) = shortest_decimal(start)?;
+    let (mt, et) = shortest_decimal(stop)?;
+    let e = es.min(et);
+    let scale =
+        |m: i128, from: i32| m.checked_mul(10i128.checked_pow(u32::try_from(from - e).ok()?)?);
+    let (s, t) = (scale(ms, es)?, scale(mt, et)?);
+    let d = i128::from(n - 1);
+    // value = (s d + i (t - s)) / d * 10^e
+    let num = s
+        .checked_mul(d)?
+        .checked_add(t.checked_sub(s)?.checked_mul(i128::from(i))?)?;
+    let (q, mut r) = (
+        num.unsigned_abs() / d as u128,
+        num.unsigned_abs() % d as u128,
+    );
+    let mut text = format!("{}{q}.", if num < 0 { "-" } else { "" });
+    // 40 digits of the quotient (d <= 1e8, so at most 8 of them are leading zeros):
+    // beyond the 17 that decide a double.
+    for _ in 0..40 {
+        if r == 0 {
+            break;
+        }
+        r *= 10;
+        text.push(char::from(b'0' + (r / d as u128) as u8));
+        r %= d as u128;
+    }
+    text.push_str(&format!("e{e}"));
+    text.parse().ok()
 }
 
 impl<'de> Deserialize<'de> for Values {
@@ -194,6 +247,50 @@ mod tests {
         for (i, v) in g.values().iter().enumerate() {
             assert_eq!(*v, i as f64 / 1000.0 * 1.0, "i = {i}");
         }
+    }
+
+    #[test]
+    fn grid_values_are_the_decimals_written_not_float_noise() {
+        // Float arithmetic gives 0.1 + 2 * (0.5 - 0.1) / 4 = 0.30000000000000004.
+        let g = Values::Grid {
+            start: 0.1,
+            stop: 0.5,
+            steps: 5,
+        };
+        assert_eq!(g.values(), vec![0.1, 0.2, 0.3, 0.4, 0.5]);
+        assert_eq!(g.values()[2].to_string(), "0.3");
+        // Across zero, and with ends of different magnitudes.
+        let g = Values::Grid {
+            start: -1.0,
+            stop: 1.0,
+            steps: 21,
+        };
+        // Each the correctly rounded (i - 10) / 10, as the decimal -0.9 ... 0.9 parses.
+        let want: Vec<f64> = (0..21).map(|i| (i as f64 - 10.0) / 10.0).collect();
+        assert_eq!(g.values(), want);
+        let g = Values::Grid {
+            start: 0.4e6,
+            stop: 0.9e6,
+            steps: 6,
+        };
+        assert_eq!(g.values(), vec![0.4e6, 0.5e6, 0.6e6, 0.7e6, 0.8e6, 0.9e6]);
+        // A point with no short decimal is the correctly rounded quotient: 1/3, 2/3.
+        let g = Values::Grid {
+            start: 0.0,
+            stop: 1.0,
+            steps: 4,
+        };
+        assert_eq!(g.values(), vec![0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0]);
+        // Ends too far apart for 128-bit integers: the float formula, still ending at stop.
+        let g = Values::Grid {
+            start: 1e-300,
+            stop: 1e300,
+            steps: 3,
+        };
+        assert_eq!(
+            g.values(),
+            vec![1e-300, 1e-300 + (1e300 - 1e-300) / 2.0, 1e300]
+        );
     }
 
     #[test]

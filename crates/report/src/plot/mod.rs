@@ -134,9 +134,26 @@ pub struct PlotRequest {
     /// Size in pixels.
     pub size: (u32, u32),
 }
+/// Smallest side of a figure, px.
+pub const MIN_SIDE_PX: u32 = 64;
+/// Largest side of a figure, px (a 16,384 px square PNG is 800 MB of pixels to draw).
+pub const MAX_SIDE_PX: u32 = 16_384;
+
 /// Draws `req` from `results`; returns the files written (the figure, and for a Pareto
 /// plot its table).
 pub fn plot(results: &Results, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportError> {
+    let (width, height) = req.size;
+    if !(MIN_SIDE_PX..=MAX_SIDE_PX).contains(&width)
+        || !(MIN_SIDE_PX..=MAX_SIDE_PX).contains(&height)
+    {
+        return Err(ReportError::BadSize {
+            file: req.out.clone(),
+            width,
+            height,
+            min: MIN_SIDE_PX,
+            max: MAX_SIDE_PX,
+        });
+    }
     fonts();
     let figure = Figure::build(results, req)?;
     let ext = req
@@ -155,6 +172,17 @@ pub fn plot(results: &Results, req: &PlotRequest) -> Result<Vec<PathBuf>, Report
         })?;
     }
     let tmp = temp_name(&req.out);
+    // The backends open their file by name: whatever is at the temporary name (a killed
+    // run's leftover, or a planted link) goes first, so nothing is written through it.
+    match std::fs::remove_file(&tmp) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(ReportError::Io {
+                path: tmp,
+                source: e,
+            })
+        }
+        _ => {}
+    }
     match ext.as_deref() {
         Some("png") => {
             let root = BitMapBackend::new(&tmp, req.size).into_drawing_area();

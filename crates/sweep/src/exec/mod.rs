@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quarter_sweep_analysis::{footer_metadata, ResultsSchema};
 use quarter_sweep_model::RoadProfile;
 use rayon::prelude::*;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -46,6 +46,39 @@ pub struct RunOptions {
     /// Set (e.g. by a Ctrl-C handler) to stop after the batches in flight: the finished
     /// runs are sealed and [`RunError::Interrupted`] says how many.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Allow more than [`OVERSUBSCRIBE_FACTOR`] threads per available core (never more
+    /// than [`MAX_THREADS`]).
+    pub oversubscribe: bool,
+}
+
+/// Threads per available core accepted without [`RunOptions::oversubscribe`].
+pub const OVERSUBSCRIBE_FACTOR: usize = 4;
+/// The most worker threads a run starts, whatever it is asked.
+pub const MAX_THREADS: usize = 1024;
+
+/// The worker threads a run uses for `threads` (0: one per available core), or the error
+/// for more than [`OVERSUBSCRIBE_FACTOR`] per core (unless `oversubscribe`) or more than
+/// [`MAX_THREADS`]: each is a spawned thread, and 100,000 of them take minutes to start
+/// and leave the process deaf to signals meanwhile.
+pub fn worker_threads(threads: usize, oversubscribe: bool) -> Result<usize, RunError> {
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    if threads == 0 {
+        return Ok(cores.min(MAX_THREADS));
+    }
+    if threads > MAX_THREADS || (threads > OVERSUBSCRIBE_FACTOR * cores && !oversubscribe) {
+        return Err(RunError::TooManyThreads {
+            threads,
+            cores,
+            allowed: if oversubscribe {
+                MAX_THREADS
+            } else {
+                (OVERSUBSCRIBE_FACTOR * cores).min(MAX_THREADS)
+            },
+        });
+    }
+    Ok(threads)
 }
 
 impl RunOptions {
@@ -60,6 +93,7 @@ impl RunOptions {
             resume: false,
             checkpoint_runs: DEFAULT_CHECKPOINT_RUNS,
             cancel: None,
+            oversubscribe: false,
         }
     }
 }
@@ -158,19 +192,62 @@ impl RunSummary {
     }
 }
 
+/// What `sweep check` says of the output directory `out_dir`: an error if a run into it
+/// would fail at the end (its checkpoint path is unusable, it is read-only, or it is on
+/// another file system than its parent), else a line saying it is usable. Nothing is left
+/// behind: a probe file is created and removed.
+pub fn check_output_dir(out_dir: &Path) -> Result<String, RunError> {
+    let unusable = |why: String| RunError::OutDirUnusable {
+        path: out_dir.to_path_buf(),
+        why,
+    };
+    if out_dir.exists() {
+        if !out_dir.is_dir() {
+            return Err(unusable("it is not a directory".into()));
+        }
+        let ckpt = Checkpoint::path_for(out_dir, "")?;
+        Checkpoint::vet(&ckpt)?;
+        let parent = ckpt.parent().unwrap_or(Path::new("/"));
+        crate::checkpoint::probe_rename(parent, out_dir)?;
+        return Ok(format!(
+            "output: {} exists and can receive the finished files",
+            out_dir.display()
+        ));
+    }
+    // It will be created: its nearest existing ancestor must be writable.
+    let mut ancestor = out_dir.parent();
+    while let Some(a) = ancestor {
+        let a = if a.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            a
+        };
+        if a.exists() {
+            let probe = a.join(format!(
+                ".quarter-sweep-probe.{}.partial",
+                std::process::id()
+            ));
+            quarter_sweep_io::create_temp(&probe)
+                .map_err(|e| unusable(format!("it cannot be created in {} ({e})", a.display())))?;
+            let _ = std::fs::remove_file(&probe);
+            return Ok(format!(
+                "output: {} will be created in {}",
+                out_dir.display(),
+                a.display()
+            ));
+        }
+        ancestor = a.parent();
+    }
+    Err(unusable("no parent directory of it exists".into()))
+}
+
 /// Runs the plan (or its shard) and publishes `results.parquet` (and
 /// `DIR.timeseries/results.parquet`) for `opts.out_dir`; files appear only when complete.
 /// Finished waves are sealed in a checkpoint beside the directory as the sweep goes
 /// ([`crate::checkpoint`]); `opts.resume` continues from it.
 pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
-    let threads = if opts.threads == 0 {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    } else {
-        opts.threads
-    };
+    let threads = worker_threads(opts.threads, opts.oversubscribe)?;
     // With one worker per allowed core, pin worker i to core i: otherwise the scheduler
     // may start both workers on one core and move one only after milliseconds.
     let cores = core_affinity::get_core_ids().unwrap_or_default();
@@ -206,6 +283,8 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let results_path = layout.results();
     let ts_path = layout.timeseries();
     let ckpt_path = Checkpoint::path_for(&opts.out_dir, &suffix)?;
+    // Before anything is read or removed there.
+    Checkpoint::vet(&ckpt_path)?;
     let summary_of = |counts: [u64; 3], resumed_runs: u64, already_complete: bool| RunSummary {
         runs: total,
         resumed_runs,
@@ -268,6 +347,13 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         // Nothing saved (or only a killed process's temporary files): start afresh.
         (Checkpoint::create(ckpt_path)?, Vec::new())
     };
+    if let Err(e) = checkpoint.check_rename_into(&opts.out_dir) {
+        if sealed.is_empty() {
+            // Created just now and empty: not left behind.
+            let _ = checkpoint.remove();
+        }
+        return Err(e);
+    }
     let mut sealed = sealed;
     let mut done = sealed.last().map_or(run_range.start, |p| p.runs.end);
     let resumed_runs = done - run_range.start;

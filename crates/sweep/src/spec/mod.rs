@@ -19,6 +19,9 @@ use raw::{RawModels, RawSection, RawSpec};
 use serde_saphyr::{Location, Spanned};
 use validate::{Checker, Rule};
 
+/// Largest spec file read, in bytes (16 MiB; the largest committed spec is a few kB).
+pub const MAX_SPEC_BYTES: u64 = 16 << 20;
+
 /// Largest sweep accepted, in runs.
 pub const MAX_RUNS: u64 = 100_000_000;
 
@@ -38,6 +41,28 @@ pub struct Axis {
     pub values: Vec<f64>,
     /// Where the values were written, if they were.
     pub loc: Option<Location>,
+}
+
+/// `name` is the default output directory `out/NAME`: one plain path component, so that a
+/// spec cannot write outside `out/`.
+fn check_name(c: &Checker, n: &Spanned<String>) -> Result<(), SpecError> {
+    let v = &n.value;
+    let bad = v.is_empty()
+        || v == "."
+        || v == ".."
+        || v.len() > 200
+        || v.chars()
+            .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
+    if bad {
+        return Err(c.invalid(
+            &n.referenced,
+            "name",
+            format!("{v:?}"),
+            "one plain directory name (1 to 200 bytes, no `/`, `\\` or control characters, \
+             not `.` or `..`): it names the default output directory out/NAME",
+        ));
+    }
+    Ok(())
 }
 
 impl Axis {
@@ -168,6 +193,18 @@ impl Spec {
                 });
             }
         };
+        if let Some(at) = bytes.iter().position(|b| *b == 0) {
+            let good = &bytes[..at];
+            let line = good.iter().filter(|b| **b == b'\n').count() as u64 + 1;
+            let col = good.iter().rev().take_while(|b| **b != b'\n').count() as u64 + 1;
+            return Err(SpecError::NotText {
+                loc: Loc {
+                    file: file.into(),
+                    line: Some(line),
+                    column: Some(col),
+                },
+            });
+        }
         let has_content = text
             .lines()
             .any(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#') && l.trim() != "---");
@@ -179,17 +216,54 @@ impl Spec {
     }
 
     /// Reads and checks a spec file.
+    /// Only a regular file (or a link to one) of at most [`MAX_SPEC_BYTES`] is read: a
+    /// device such as `/dev/zero` or a FIFO is refused before it is opened for reading.
     pub fn load(path: &std::path::Path) -> Result<Self, SpecError> {
+        use std::io::Read;
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| SpecError::Read {
+        let read_err = |source| SpecError::Read {
             file: file.clone(),
             source,
-        })?;
+        };
+        let meta = std::fs::metadata(path).map_err(read_err)?;
+        if !meta.is_file() {
+            let what = if meta.is_dir() {
+                "a directory"
+            } else {
+                "not a regular file (a device, FIFO or socket)"
+            };
+            return Err(SpecError::NotAFile {
+                file: file.clone(),
+                what,
+            });
+        }
+        if meta.len() > MAX_SPEC_BYTES {
+            return Err(SpecError::TooBig {
+                file: file.clone(),
+                bytes: meta.len(),
+                max: MAX_SPEC_BYTES,
+            });
+        }
+        // Bounded also when the size on disk says nothing (files of /proc report 0).
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_SPEC_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(read_err)?;
+        if bytes.len() as u64 > MAX_SPEC_BYTES {
+            return Err(SpecError::TooBig {
+                file: file.clone(),
+                bytes: bytes.len() as u64,
+                max: MAX_SPEC_BYTES,
+            });
+        }
         Self::parse(&file, &bytes)
     }
 
     fn from_raw(file: &str, text: &str, raw: RawSpec) -> Result<Self, SpecError> {
         let c = Checker { file };
+        if let Some(n) = &raw.name {
+            check_name(&c, n)?;
+        }
         let name = raw.name.map(|n| n.value).unwrap_or_else(|| {
             std::path::Path::new(file)
                 .file_stem()
@@ -333,6 +407,23 @@ impl Spec {
                 sections.push((written, section, s));
             }
         }
+        // Counted before anything is expanded: a grid of 1e8 steps is 800 MB of values.
+        let (runs, mut sizes) = validate::count_runs(&sections, &models, &raw.roads.value);
+        if runs > u128::from(MAX_RUNS) {
+            sizes.sort_by_key(|s| std::cmp::Reverse(s.1));
+            let largest = sizes
+                .iter()
+                .take(3)
+                .map(|(k, n)| format!("{k} ({n})"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(SpecError::TooLarge {
+                loc: c.file_loc(),
+                runs,
+                cap: MAX_RUNS,
+                largest,
+            });
+        }
         let axes = validate::axes(&c, &sections)?;
         validate::relations(&c, &axes, &models)?;
         validate::stability(&c, &axes, &models, &simulation, dt_loc)?;
@@ -388,29 +479,11 @@ impl Spec {
             road_cases,
             record,
         };
-        let runs = spec.total_runs();
-        if runs > u128::from(MAX_RUNS) {
-            let mut sizes: Vec<(String, usize)> = spec
-                .axes
-                .iter()
-                .filter(|a| a.values.len() > 1)
-                .map(|a| (format!("{}.{}", a.section_written, a.key()), a.values.len()))
-                .collect();
-            sizes.push(("roads (realisations)".into(), spec.road_cases.len()));
-            sizes.sort_by_key(|s| std::cmp::Reverse(s.1));
-            let largest = sizes
-                .iter()
-                .take(3)
-                .map(|(k, n)| format!("{k} ({n})"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            return Err(SpecError::TooLarge {
-                loc: c.file_loc(),
-                runs,
-                cap: MAX_RUNS,
-                largest,
-            });
-        }
+        debug_assert_eq!(
+            spec.total_runs(),
+            runs,
+            "count_runs disagrees with the expansion"
+        );
         Ok(spec)
     }
 

@@ -1,7 +1,7 @@
 //! Checking a spec's values: ranges (from the registry for car parameters), the rules
 //! between parameters, and explicit RK4 stability.
 
-use super::raw::{RawSection, P};
+use super::raw::{RawRoad, RawSection, P};
 use super::{Axis, Simulation, MAX_RUNS, RK4_STABILITY_LIMIT};
 use crate::error::{Loc, SpecError};
 use crate::param::Values;
@@ -202,6 +202,72 @@ impl Checker<'_> {
 /// The car-parameter axes of a spec: every registry parameter, in registry order, with
 /// the values its section gives (the default otherwise). `sections` are the spec's
 /// sections as written (`(written key, section)`).
+/// The sweep's run count from the lengths of its lists and grids alone, before anything is
+/// expanded (saturating, so that no product overflows), and the sizes of its axes for the
+/// error of a sweep that is too large. It equals [`super::Spec::total_runs`] of the
+/// expanded spec.
+pub(super) fn count_runs(
+    sections: &[(&str, Section, &RawSection)],
+    models: &[ModelKind],
+    roads: &[RawRoad],
+) -> (u128, Vec<(String, u128)>) {
+    let n = |p: &P| p.as_ref().map_or(1, |s| u128::from(s.value.len()));
+    let mut given = Vec::new();
+    for &(written, _, raw) in sections {
+        for (key, value) in &raw.0 {
+            if let Some(p) = Param::from_key(key) {
+                given.push((p, format!("{written}.{key}"), u128::from(value.value.len())));
+            }
+        }
+    }
+    let car: u128 = models
+        .iter()
+        .map(|m| {
+            given
+                .iter()
+                .filter(|(p, _, _)| p.applies_to(*m))
+                .fold(1u128, |acc, (_, _, len)| acc.saturating_mul(*len))
+        })
+        .fold(0u128, u128::saturating_add);
+    let road_count = |r: &RawRoad| -> u128 {
+        let product = |xs: &[u128]| xs.iter().fold(1u128, |a, x| a.saturating_mul(*x));
+        match r {
+            RawRoad::Step(s) => product(&[n(&s.amplitude_m), n(&s.t0_s)]),
+            RawRoad::Bump(b) => {
+                product(&[n(&b.height_m), n(&b.length_m), n(&b.speed_mps), n(&b.t0_s)])
+            }
+            RawRoad::Sine(s) => product(&[n(&s.amplitude_m), n(&s.frequency_hz)]),
+            RawRoad::Iso8608(iso) => {
+                let roughness = match &iso.class {
+                    Some(cl) => cl.value.0.len() as u128,
+                    None => n(&iso.gd_n0_m3),
+                };
+                let replicates = iso
+                    .replicates
+                    .as_ref()
+                    .map_or(1, |r| u128::from(r.value.max(1)));
+                product(&[
+                    roughness,
+                    n(&iso.speed_mps),
+                    n(&iso.cutoff_hz).max(n(&iso.cutoff_cycles_per_m)),
+                    replicates,
+                ])
+            }
+        }
+    };
+    let road_total = roads
+        .iter()
+        .map(road_count)
+        .fold(0u128, u128::saturating_add);
+    let mut sizes: Vec<(String, u128)> = given
+        .into_iter()
+        .filter(|(_, _, len)| *len > 1)
+        .map(|(_, key, len)| (key, len))
+        .collect();
+    sizes.push(("roads (realisations)".into(), road_total));
+    (car.saturating_mul(road_total), sizes)
+}
+
 pub(super) fn axes(
     c: &Checker,
     sections: &[(&str, Section, &RawSection)],
