@@ -385,3 +385,145 @@ fn defect_15_grid_values_are_stored_as_the_decimals_written() {
     // Float arithmetic would store 0.30000000000000004 for the third.
     assert_eq!(zeta, vec![0.1, 0.2, 0.3, 0.4, 0.5]);
 }
+
+/// Twelve runs in three waves with `--checkpoint-every 2` (a model's runs on one road make
+/// one batch: 1 + 3 per road).
+const THREE_WAVES: &str = "
+name: waves
+simulation: {dt_s: 0.001, duration_s: 1.0, warmup_s: 0.2, seed: SEED}
+skyhook: {zeta_sky: [0.2, 0.5, 1.0]}
+models: [linear_passive, linear_skyhook]
+roads:
+  - step: {amplitude_m: 0.02}
+  - sine: {amplitude_m: 0.01, frequency_hz: 1.5}
+  - iso8608: {class: C, speed_mps: 20}
+";
+
+/// `kill -9` once two parts are sealed (the third is in its temporary file).
+fn killed_after_two_parts(spec: &Path, out: &Path) {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .args(["run", &spec.display().to_string(), "--out"])
+        .arg(out)
+        .args(["--quiet", "--checkpoint-every", "2", "--threads", "1"])
+        .env("QUARTER_SWEEP_TEST_PAUSE_AT", "part-written:3")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    assert!(line.contains("paused at part-written"), "{line}");
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
+
+fn sealed_results_parts(out: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(checkpoint_of(out))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().ends_with(".results.parquet"))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
+    let s = Scratch::new();
+    let spec = s.spec("waves.yaml", THREE_WAVES.replace("SEED", "7"));
+    let other = s.spec("other.yaml", THREE_WAVES.replace("SEED", "8"));
+    let reference = s.path().join("reference");
+    run_ok(&spec, &reference, &[]);
+    let want = concat(&read_parquet(&reference.join("results.parquet")).0);
+    let other_out = s.path().join("other");
+    killed_after_two_parts(&other, &other_out);
+    let foreign = sealed_results_parts(&other_out);
+    assert_eq!(foreign.len(), 2);
+
+    // How each case tampers with the two sealed parts of an interrupted run.
+    type Tamper = fn(&[PathBuf], &[PathBuf]);
+    let cases: [(&str, Tamper, &str); 3] = [
+        (
+            "a part copied from a run with another seed",
+            |ours, theirs| {
+                std::fs::copy(&theirs[1], &ours[1]).unwrap();
+            },
+            "another spec text",
+        ),
+        (
+            "a part renamed to claim more runs than it holds",
+            |ours, _| {
+                // part-START-END: the first part renamed to end where the second ends.
+                let field = |p: &Path, i: usize| {
+                    p.file_name().unwrap().to_string_lossy()[5..]
+                        .split(['-', '.'])
+                        .nth(i)
+                        .unwrap()
+                        .to_string()
+                };
+                let renamed = ours[0].with_file_name(format!(
+                    "part-{}-{}.results.parquet",
+                    field(&ours[0], 0),
+                    field(&ours[1], 1)
+                ));
+                std::fs::remove_file(&ours[1]).unwrap();
+                std::fs::rename(&ours[0], renamed).unwrap();
+            },
+            "its footer says runs",
+        ),
+        (
+            "a part with another schema",
+            |ours, _| {
+                // The right footer entries and row count, other columns.
+                use arrow_array::{Float64Array, RecordBatch};
+                let (batches, kv) = read_parquet(&ours[0]);
+                let rows: usize = batches.iter().map(|b| b.num_rows()).sum();
+                let batch = RecordBatch::try_from_iter([(
+                    "x",
+                    std::sync::Arc::new(Float64Array::from(vec![1.0; rows])) as _,
+                )])
+                .unwrap();
+                let props = parquet::file::properties::WriterProperties::builder()
+                    .set_key_value_metadata(Some(
+                        kv.into_iter()
+                            .filter(|(k, _)| k.starts_with("quarter_sweep"))
+                            .map(|(k, v)| parquet::file::metadata::KeyValue::new(k, v))
+                            .collect(),
+                    ))
+                    .build();
+                let f = std::fs::File::create(&ours[0]).unwrap();
+                let mut w =
+                    parquet::arrow::ArrowWriter::try_new(f, batch.schema(), Some(props)).unwrap();
+                w.write(&batch).unwrap();
+                w.close().unwrap();
+            },
+            "its columns are not this sweep's",
+        ),
+    ];
+    for (what, tamper, why) in cases {
+        let out = s.path().join(what.replace(' ', "-"));
+        killed_after_two_parts(&spec, &out);
+        let ours = sealed_results_parts(&out);
+        assert_eq!(ours.len(), 2, "{what}");
+        tamper(&ours, &foreign);
+        let o = run_sweep(
+            &spec,
+            &out,
+            &["--quiet", "--resume", "--checkpoint-every", "2"],
+        );
+        let e = stderr(&o);
+        assert!(o.status.success(), "{what}: {e}");
+        assert!(
+            e.contains("is not trusted") && e.contains(why),
+            "{what}: {e}"
+        );
+        let got = concat(&read_parquet(&out.join("results.parquet")).0);
+        assert_eq!(
+            got, want,
+            "{what}: the resumed results differ from an uninterrupted run"
+        );
+    }
+}

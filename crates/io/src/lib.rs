@@ -164,6 +164,44 @@ pub fn read_footer(path: &Path) -> Result<HashMap<String, String>, IoError> {
         .unwrap_or_default())
 }
 
+/// What a Parquet file's footer says of it: key-value metadata, row count and the Arrow
+/// schema its writer stored.
+#[derive(Debug)]
+pub struct FooterSummary {
+    /// Key-value metadata.
+    pub kv: HashMap<String, String>,
+    /// Rows in the file.
+    pub num_rows: i64,
+    /// The Arrow schema.
+    pub schema: arrow_schema::Schema,
+}
+
+/// Reads the footer of `path`: metadata, row count and schema, without reading a page.
+pub fn read_footer_summary(path: &Path) -> Result<FooterSummary, IoError> {
+    let file = File::open(path).map_err(fs("opening", path))?;
+    let footer_err = |source| IoError::Footer {
+        path: path.to_path_buf(),
+        source,
+    };
+    let reader = SerializedFileReader::new(file).map_err(footer_err)?;
+    let meta = reader.metadata().file_metadata();
+    let schema =
+        parquet::arrow::parquet_to_arrow_schema(meta.schema_descr(), meta.key_value_metadata())
+            .map_err(footer_err)?;
+    Ok(FooterSummary {
+        kv: meta
+            .key_value_metadata()
+            .map(|kv| {
+                kv.iter()
+                    .map(|kv| (kv.key.clone(), kv.value.clone().unwrap_or_default()))
+                    .collect()
+            })
+            .unwrap_or_default(),
+        num_rows: meta.num_rows(),
+        schema,
+    })
+}
+
 /// Fsyncs a directory, so a rename into it survives a power cut (best effort: some file
 /// systems cannot sync a directory).
 pub fn sync_dir(dir: &Path) {

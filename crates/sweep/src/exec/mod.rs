@@ -354,15 +354,16 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         }
         return Err(e);
     }
-    let mut sealed = sealed;
+    let schema = ResultsSchema {
+        param_columns: plan.param_columns.clone(),
+    };
+    let mut sealed = publish::trusted_parts(sealed, &id, &schema)?;
     let mut done = sealed.last().map_or(run_range.start, |p| p.runs.end);
     let resumed_runs = done - run_range.start;
     let mut counts = part_counts(&sealed)?;
 
     let output = Output {
-        schema: ResultsSchema {
-            param_columns: plan.param_columns.clone(),
-        },
+        schema,
         metadata: vec![
             (
                 quarter_sweep_io::SPEC_KEY.to_string(),

@@ -2,7 +2,7 @@
 //! (or, for a one-wave sweep, published directly), and the parts merged into `DIR`.
 
 use super::RunSummary;
-use crate::checkpoint::{Checkpoint, Part};
+use crate::checkpoint::{Checkpoint, Identity, Part};
 use crate::error::RunError;
 use crate::plan::{Batch, Plan};
 use arrow_array::RecordBatch;
@@ -122,6 +122,8 @@ pub(super) fn test_pause(point: &str) {
 
 /// Footer key of a part's status counts (`ok stroke_exceeded diverged`).
 const PART_STATUS_KEY: &str = "quarter_sweep.part_status";
+/// Footer key of a part's run range (`START..END`), checked against its name and rows.
+const PART_RUNS_KEY: &str = "quarter_sweep.part_runs";
 
 fn status_index(status: LaneStatus) -> usize {
     match status {
@@ -178,10 +180,15 @@ impl Output<'_> {
         }
         let mut metadata = self.metadata.clone();
         if summary.is_none() {
-            // A sealed part's counts, for the summary of a resumed run.
+            // A sealed part's counts, for the summary of a resumed run, and its runs, so
+            // that a resume can check the part is what its name says.
             metadata.push((
                 PART_STATUS_KEY.to_string(),
                 format!("{} {} {}", counts[0], counts[1], counts[2]),
+            ));
+            metadata.push((
+                PART_RUNS_KEY.to_string(),
+                format!("{}..{}", runs.start, runs.end),
             ));
         }
         let ck = self.checkpoint;
@@ -277,6 +284,103 @@ impl Output<'_> {
         w.finish()?;
         Ok(())
     }
+}
+
+/// Why the sealed part `p` cannot be trusted, if it cannot: its footers (results and time
+/// series) must carry this sweep's spec text and tool version and its own run range, its
+/// results must hold one row per run with this sweep's schema, and its status counts must
+/// add up to its rows.
+fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
+    let runs = format!("{}..{}", p.runs.start, p.runs.end);
+    let check_kv = |kv: &std::collections::HashMap<String, String>| -> Option<String> {
+        if kv.get(quarter_sweep_io::SPEC_KEY) != Some(&id.spec_text) {
+            return Some("its footer holds another spec text (copied from another sweep?)".into());
+        }
+        if kv.get(quarter_sweep_io::VERSION_KEY) != Some(&id.version) {
+            return Some("it was written by another version of the tool".into());
+        }
+        match kv.get(PART_RUNS_KEY) {
+            Some(r) if *r == runs => None,
+            Some(r) => Some(format!("its footer says runs {r}, its name {runs}")),
+            None => Some(format!("its footer has no {PART_RUNS_KEY} entry")),
+        }
+    };
+    let f = match quarter_sweep_io::read_footer_summary(&p.results) {
+        Ok(f) => f,
+        Err(e) => return Some(format!("its footer cannot be read ({e})")),
+    };
+    if let Some(why) = check_kv(&f.kv) {
+        return Some(why);
+    }
+    let want_rows = p.runs.end - p.runs.start;
+    if u64::try_from(f.num_rows).ok() != Some(want_rows) {
+        return Some(format!("it holds {} rows for {want_rows} runs", f.num_rows));
+    }
+    let want = schema.arrow_schema();
+    let same_columns = f.schema.fields().len() == want.fields().len()
+        && f.schema
+            .fields()
+            .iter()
+            .zip(want.fields())
+            .all(|(a, b)| a.name() == b.name() && a.data_type() == b.data_type());
+    if !same_columns {
+        return Some("its columns are not this sweep's".into());
+    }
+    let counts: Option<Vec<u64>> =
+        f.kv.get(PART_STATUS_KEY)
+            .and_then(|v| v.split(' ').map(|x| x.parse().ok()).collect());
+    if counts
+        .filter(|c| c.len() == 3)
+        .map(|c| c.iter().sum::<u64>())
+        != Some(want_rows)
+    {
+        return Some(format!(
+            "its {PART_STATUS_KEY} entry does not count its rows"
+        ));
+    }
+    if let Some(ts) = &p.timeseries {
+        match quarter_sweep_io::read_footer_summary(ts) {
+            Ok(f) => {
+                if let Some(why) = check_kv(&f.kv) {
+                    return Some(format!("its time series: {why}"));
+                }
+            }
+            Err(e) => return Some(format!("its time series' footer cannot be read ({e})")),
+        }
+    }
+    None
+}
+
+/// The sealed parts up to the first one that cannot be trusted ([`distrust`]); that one
+/// and the later ones are removed from the checkpoint (they are this tool's files, under
+/// this tool's names) and said on stderr, and their runs are simulated again.
+pub(super) fn trusted_parts(
+    parts: Vec<Part>,
+    id: &Identity,
+    schema: &ResultsSchema,
+) -> Result<Vec<Part>, RunError> {
+    let Some(bad) = parts.iter().position(|p| distrust(p, id, schema).is_some()) else {
+        return Ok(parts);
+    };
+    let why = distrust(&parts[bad], id, schema).unwrap_or_default();
+    eprintln!(
+        "quarter-sweep: the sealed part {} is not trusted: {why}; runs {} to {} are simulated again",
+        parts[bad].results.display(),
+        parts[bad].runs.start,
+        id.runs.end
+    );
+    for p in &parts[bad..] {
+        for path in std::iter::once(&p.results).chain(&p.timeseries) {
+            std::fs::remove_file(path).map_err(|source| RunError::Checkpoint {
+                op: "removing",
+                path: path.clone(),
+                source,
+            })?;
+        }
+    }
+    let mut parts = parts;
+    parts.truncate(bad);
+    Ok(parts)
 }
 
 /// The saved status counts of sealed parts.
