@@ -69,6 +69,10 @@ enum Command {
         /// Allow more than 4 threads per available core (never more than 1024).
         #[arg(long)]
         oversubscribe: bool,
+        /// Replace another spec's dataset in DIR (its results, time series and report,
+        /// or shards of another layout) with this run's; without it DIR is refused.
+        #[arg(long)]
+        force: bool,
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
@@ -265,6 +269,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             checkpoint_every,
             quiet,
             oversubscribe,
+            force,
         } => {
             let spec_path = spec;
             let spec = Spec::load(&spec_path)?;
@@ -292,14 +297,18 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 checkpoint_runs: checkpoint_every,
                 cancel: Some(cancel),
                 oversubscribe,
+                force,
             };
             let summary = match quarter_sweep::run(&plan, &opts) {
                 Err(e @ RunError::Interrupted { .. }) => {
                     let shard = shard
                         .map(|s| format!(" --shard {}/{}", s.k, s.n))
                         .unwrap_or_default();
+                    // The binary as it was invoked (a path, an alias's target), so the hint
+                    // can be pasted as it is.
+                    let argv0 = std::env::args().next().unwrap_or_else(|| "sweep".into());
                     eprintln!(
-                        "{e}.\nTo finish the sweep, run:\n  sweep run {} --out {}{shard} --resume",
+                        "{e}.\nTo finish the sweep, run:\n  {argv0} run {} --out {}{shard} --resume",
                         spec_path.display(),
                         out_dir.display()
                     );

@@ -527,3 +527,116 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
         );
     }
 }
+
+#[test]
+fn defect_16_a_kill_just_after_publishing_leaves_nothing_that_blocks_a_plain_re_run() {
+    use std::io::{BufRead, BufReader};
+    let s = Scratch::new();
+    let spec = s.spec("waves.yaml", THREE_WAVES.replace("SEED", "7"));
+    let out = s.path().join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .args(["run", &spec.display().to_string(), "--out"])
+        .arg(&out)
+        .args(["--quiet", "--checkpoint-every", "2", "--threads", "1"])
+        .env("QUARTER_SWEEP_TEST_PAUSE_AT", "published")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    assert!(line.contains("paused at published"), "{line}");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(checkpoint_of(&out).exists() && out.join("results.parquet").exists());
+    // A plain re-run (no --resume) finishes the clean-up and runs, instead of calling the
+    // sweep "unfinished (12 of 12 saved)".
+    run_ok(&spec, &out, &["--checkpoint-every", "2"]);
+    assert!(!checkpoint_of(&out).exists());
+}
+
+#[test]
+fn defect_16_the_footer_names_the_spec_file_relative_to_the_working_directory() {
+    let s = Scratch::new();
+    let spec = s.spec("tiny.yaml", TINY);
+    let o = Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .args([
+            "run",
+            &spec.display().to_string(),
+            "--out",
+            "out",
+            "--quiet",
+        ])
+        .current_dir(s.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, kv) = read_parquet(&s.path().join("out/results.parquet"));
+    assert_eq!(kv["quarter_sweep.spec_file"], "tiny.yaml");
+    // The spec text is stored verbatim, comments included.
+    assert_eq!(kv["quarter_sweep.spec"], TINY);
+}
+
+#[test]
+fn defect_05_another_specs_dataset_in_dir_is_refused_unless_forced() {
+    let s = Scratch::new();
+    let recorded = format!("{TINY}record: [{{road: step}}]\n");
+    let first = s.spec("first.yaml", &recorded);
+    let second = s.spec("second.yaml", TINY.replace("seed: 3", "seed: 4"));
+    let out = s.path().join("out");
+    run_ok(&first, &out, &[]);
+    let o = sweep(["report", &out.display().to_string()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let ts = crate::util::timeseries_of(&out);
+    let report = crate::util::report_of(&out);
+    assert!(ts.exists() && report.exists());
+    // Another spec into the same DIR: refused, naming the file, nothing changed.
+    let before = std::fs::read(out.join("results.parquet")).unwrap();
+    let o = run_sweep(&second, &out, &["--quiet"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("another spec") && e.contains("--force"), "{e}");
+    assert_eq!(std::fs::read(out.join("results.parquet")).unwrap(), before);
+    // --force replaces the whole dataset: the old time series and report are gone.
+    run_ok(&second, &out, &["--force"]);
+    let (_, kv) = read_parquet(&out.join("results.parquet"));
+    assert!(kv["quarter_sweep.spec"].contains("seed: 4"));
+    assert!(
+        !ts.exists(),
+        "the other spec's time series survived --force"
+    );
+    assert!(!report.exists(), "the other spec's report survived --force");
+    // The same spec again is no conflict.
+    run_ok(&second, &out, &[]);
+}
+
+#[test]
+fn defect_05_mixed_shard_layouts_are_refused() {
+    let s = Scratch::new();
+    let spec = s.spec("tiny.yaml", TINY);
+    let out = s.path().join("out");
+    run_ok(&spec, &out, &["--shard", "1/2"]);
+    run_ok(&spec, &out, &["--shard", "2/2"]);
+    for extra in [vec![], vec!["--shard", "1/3"]] {
+        let mut args = vec!["--quiet"];
+        args.extend(&extra);
+        let o = run_sweep(&spec, &out, &args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {e}");
+        assert!(e.contains("a shard of 2"), "{e}");
+    }
+    let mut names = parquet_files(&out);
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "results-shard-1-of-2.parquet",
+            "results-shard-2-of-2.parquet"
+        ]
+    );
+    // --force: one whole-sweep file, the shards gone (no doubled rows).
+    run_ok(&spec, &out, &["--force"]);
+    assert_eq!(parquet_files(&out), ["results.parquet"]);
+}

@@ -233,7 +233,14 @@ fn ctrl_c_stops_cleanly_and_says_how_to_resume() {
         msg.contains("interrupted:") && msg.contains("runs are saved"),
         "{msg}"
     );
-    assert!(msg.contains("--resume"), "{msg}");
+    // The hint names the binary as invoked (#18, item 16), so it pastes as it is.
+    let hint = format!(
+        "{} run {} --out {}",
+        env!("CARGO_BIN_EXE_sweep"),
+        spec.display(),
+        out.display()
+    );
+    assert!(msg.contains(&hint) && msg.contains("--resume"), "{msg}");
     assert!(sealed_parts(&out) >= 3);
     assert!(!out.join("results.parquet").exists());
     run_ok(&spec, &out, &["--resume"]);

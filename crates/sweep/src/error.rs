@@ -166,6 +166,14 @@ pub enum RunError {
         /// What is wrong.
         message: String,
     },
+    /// The output directory holds another sweep's dataset, and `--force` was not given.
+    #[error("{dir} holds another sweep's dataset, which this run would mix with its own: {}. Run with --force to replace that whole dataset (results, time series, report) with this run's, or choose another --out", files.join("; "))]
+    ForeignDataset {
+        /// The output directory.
+        dir: PathBuf,
+        /// Each foreign file with the reason.
+        files: Vec<String>,
+    },
     /// The checkpoint path holds something this tool must not use or remove.
     #[error("{path} cannot be used as this sweep's checkpoint: {why}. Move it away and run again")]
     UnsafeCheckpoint {

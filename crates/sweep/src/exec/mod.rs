@@ -46,6 +46,10 @@ pub struct RunOptions {
     /// Set (e.g. by a Ctrl-C handler) to stop after the batches in flight: the finished
     /// runs are sealed and [`RunError::Interrupted`] says how many.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Replace a dataset of another spec (or another shard layout) in `out_dir`: its
+    /// results, time series and report are removed as this run's results are published.
+    /// Without it such a directory is refused ([`RunError::ForeignDataset`]).
+    pub force: bool,
     /// Allow more than [`OVERSUBSCRIBE_FACTOR`] threads per available core (never more
     /// than [`MAX_THREADS`]).
     pub oversubscribe: bool,
@@ -93,6 +97,7 @@ impl RunOptions {
             resume: false,
             checkpoint_runs: DEFAULT_CHECKPOINT_RUNS,
             cancel: None,
+            force: false,
             oversubscribe: false,
         }
     }
@@ -190,6 +195,102 @@ impl RunSummary {
             self.threads
         )
     }
+}
+
+/// `results.parquet` -> `None`, `results-shard-K-of-N.parquet` (and the time series'
+/// `shard-K-of-N.parquet`) -> `Some((K, N))`; anything else is not a dataset file.
+fn parse_dataset_name(name: &str) -> Option<Option<(u64, u64)>> {
+    let rest = name.strip_suffix(".parquet")?;
+    if rest == "results" {
+        return Some(None);
+    }
+    let rest = rest.strip_prefix("results-").unwrap_or(rest);
+    let (k, n) = rest.strip_prefix("shard-")?.split_once("-of-")?;
+    Some(Some((k.parse().ok()?, n.parse().ok()?)))
+}
+
+/// The files of `layout`'s dataset (results, time series, report) that this run must not
+/// mix with: written for another spec text, or in another shard layout (a whole-sweep
+/// file beside shards, or shards of another N). Each with the reason.
+fn foreign_dataset(
+    layout: &quarter_sweep_io::Layout,
+    plan: &Plan,
+    shard: Option<Shard>,
+) -> Vec<(PathBuf, String)> {
+    let ours = shard.map(|s| s.n);
+    let mut out = Vec::new();
+    let mut scan = |dir: &Path| {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        let mut entries: Vec<_> = entries.filter_map(|e| e.ok()).collect();
+        entries.sort_by_key(|e| e.file_name());
+        for e in entries {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let Some(their) = parse_dataset_name(&name) else {
+                continue;
+            };
+            let path = e.path();
+            let layout_of = |s: Option<(u64, u64)>| match s {
+                None => "the whole sweep".to_string(),
+                Some((_, n)) => format!("a shard of {n}"),
+            };
+            if their.map(|s| s.1) != ours {
+                out.push((
+                    path,
+                    format!(
+                        "it holds {}, this run {}",
+                        layout_of(their),
+                        layout_of(shard.map(|s| (s.k, s.n)))
+                    ),
+                ));
+                continue;
+            }
+            match footer_metadata(&path) {
+                Ok(kv) if kv.get(quarter_sweep_io::SPEC_KEY) == Some(&plan.spec.text) => {}
+                Ok(kv) => out.push((
+                    path,
+                    format!(
+                        "it was written for another spec ({})",
+                        kv.get(quarter_sweep_io::SPEC_FILE_KEY)
+                            .map_or("no spec file named", String::as_str)
+                    ),
+                )),
+                Err(_) => out.push((path, "it is not a results file of this tool".into())),
+            }
+        }
+    };
+    scan(layout.dir());
+    scan(&layout.timeseries_dir());
+    let report = layout.report_dir();
+    if !out.is_empty() && std::fs::symlink_metadata(&report).is_ok() {
+        out.push((report, "the report of that dataset".into()));
+    }
+    out
+}
+
+/// Whether `results` is a published results file of `plan`'s spec text and this version.
+fn published_is(results: &Path, plan: &Plan) -> bool {
+    results.exists()
+        && footer_metadata(results).is_ok_and(|kv| {
+            kv.get(quarter_sweep_io::SPEC_KEY) == Some(&plan.spec.text)
+                && kv.get(quarter_sweep_io::VERSION_KEY).map(String::as_str) == Some(TOOL_VERSION)
+        })
+}
+
+/// The spec file's path for the footer: relative to the working directory when it lies
+/// below it (an absolute path given on the command line), else as given.
+fn relative_to_cwd(file: &str) -> String {
+    let path = Path::new(file);
+    if path.is_absolute() {
+        if let Some(rel) = std::env::current_dir()
+            .ok()
+            .and_then(|cwd| path.strip_prefix(cwd).ok().map(Path::to_path_buf))
+        {
+            return rel.display().to_string();
+        }
+    }
+    file.to_string()
 }
 
 /// What `sweep check` says of the output directory `out_dir`: an error if a run into it
@@ -332,8 +433,28 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             },
         });
     }
+    let records = plan.groups.iter().any(|g| g.record);
+    // Another sweep's dataset is never mixed with this one's.
+    let foreign = foreign_dataset(&layout, plan, opts.shard);
+    if !foreign.is_empty() && !opts.force {
+        return Err(RunError::ForeignDataset {
+            dir: opts.out_dir.clone(),
+            files: foreign
+                .iter()
+                .map(|(p, why)| format!("{} ({why})", p.display()))
+                .collect(),
+        });
+    }
     // Another live process on this directory and shard is reported as such.
     Checkpoint::ensure_free(&ckpt_path)?;
+    if !opts.resume && Checkpoint::saved_runs(&ckpt_path) > 0 && published_is(&results_path, plan) {
+        // Killed after publishing this very sweep, before the clean-up: the saved runs are
+        // all in the published file (or would be simulated to the same bits), so the
+        // clean-up is finished now instead of calling the sweep unfinished.
+        if let Ok((stale, _)) = Checkpoint::open(ckpt_path.clone(), &id) {
+            stale.remove()?;
+        }
+    }
     let saved = Checkpoint::saved_runs(&ckpt_path);
     let (checkpoint, sealed) = if saved > 0 && opts.resume {
         Checkpoint::open(ckpt_path, &id)?
@@ -371,7 +492,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             ),
             (
                 quarter_sweep_io::SPEC_FILE_KEY.to_string(),
-                plan.spec.file.clone(),
+                relative_to_cwd(&plan.spec.file),
             ),
             (
                 quarter_sweep_io::VERSION_KEY.to_string(),
@@ -381,6 +502,12 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         results_path: results_path.clone(),
         ts_path: ts_path.clone(),
         checkpoint: &checkpoint,
+        stale: foreign
+            .into_iter()
+            .map(|(p, _)| p)
+            // What this run publishes replaces the old file by its rename.
+            .filter(|p| *p != results_path && (*p != ts_path || !records))
+            .collect(),
     };
 
     let bar = if opts.progress {

@@ -140,9 +140,29 @@ pub(super) struct Output<'a> {
     pub results_path: PathBuf,
     pub ts_path: PathBuf,
     pub checkpoint: &'a Checkpoint,
+    /// Another sweep's files in the dataset, replaced under `--force`: removed just
+    /// before the results are renamed into place (never the paths this run writes).
+    pub stale: Vec<PathBuf>,
 }
 
 impl Output<'_> {
+    /// Removes [`Self::stale`]: files, or the old report directory. A symbolic link is
+    /// removed itself, never followed.
+    fn remove_stale(&self) -> Result<(), RunError> {
+        for path in &self.stale {
+            let removed = match std::fs::symlink_metadata(path) {
+                Ok(m) if m.is_dir() => std::fs::remove_dir_all(path),
+                Ok(_) => std::fs::remove_file(path),
+                Err(_) => Ok(()),
+            };
+            removed.map_err(|source| RunError::OutDir {
+                path: path.clone(),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
     fn arrow_err(path: &Path) -> impl FnOnce(arrow_schema::ArrowError) -> RunError + '_ {
         move |source| {
             quarter_sweep_analysis::OutputError::Arrow {
@@ -200,6 +220,7 @@ impl Output<'_> {
                 .any(|o| !o.series.is_empty())
                 .then(|| ck.part_path(&runs, "timeseries")),
         };
+        let summary_given = summary.is_some();
         let summary = summary.map(|f| f(counts).to_json());
         let finals = |part_path: &Path, whole: &Path| match summary {
             Some(_) => whole.to_path_buf(),
@@ -248,6 +269,9 @@ impl Output<'_> {
             w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json);
         }
         test_pause("part-written");
+        if summary_given {
+            self.remove_stale()?;
+        }
         w.finish()?;
         Ok((part, counts))
     }
@@ -281,6 +305,7 @@ impl Output<'_> {
         }
         w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json);
         test_pause("merged");
+        self.remove_stale()?;
         w.finish()?;
         Ok(())
     }
