@@ -640,3 +640,78 @@ fn defect_05_mixed_shard_layouts_are_refused() {
     run_ok(&spec, &out, &["--force"]);
     assert_eq!(parquet_files(&out), ["results.parquet"]);
 }
+
+#[test]
+fn defect_10_physical_ranges_and_the_stability_check_names_what_sets_the_fastest_mode() {
+    let with_roads = |head: &str| format!("{head}roads:\n  - step: {{amplitude_m: 0.05}}\n");
+    // (what, spec, substrings of the message)
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "tire stiffness 1e308",
+            with_roads("vehicle:\n  tire_stiffness_n_per_m: 1e308\n"),
+            vec![":2:", "vehicle.tire_stiffness_n_per_m", "[1, 1e9]"],
+        ),
+        (
+            "sprung mass 5e-324",
+            with_roads("vehicle:\n  sprung_mass_kg: 5e-324\n"),
+            vec![":2:", "vehicle.sprung_mass_kg", "[0.1, 1e5]"],
+        ),
+        (
+            "damping 1e308",
+            with_roads("vehicle:\n  damping_n_s_per_m: 1e308\n"),
+            vec![":2:", "vehicle.damping_n_s_per_m", "[0, 1e7]"],
+        ),
+        (
+            "a stiff tire sets the fastest mode",
+            with_roads("vehicle:\n  tire_stiffness_n_per_m: [1e5, 1e9]\n"),
+            vec![
+                ":2:",
+                "vehicle.tire_stiffness_n_per_m",
+                "largest value",
+                "tire_stiffness_n_per_m <= ",
+                "dt_s <= ",
+            ],
+        ),
+        (
+            "pressure in bar",
+            with_roads("air_spring:\n  p0_pa: 4\n"),
+            vec![":2:", "air_spring.p0_pa", "4 bar is 4e5"],
+        ),
+        (
+            "a light wheel sets the fastest mode",
+            with_roads("vehicle:\n  unsprung_mass_kg: 0.02\n"),
+            vec![
+                ":2:",
+                "vehicle.unsprung_mass_kg",
+                "smallest value",
+                "unsprung_mass_kg >= ",
+                "dt_s <= ",
+            ],
+        ),
+        (
+            "c_max sets the fastest mode",
+            with_roads("models: [linear_skyhook]\ncontrol:\n  c_max_n_s_per_m: 1e7\n"),
+            vec![
+                ":3:",
+                "control.c_max_n_s_per_m",
+                "c_max_n_s_per_m <= 117700",
+                "dt_s <= ",
+            ],
+        ),
+    ];
+    let s = Scratch::new();
+    for (what, text, needles) in cases {
+        let spec = s.spec("bad.yaml", text);
+        let o = sweep(["check", &spec.display().to_string()]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{what}: {e}");
+        for n in needles {
+            assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
+        }
+        // No number of hundreds of digits, whatever the input.
+        assert!(
+            e.split(|c: char| !c.is_ascii_digit()).all(|d| d.len() < 20),
+            "{what}: {e}"
+        );
+    }
+}

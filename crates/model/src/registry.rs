@@ -94,6 +94,15 @@ impl Range {
         ..Self::POSITIVE
     };
 
+    /// `(0, max]`.
+    pub const fn at_most(max: f64) -> Self {
+        Self {
+            max,
+            max_inclusive: true,
+            ..Self::POSITIVE
+        }
+    }
+
     /// `[min, max]`.
     pub const fn closed(min: f64, max: f64) -> Self {
         Self {
@@ -122,13 +131,14 @@ impl Range {
     /// In words, as error messages and the README say it.
     pub fn describe(&self) -> String {
         let lo = if self.min_inclusive { ">=" } else { ">" };
+        let (min, max) = (short(self.min), short(self.max));
         if self.max.is_infinite() {
-            format!("a finite number {lo} {}", self.min)
+            format!("a finite number {lo} {min}")
         } else if self.min_inclusive && self.max_inclusive {
-            format!("a finite number in [{}, {}]", self.min, self.max)
+            format!("a finite number in [{min}, {max}]")
         } else {
             let hi = if self.max_inclusive { "<=" } else { "<" };
-            format!("a finite number {lo} {} and {hi} {}", self.min, self.max)
+            format!("a finite number {lo} {min} and {hi} {max}")
         }
     }
 }
@@ -241,45 +251,45 @@ macro_rules! registry {
 
 registry! {
     /// Sprung (body) mass m_s.
-    SprungMass = "sprung_mass_kg", Vehicle, "kg", default 800.0, Range::POSITIVE, "",
+    SprungMass = "sprung_mass_kg", Vehicle, "kg", default 800.0, Range::closed(0.1, 1.0e5), "a physical quarter car: 0.1 kg (a test rig) to 100 t",
         Applies::ALL;
     /// Unsprung (wheel) mass m_u.
-    UnsprungMass = "unsprung_mass_kg", Vehicle, "kg", default 50.0, Range::POSITIVE, "",
+    UnsprungMass = "unsprung_mass_kg", Vehicle, "kg", default 50.0, Range::closed(0.01, 1.0e4), "a physical wheel: 10 g to 10 t",
         Applies::ALL;
     /// Linear spring stiffness k_s; also sets `c_sky = 2 zeta_sky sqrt(k_s m_s)`.
     SpringStiffness = "spring_stiffness_n_per_m", Vehicle, "N/m", default 23_390.0,
-        Range::POSITIVE, "",
+        Range::closed(1.0, 1.0e8), "",
         Applies { springs: &[SpringKind::Linear], dampers: &USES_C_SKY };
     /// Tire stiffness k_u.
     TireStiffness = "tire_stiffness_n_per_m", Vehicle, "N/m", default 100_000.0,
-        Range::POSITIVE, "", Applies::ALL;
+        Range::closed(1.0, 1.0e9), "", Applies::ALL;
     /// Passive damping coefficient c_s.
-    Damping = "damping_n_s_per_m", Vehicle, "N s/m", default 1200.0, Range::NON_NEGATIVE, "",
+    Damping = "damping_n_s_per_m", Vehicle, "N s/m", default 1200.0, Range::closed(0.0, 1.0e7), "",
         Applies { springs: &[], dampers: &[DamperKind::Passive] };
     /// Absolute static pressure P0.
-    P0 = "p0_pa", AirSpring, "Pa", default 0.7e6, Range::POSITIVE, "absolute pressure",
+    P0 = "p0_pa", AirSpring, "Pa", default 0.7e6, Range::closed(1.0e3, 1.0e8), "absolute pressure in Pa, 0.01 to 1000 bar: 4 bar is 4e5",
         Applies { springs: &[SpringKind::Air], dampers: &[] };
     /// Atmospheric pressure Pa.
-    Pa = "pa_pa", AirSpring, "Pa", default 0.1e6, Range::POSITIVE, "absolute pressure",
+    Pa = "pa_pa", AirSpring, "Pa", default 0.1e6, Range::closed(1.0e3, 1.0e6), "absolute pressure in Pa, 0.01 to 10 bar: 1 bar is 1e5",
         Applies { springs: &[SpringKind::Air], dampers: &[] };
     /// Total volume of bag plus reservoir at rest, V0.
-    V0 = "v0_m3", AirSpring, "m^3", default 0.095, Range::POSITIVE, "",
+    V0 = "v0_m3", AirSpring, "m^3", default 0.095, Range::closed(1.0e-6, 10.0), "",
         Applies { springs: &[SpringKind::Air], dampers: &[] };
     /// Polytropic exponent n.
     PolytropicN = "polytropic_n", AirSpring, "", default 1.381, Range::closed(1.0, 1.67),
         "from isothermal (1) to a monatomic gas's adiabatic 1.67",
         Applies { springs: &[SpringKind::Air], dampers: &[] };
     /// Bag height at rest, h0.
-    H0 = "h0_m", AirSpring, "m", default 0.252, Range::POSITIVE, "",
+    H0 = "h0_m", AirSpring, "m", default 0.252, Range::closed(1.0e-3, 10.0), "",
         Applies { springs: &[SpringKind::Air], dampers: &[] };
     /// Skyhook damping ratio zeta_sky: `c_sky = 2 zeta_sky sqrt(k_s m_s)`.
     ZetaSky = "zeta_sky", Control, "", default 0.4, Range::closed(0.0, 20.0), "",
         Applies { springs: &[], dampers: &USES_C_SKY };
     /// Damping coefficient when the valve is off, and the lower clip, c_min.
-    CMin = "c_min_n_s_per_m", Control, "N s/m", default 0.0, Range::NON_NEGATIVE, "",
+    CMin = "c_min_n_s_per_m", Control, "N s/m", default 0.0, Range::closed(0.0, 1.0e7), "",
         Applies { springs: &[], dampers: &DamperKind::SEMI_ACTIVE };
     /// Upper clip of the commanded coefficient, c_max (the seed is silent on it).
-    CMax = "c_max_n_s_per_m", Control, "N s/m", default 10_000.0, Range::POSITIVE, "",
+    CMax = "c_max_n_s_per_m", Control, "N s/m", default 10_000.0, Range::at_most(1.0e7), "",
         Applies { springs: &[], dampers: &DamperKind::SEMI_ACTIVE };
     /// Groundhook damping ratio zeta_gnd: `c_gnd = 2 zeta_gnd sqrt(k_u m_u)`.
     ZetaGnd = "zeta_gnd", Control, "", default 0.4, Range::closed(0.0, 20.0), "",
@@ -289,7 +299,7 @@ registry! {
         Applies { springs: &[], dampers: &[DamperKind::Hybrid] };
     /// SH-ADD's switching frequency between its skyhook and ADD halves (default between
     /// the body and wheel-hop modes).
-    ShAddCrossover = "sh_add_crossover_hz", Control, "Hz", default 2.0, Range::POSITIVE, "",
+    ShAddCrossover = "sh_add_crossover_hz", Control, "Hz", default 2.0, Range::at_most(1.0e3), "",
         Applies { springs: &[], dampers: &[DamperKind::ShAdd] };
     /// Clipped LQR: weight of the body acceleration `a_s^2` in the design cost (the
     /// other weights are relative to it).
@@ -431,6 +441,15 @@ impl CarParams {
     }
 }
 
+/// A bound as a reader writes it: `1e8`, not `100000000`.
+fn short(x: f64) -> String {
+    if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 /// The README's table of car parameters, rendered from the registry (a test holds the
 /// README equal to it).
 pub fn markdown_table() -> String {
@@ -445,9 +464,15 @@ pub fn markdown_table() -> String {
                 .collect::<Vec<_>>()
                 .join(" or ")
         } else if r.max.is_infinite() {
-            format!("{} {}", if r.min_inclusive { ">=" } else { ">" }, r.min)
+            format!(
+                "{} {}",
+                if r.min_inclusive { ">=" } else { ">" },
+                short(r.min)
+            )
+        } else if !r.min_inclusive {
+            format!("> {}, <= {}", short(r.min), short(r.max))
         } else {
-            format!("{}..{}", r.min, r.max)
+            format!("{}..{}", short(r.min), short(r.max))
         };
         if !d.unit.is_empty() {
             allowed.push_str(&format!(" {}", d.unit));

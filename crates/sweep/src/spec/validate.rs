@@ -12,6 +12,20 @@ use quarter_sweep_model::{
 use serde_saphyr::{Location, Spanned};
 use std::fmt;
 
+/// A number as a message shows it: `1e308`, never three hundred digits.
+pub(super) struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x != 0.0 && x.is_finite() && !(1e-6..1e16).contains(&x.abs()) {
+            write!(f, "{x:e}")
+        } else {
+            write!(f, "{x}")
+        }
+    }
+}
+
 /// Words as the spec wrote them: `word` or `[a, b]`.
 fn words_text(w: &[String]) -> String {
     match w {
@@ -126,7 +140,7 @@ impl Checker<'_> {
                 }
                 for v in [start, stop] {
                     if !rule.ok(*v) {
-                        return Err(self.invalid(l, key, v, rule.describe()));
+                        return Err(self.invalid(l, key, Num(*v), rule.describe()));
                     }
                 }
             }
@@ -140,7 +154,7 @@ impl Checker<'_> {
         }
         let values = sp.value.values();
         if let Some(bad) = values.iter().find(|v| !rule.ok(**v)) {
-            return Err(self.invalid(l, key, bad, rule.describe()));
+            return Err(self.invalid(l, key, Num(*bad), rule.describe()));
         }
         Ok((values, Some(*l)))
     }
@@ -194,7 +208,7 @@ impl Checker<'_> {
         match s {
             None => Ok((default, None)),
             Some(sp) if rule.ok(sp.value) => Ok((sp.value, Some(sp.referenced))),
-            Some(sp) => Err(self.invalid(&sp.referenced, key, sp.value, rule.describe())),
+            Some(sp) => Err(self.invalid(&sp.referenced, key, Num(sp.value), rule.describe())),
         }
     }
 }
@@ -407,6 +421,19 @@ fn corners(axes: &[Axis], params: &[Param], base: CarParams) -> Vec<CarParams> {
 
 /// Explicit RK4 stability: the fastest mode of the stiffest, lightest car of each model
 /// (the laws give the largest stiffness and damping over the corners of their axes).
+/// `x` rounded to 4 significant digits, for messages (`{}` then prints it short).
+fn sig4(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(3 - x.abs().log10().floor() as i32);
+    if scale.is_finite() && scale > 0.0 {
+        (x * scale).round() / scale
+    } else {
+        x
+    }
+}
+
 pub(super) fn stability(
     c: &Checker,
     axes: &[Axis],
@@ -448,8 +475,8 @@ pub(super) fn stability(
             }};
         }
         let (k, cd) = with_laws!(model, bounds);
-        let fastest = |c: f64| {
-            let mut lin = LinearQuarterCar::linear(&worst);
+        let fastest_of = |car: &CarParams, k: f64, c: f64| {
+            let mut lin = LinearQuarterCar::linear(car);
             lin.spring_stiffness_n_per_m = k;
             lin.damping_n_s_per_m = c;
             lin.state_matrix()
@@ -457,14 +484,74 @@ pub(super) fn stability(
                 .map(|v| v.iter().map(|l| l.norm()).fold(0.0, f64::max))
                 .unwrap_or(0.0)
         };
+        let fastest = |c: f64| fastest_of(&worst, k, c);
         let fast = fastest(cd);
         if fast * sim.dt_s <= RK4_STABILITY_LIMIT {
             continue;
         }
         let dt_max = RK4_STABILITY_LIMIT / fast;
+        let param = if model.damper == quarter_sweep_model::DamperKind::Passive {
+            Param::Damping
+        } else {
+            Param::CMax
+        };
+        // Name what sets the fastest mode: of the tire stiffness, the two masses and the
+        // damper's coefficient, the one whose seed default, put in its place, slows that
+        // mode the most.
+        let slowed = |p: Param| fastest_of(&worst.with(p, p.def().default), k, cd);
+        let by_damper = fastest_of(&worst, k, cd.min(param.def().default));
+        let (culprit, slowest) = [Param::TireStiffness, Param::UnsprungMass, Param::SprungMass]
+            .into_iter()
+            .map(|p| (p, slowed(p)))
+            .fold((None, f64::INFINITY), |best, (p, f)| {
+                if f < best.1 {
+                    (Some(p), f)
+                } else {
+                    best
+                }
+            });
+        let dt_text = format!("dt_s <= {} s", sig4(dt_max));
+        if let Some(p) = culprit.filter(|_| slowest < 0.999 * fast && slowest < by_damper) {
+            let a = axis(p);
+            let value = worst[p];
+            // The bound on p that this dt takes, by bisection (in log space) between the
+            // seed default and the value given.
+            let ok =
+                |v: f64| fastest_of(&worst.with(p, v), k, cd) * sim.dt_s <= RK4_STABILITY_LIMIT;
+            let default = p.def().default;
+            let bound = ok(default).then(|| {
+                let (mut good, mut bad) = (default.ln(), value.ln());
+                for _ in 0..60 {
+                    let mid = 0.5 * (good + bad);
+                    if ok(mid.exp()) {
+                        good = mid;
+                    } else {
+                        bad = mid;
+                    }
+                }
+                good.exp()
+            });
+            let (extreme, op) = if p == Param::TireStiffness {
+                ("largest", "<=")
+            } else {
+                ("smallest", ">=")
+            };
+            let remedy = match bound {
+                Some(b) => format!(
+                    "use {} {op} {} at this dt_s, or {dt_text}",
+                    p.key(),
+                    sig4(b)
+                ),
+                None => format!("use {dt_text}"),
+            };
+            let key = format!("{}.{}", a.section_written, p.key());
+            let at = a.loc.or(dt_loc).unwrap_or(Location::UNKNOWN);
+            return Err(c.invalid(&at, &key, Num(value), format!("{model}: at its {extreme} value in the sweep it sets the fastest mode, |lambda| = {} 1/s, more than explicit RK4 takes at dt_s = {}: {remedy}", sig4(fast), sim.dt_s)));
+        }
         if fastest(0.0) * sim.dt_s > RK4_STABILITY_LIMIT {
-            // The springs and the tire alone are too stiff for this dt.
-            return Err(c.invalid(&dt_loc.unwrap_or(Location::UNKNOWN), "simulation.dt_s", sim.dt_s, format!("{model}: the fastest mode has |lambda| = {fast:.1} 1/s, so explicit RK4 needs dt_s <= {RK4_STABILITY_LIMIT}/|lambda| = {dt_max:.6} s")));
+            // The springs and the tire alone are too stiff for this dt, at values that are
+            // not far from the defaults: dt_s is what to change.
+            return Err(c.invalid(&dt_loc.unwrap_or(Location::UNKNOWN), "simulation.dt_s", sim.dt_s, format!("{model}: the fastest mode has |lambda| = {} 1/s, so explicit RK4 needs {dt_text}", sig4(fast))));
         }
         // The damper's largest coefficient makes the fastest mode: name it, and the largest
         // coefficient this dt takes (|lambda| grows with c once the damping dominates).
@@ -477,11 +564,6 @@ pub(super) fn stability(
                 hi = mid;
             }
         }
-        let param = if model.damper == quarter_sweep_model::DamperKind::Passive {
-            Param::Damping
-        } else {
-            Param::CMax
-        };
         let key = format!("{}.{}", axis(param).section_written, param.key());
         let at = axis(param).loc.or(dt_loc).unwrap_or(Location::UNKNOWN);
         let lag = if param == Param::CMax {
@@ -489,7 +571,7 @@ pub(super) fn stability(
         } else {
             ""
         };
-        return Err(c.invalid(&at, &key, cd, format!("{model}: with the damper at {cd} N s/m the fastest mode has |lambda| = {fast:.1} 1/s, more than explicit RK4 takes at dt_s = {}: use {} <= {lo:.0} N s/m at this dt_s, or dt_s <= {dt_max:.6} s{lag}", sim.dt_s, param.key())));
+        return Err(c.invalid(&at, &key, cd, format!("{model}: with the damper at {cd} N s/m the fastest mode has |lambda| = {} 1/s, more than explicit RK4 takes at dt_s = {}: use {} <= {} N s/m at this dt_s, or dt_s <= {} s{lag}", sig4(fast), sim.dt_s, param.key(), sig4(lo), sig4(dt_max))));
     }
     Ok(())
 }
