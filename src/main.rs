@@ -151,9 +151,25 @@ fn main() {
         {
             std::process::exit(0);
         }
-        eprintln!("Error: {err:#}");
+        eprintln!("Error: {}", message(&err));
         std::process::exit(1);
     }
+}
+
+/// The error and its causes, each said once: the library's messages already include their
+/// cause's text, which `{:#}` would repeat.
+fn message(err: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if !out.contains(&text) {
+            if !out.is_empty() {
+                out.push_str(": ");
+            }
+            out.push_str(&text);
+        }
+    }
+    out
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {

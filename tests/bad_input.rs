@@ -34,7 +34,7 @@ fn catalogue() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>)> {
         ("empty file", b"".to_vec(), vec!["empty"]),
         ("only comments", b"# nothing here\n\n".to_vec(), vec!["empty"]),
         ("not UTF-8", b"roads:\n  - step: {amplitude_m: \xff\xfe}\n".to_vec(), vec![":2:", "UTF-8"]),
-        ("truncated YAML", b"roads:\n  - iso8608: {class: [C, D\n".to_vec(), vec![":2:", "iso8608"]),
+        ("truncated YAML", b"roads:\n  - iso8608: {class: [C, D\n".to_vec(), vec![":2:", "class"]),
         ("class and gd_n0_m3 together", b"roads:\n  - iso8608: {class: C, gd_n0_m3: 1e-4}\n".to_vec(), vec![":2:", "gd_n0_m3", "not both"]),
         ("bad control", with_roads("simulation: {control: sometimes}\n"), vec![":1:", "control", "per_step"]),
         ("unknown contact law", with_roads("tire: {contact: sticky}\n"), vec![":1:", "tire.contact", "sticky", "unilateral", "bilateral"]),

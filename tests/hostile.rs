@@ -715,3 +715,90 @@ fn defect_10_physical_ranges_and_the_stability_check_names_what_sets_the_fastest
         );
     }
 }
+
+#[test]
+fn defect_13_parser_jargon_never_reaches_the_user() {
+    let s = Scratch::new();
+    let nodes = format!("roads: [{}]\n", vec!["step: {}"; 100_000].join(", "));
+    // (what, spec, substrings the message must hold)
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "a duplicate key",
+            "roads: [step: {}]\nroads: [step: {}]\n".into(),
+            vec![":2:", "`roads` is given twice"],
+        ),
+        (
+            "two documents",
+            "roads: [step: {}]\n---\nroads: [step: {}]\n".into(),
+            vec![":3:", "more than one YAML document"],
+        ),
+        (
+            "no roads",
+            "name: x\n".into(),
+            vec!["needs a `roads:` list"],
+        ),
+        (
+            "a negative seed",
+            "simulation: {seed: -1}\nroads: [step: {}]\n".into(),
+            vec![":1:20", "at `seed`", "whole number"],
+        ),
+        (
+            "a word for replicates",
+            "roads: [iso8608: {replicates: x}]\n".into(),
+            vec!["at `replicates`", "whole number"],
+        ),
+        (
+            "a road without its mapping",
+            "roads: [step: ~]\n".into(),
+            vec!["at `step`", "mapping of keys"],
+        ),
+        (
+            "a tagged number",
+            "simulation: {dt_s: !!str 0.001}\nroads: [step: {}]\n".into(),
+            vec!["at `dt_s`", "a number"],
+        ),
+        ("250001 nodes", nodes, vec!["too large", "grids"]),
+    ];
+    let jargon = [
+        "DuplicateKeyPolicy",
+        "from_str_multiple",
+        "budget breached",
+        "Nodes {",
+        "invalid u64",
+        "invalid u32",
+        "missing field",
+        "at `name`",
+        "invalid floating point",
+        "mapping start",
+    ];
+    for (what, text, needles) in cases {
+        let spec = s.spec("bad.yaml", text);
+        let o = sweep(["check", &spec.display().to_string()]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{what}: {e}");
+        for n in needles {
+            assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
+        }
+        for j in jargon {
+            assert!(!e.contains(j), "{what}: parser jargon {j:?} in {e}");
+        }
+    }
+}
+
+#[test]
+fn defect_13_an_io_error_says_the_os_text_once() {
+    let s = Scratch::new();
+    let spec = s.spec("tiny.yaml", TINY);
+    std::fs::write(s.path().join("file"), "").unwrap();
+    let missing = s.path().join("missing.yaml");
+    let cases = [
+        sweep(["check", &missing.display().to_string()]),
+        run_sweep(&spec, &s.path().join("file/x"), &["--quiet"]),
+        sweep(["report", &s.path().join("nowhere").display().to_string()]),
+    ];
+    for o in cases {
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert_eq!(e.matches("(os error").count(), 1, "{e}");
+    }
+}

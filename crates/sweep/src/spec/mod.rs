@@ -506,16 +506,40 @@ impl Spec {
 /// Turns a serde-saphyr error into a one-paragraph message naming the key on that line.
 fn yaml_error(file: &str, text: &str, e: &serde_saphyr::Error) -> SpecError {
     let location = e.location();
-    let line = location.map(|l| l.line()).filter(|l| *l > 0);
+    let mut line = location.map(|l| l.line()).filter(|l| *l > 0);
     let column = location.map(|l| l.column()).filter(|_| line.is_some());
-    let key = line
-        .and_then(|l| text.lines().nth(l as usize - 1))
-        .and_then(|src| {
-            let t = src.trim_start().trim_start_matches("- ");
-            let (k, _) = t.split_once(':')?;
-            let k = k.trim().trim_start_matches('{').trim();
-            (!k.is_empty() && !k.contains(' ')).then(|| format!("at `{k}`: "))
-        })
+    let src = line.and_then(|l| text.lines().nth(l as usize - 1));
+    // The key whose value is at the column (`simulation: {seed: -1}` -> `seed`), else the
+    // key the line starts with.
+    let before = src.zip(column).and_then(|(src, c)| {
+        let end = src
+            .char_indices()
+            .nth(c.saturating_sub(1) as usize)
+            .map_or(src.len(), |(i, _)| i);
+        let mut head = src[..end].trim_end().trim_end_matches('[').trim_end();
+        // A tag before the value (`!!str 0.001`) is not the key.
+        if let Some((h, tag)) = head.rsplit_once(' ') {
+            if tag.starts_with('!') {
+                head = h.trim_end();
+            }
+        }
+        let head = head.strip_suffix(':')?;
+        let k = head
+            .rsplit(['{', ',', ' ', '['])
+            .next()?
+            .trim();
+        (!k.is_empty()).then(|| k.to_string())
+    });
+    let first = src.and_then(|src| {
+        let t = src.trim_start().trim_start_matches("- ");
+        let (k, _) = t.split_once(':')?;
+        let k = k.trim().trim_start_matches('{').trim();
+        (!k.is_empty() && !k.contains(' ')).then(|| k.to_string())
+    });
+    let key_name = before.or(first);
+    let mut key = key_name
+        .as_ref()
+        .map(|k| format!("at `{k}`: "))
         .unwrap_or_default();
     // The parser's message may carry its own location and a snippet: keep the first line.
     let full = e.to_string();
@@ -526,12 +550,43 @@ fn yaml_error(file: &str, text: &str, e: &serde_saphyr::Error) -> SpecError {
             message = rest;
         }
     }
-    let message = message.to_string();
+    // The parser's words, in the user's.
+    let message = if let Some(k) = message.strip_prefix("duplicate mapping key: ") {
+        let k = k.split(',').next().unwrap_or(k).trim();
+        key.clear();
+        format!("`{k}` is given twice in one mapping: give each key once")
+    } else if message.contains("multiple YAML documents") {
+        key.clear();
+        "the file holds more than one YAML document (a `---` line between two specs?): a spec is one document".into()
+    } else if let Some(rest) = message.strip_prefix("missing field `") {
+        let field = rest.split('`').next().unwrap_or(rest);
+        key.clear();
+        line = None;
+        if field == "roads" {
+            "the spec needs a `roads:` list, e.g. `roads: [step: {amplitude_m: 0.05}]` (see README, Spec reference)".into()
+        } else {
+            format!("the key `{field}` is missing")
+        }
+    } else if message.starts_with("invalid u64") || message.starts_with("invalid u32") {
+        "expected a whole number >= 0 here".into()
+    } else if message.starts_with("invalid floating point") {
+        "expected a number here (e.g. 0.001 or 1e-3)".into()
+    } else if message.starts_with("expected mapping start") {
+        "expected a mapping of keys here, e.g. `step: {amplitude_m: 0.05}` (`{}` for all defaults)"
+            .into()
+    } else if message.starts_with("expected string scalar") {
+        "expected a word or a number here, not a list or a mapping".into()
+    } else if message.starts_with("budget breached") {
+        key.clear();
+        "the spec is too large (more than 250000 YAML nodes): a spec names values, and long ranges are grids `{start, stop, steps}`".into()
+    } else {
+        message.to_string()
+    };
     SpecError::Yaml {
         loc: Loc {
             file: file.into(),
             line,
-            column,
+            column: column.filter(|_| line.is_some()),
         },
         key,
         message,
