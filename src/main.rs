@@ -7,8 +7,8 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use quarter_sweep::{
-    check_output_dir, check_report, worker_threads, Plan, RunError, RunOptions, Shard, Spec,
-    DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS,
+    check_output_dir, check_report, printable, worker_threads, Plan, RunError, RunOptions, Shard,
+    Spec, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS,
 };
 use quarter_sweep_io::columns as col;
 use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
@@ -273,7 +273,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let plan = Plan::new(spec);
             let threads = worker_threads(threads, true)?;
             write!(stdout, "{}", check_report(&plan, threads))?;
-            writeln!(stdout, "{}", check_output_dir(&out_dir)?)?;
+            writeln!(stdout, "{}", printable(&check_output_dir(&out_dir)?))?;
         }
         Command::Run {
             spec,

@@ -802,3 +802,26 @@ fn defect_13_an_io_error_says_the_os_text_once() {
         assert_eq!(e.matches("(os error").count(), 1, "{e}");
     }
 }
+
+#[test]
+fn defect_14_check_warns_of_a_record_filter_that_matches_no_run_and_escapes_names() {
+    let s = Scratch::new();
+    let spec = s.spec(
+        "rec.yaml",
+        format!("{TINY}record: [{{model: air_skyhook, road: step}}, {{road: sine}}]\n"),
+    );
+    let o = sweep(["check", &spec.display().to_string()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        out.contains("record filter 1 ({model: air_skyhook, road: step}) matches no run"),
+        "{out}"
+    );
+    assert!(!out.contains("record filter 2"), "{out}");
+    // A spec file whose name holds an escape code: printed escaped.
+    let evil = s.spec("evil\u{1b}[2J.yaml", TINY.replace("name: tiny\n", ""));
+    let o = sweep(["check", &evil.display().to_string()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!out.contains('\u{1b}') && out.contains("\\u{1b}"), "{out}");
+}

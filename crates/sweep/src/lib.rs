@@ -36,7 +36,7 @@ mod param;
 mod plan;
 mod spec;
 
-pub use check::{check_report, estimate_car_steps_per_s, RECORD_WARN_BYTES};
+pub use check::{check_report, estimate_car_steps_per_s, printable, RECORD_WARN_BYTES};
 pub use error::{Loc, RunError, SpecError};
 pub use exec::{
     check_output_dir, run, worker_threads, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE,

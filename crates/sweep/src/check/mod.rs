@@ -48,12 +48,31 @@ const PEAK_COMPRESSION_PER_AMPLITUDE: f64 = 1.7;
 /// and a bool per step point, 81 bytes).
 pub const RECORD_WARN_BYTES: f64 = 1e9;
 
+/// `text` with control characters (terminal escape codes among them) written as `\u{..}`.
+pub fn printable(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 /// The text `sweep check` prints.
 pub fn check_report(plan: &Plan, threads: usize) -> String {
     let spec = &plan.spec;
     let sim = &spec.simulation;
     let mut s = String::new();
-    let _ = writeln!(s, "spec {} ({}): valid", spec.file, spec.name);
+    // A file name may hold terminal escape codes: shown escaped, never sent raw.
+    let _ = writeln!(
+        s,
+        "spec {} ({}): valid",
+        printable(&spec.file),
+        printable(&spec.name)
+    );
     let _ = writeln!(
         s,
         "simulation: dt {} s, {} s ({} steps), metrics from {} s, control {}, seed {}",
@@ -123,6 +142,35 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
                 "warning: the record filters would write {:.1} GB of time series (more than \
                  1 GB); narrow them (model, road, replicate) or shorten the runs",
                 bytes / 1e9
+            );
+        }
+    }
+
+    for (i, f) in spec.record.iter().enumerate() {
+        let matched = spec
+            .road_cases
+            .iter()
+            .any(|case| spec.models.iter().any(|&m| f.matches(m, case)));
+        if !matched {
+            let mut what = Vec::new();
+            if let Some(m) = f.model {
+                what.push(format!("model: {m}"));
+            }
+            if let Some(r) = f.road {
+                what.push(format!("road: {}", r.name()));
+            }
+            if let Some(c) = f.road_class {
+                what.push(format!("road_class: {}", c.letter()));
+            }
+            if let Some(r) = f.replicate {
+                what.push(format!("replicate: {r}"));
+            }
+            let _ = writeln!(
+                s,
+                "warning: record filter {} ({{{}}}) matches no run of this sweep: nothing is \
+                 recorded for it (is the model in `models` and the road in `roads`?)",
+                i + 1,
+                what.join(", ")
             );
         }
     }

@@ -524,10 +524,7 @@ fn yaml_error(file: &str, text: &str, e: &serde_saphyr::Error) -> SpecError {
             }
         }
         let head = head.strip_suffix(':')?;
-        let k = head
-            .rsplit(['{', ',', ' ', '['])
-            .next()?
-            .trim();
+        let k = head.rsplit(['{', ',', ' ', '[']).next()?.trim();
         (!k.is_empty()).then(|| k.to_string())
     });
     let first = src.and_then(|src| {
