@@ -750,6 +750,11 @@ fn defect_13_parser_jargon_never_reaches_the_user() {
         (
             "a road without its mapping",
             "roads: [step: ~]\n".into(),
+            vec!["at `step`", "null value"],
+        ),
+        (
+            "a number for a road's mapping",
+            "roads: [step: 5]\n".into(),
             vec!["at `step`", "mapping of keys"],
         ),
         (
@@ -824,4 +829,38 @@ fn defect_14_check_warns_of_a_record_filter_that_matches_no_run_and_escapes_name
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!out.contains('\u{1b}') && out.contains("\\u{1b}"), "{out}");
+}
+
+#[test]
+fn defect_14_null_values_and_unknown_tags_are_errors() {
+    let s = Scratch::new();
+    let cases = [
+        (
+            "simulation: {dt_s: ~}\nroads: [step: {}]\n",
+            ":1:",
+            "null value",
+        ),
+        (
+            "simulation:\n  dt_s: null\nroads: [step: {}]\n",
+            ":2:",
+            "null value",
+        ),
+        (
+            "air_spring:\n  p0_pa:\nroads: [step: {}]\n",
+            ":2:",
+            "null value",
+        ),
+        (
+            "simulation: {dt_s: !foo 0.001}\nroads: [step: {}]\n",
+            ":1:",
+            "!foo",
+        ),
+    ];
+    for (text, at, want) in cases {
+        let spec = s.spec("bad.yaml", text);
+        let o = sweep(["check", &spec.display().to_string()]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{text}: {e}");
+        assert!(e.contains(at) && e.contains(want), "{text}: {e}");
+    }
 }

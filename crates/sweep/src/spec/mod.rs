@@ -211,7 +211,13 @@ impl Spec {
         if !has_content {
             return Err(SpecError::Empty { file: file.into() });
         }
-        let raw: RawSpec = serde_saphyr::from_str(text).map_err(|e| yaml_error(file, text, &e))?;
+        // An unknown tag (`!foo 0.001`) is an error, never silently dropped.
+        let options = serde_saphyr::options! { reject_unsupported_tags: true };
+        // A `~` (or empty) value is an error too, never read as "not given".
+        serde_saphyr::from_str_with_options::<raw::NoNulls>(text, options.clone())
+            .map_err(|e| yaml_error(file, text, &e))?;
+        let raw: RawSpec = serde_saphyr::from_str_with_options(text, options)
+            .map_err(|e| yaml_error(file, text, &e))?;
         Self::from_raw(file, text, raw)
     }
 

@@ -174,3 +174,67 @@ impl<'de> Deserialize<'de> for ClassList {
         d.deserialize_any(V)
     }
 }
+
+/// Walks the whole document and fails at the first null (`~`, `null` or an empty value):
+/// with `Option` fields a null would silently read as "not given, take the default".
+pub(super) struct NoNulls;
+
+impl<'de> Deserialize<'de> for NoNulls {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = NoNulls;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a value")
+            }
+            fn visit_unit<E: de::Error>(self) -> Result<NoNulls, E> {
+                Err(E::custom(NULL_MESSAGE))
+            }
+            fn visit_none<E: de::Error>(self) -> Result<NoNulls, E> {
+                Err(E::custom(NULL_MESSAGE))
+            }
+            fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<NoNulls, D::Error> {
+                NoNulls::deserialize(d)
+            }
+            fn visit_bool<E: de::Error>(self, _: bool) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_i64<E: de::Error>(self, _: i64) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_u64<E: de::Error>(self, _: u64) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_f64<E: de::Error>(self, _: f64) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_i128<E: de::Error>(self, _: i128) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_u128<E: de::Error>(self, _: u128) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_bytes<E: de::Error>(self, _: &[u8]) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_str<E: de::Error>(self, _: &str) -> Result<NoNulls, E> {
+                Ok(NoNulls)
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<NoNulls, A::Error> {
+                while seq.next_element::<NoNulls>()?.is_some() {}
+                Ok(NoNulls)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<NoNulls, A::Error> {
+                while map.next_key::<de::IgnoredAny>()?.is_some() {
+                    map.next_value::<NoNulls>()?;
+                }
+                Ok(NoNulls)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// What a null value gets.
+pub(super) const NULL_MESSAGE: &str =
+    "a null value (`~`, `null` or nothing after the colon) is not a value here: give a value, or remove the key to take its default";
