@@ -290,6 +290,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let spec_path = spec;
             let spec = Spec::load(&spec_path)?;
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
+            for w in &spec.warnings {
+                eprintln!("warning: {}", printable(w));
+            }
             let plan = Plan::new(spec);
             // Ctrl-C (and SIGTERM, as a scheduler sends before pre-empting) stops after
             // the batches in flight; a second one exits at once. Sealed work is safe

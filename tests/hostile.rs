@@ -864,3 +864,31 @@ fn defect_14_null_values_and_unknown_tags_are_errors() {
         assert!(e.contains(at) && e.contains(want), "{text}: {e}");
     }
 }
+
+#[test]
+fn defect_13_a_speed_that_looks_like_km_h_is_warned_of() {
+    let s = Scratch::new();
+    let spec = s.spec(
+        "fast.yaml",
+        "models: [linear_passive]\nroads:\n  - iso8608: {class: C, speed_mps: [20, 90]}\n  - bump: {speed_mps: 72}\n",
+    );
+    let o = sweep(["check", &spec.display().to_string()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        out.contains(":3:") && out.contains("speed_mps = 90 is in m/s (324 km/h)"),
+        "{out}"
+    );
+    assert!(
+        out.contains(":4:") && out.contains("speed_mps = 72 is in m/s"),
+        "{out}"
+    );
+    assert!(!out.contains("speed_mps = 20 "), "{out}");
+    let o = run_sweep(&spec, &s.path().join("out"), &["--quiet"]);
+    assert!(o.status.success());
+    assert!(
+        stderr(&o).contains("speed_mps = 90 is in m/s"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -146,6 +146,9 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
     }
 
+    for w in &spec.warnings {
+        let _ = writeln!(s, "warning: {}", printable(w));
+    }
     for (i, f) in spec.record.iter().enumerate() {
         let matched = spec
             .road_cases

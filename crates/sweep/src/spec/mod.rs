@@ -173,6 +173,9 @@ pub struct Spec {
     pub road_cases: Vec<RoadCase>,
     /// Time-series filters.
     pub record: Vec<RecordFilter>,
+    /// Values that are allowed but look like a slip (a speed in km/h), each with its
+    /// `file:line:column`: `sweep check` prints them, `sweep run` says them on stderr.
+    pub warnings: Vec<String>,
 }
 
 impl Spec {
@@ -475,6 +478,7 @@ impl Spec {
             });
         }
 
+        let warnings = speed_warnings(file, text);
         let spec = Spec {
             file: file.into(),
             text: text.into(),
@@ -484,6 +488,7 @@ impl Spec {
             axes,
             road_cases,
             record,
+            warnings,
         };
         debug_assert_eq!(
             spec.total_runs(),
@@ -507,6 +512,43 @@ impl Spec {
         let per_model: u128 = self.models.iter().map(|m| self.runs_per_case(*m)).sum();
         per_model * self.road_cases.len() as u128
     }
+}
+
+/// A `speed_mps` above this is likely km/h.
+const SPEED_HINT_MPS: f64 = 70.0;
+
+/// Warnings for `speed_mps` values above [`SPEED_HINT_MPS`] (252 km/h): likely km/h.
+/// Read from the text (each number after a `speed_mps:` key, in a list or alone).
+fn speed_warnings(file: &str, text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("");
+        let mut rest = line;
+        while let Some(at) = rest.find("speed_mps:") {
+            let col = line.len() - rest.len() + at + "speed_mps:".len();
+            let value = &line[col..];
+            let end = value.find(['}', '\n']).unwrap_or(value.len());
+            let value = &value[..end];
+            let value = value.split(']').next().unwrap_or(value);
+            for v in value
+                .trim()
+                .trim_start_matches('[')
+                .split([',', ' '])
+                .filter_map(|v| v.trim().parse::<f64>().ok())
+                .filter(|v| *v > SPEED_HINT_MPS)
+            {
+                out.push(format!(
+                    "{file}:{}:{}: speed_mps = {v} is in m/s ({:.0} km/h); did you mean {v} km/h = {:.3} m/s?",
+                    i + 1,
+                    col + 2,
+                    v * 3.6,
+                    v / 3.6
+                ));
+            }
+            rest = &line[col..];
+        }
+    }
+    out
 }
 
 /// Turns a serde-saphyr error into a one-paragraph message naming the key on that line.
