@@ -46,6 +46,6 @@ pub use metrics::{
     StepCharacteristics, StepTarget,
 };
 pub use output::{
-    footer_metadata, temp_path_for, timeseries_batch, timeseries_schema, writer_properties,
-    AtomicParquetWriter, OutputError, ResultRow, ResultsSchema, ROW_GROUP_ROWS,
+    file_properties, footer_metadata, temp_path_for, timeseries_batch, timeseries_schema,
+    writer_properties, AtomicParquetWriter, OutputError, ResultRow, ResultsSchema, ROW_GROUP_ROWS,
 };

@@ -416,6 +416,23 @@ pub fn writer_properties(metadata: &[(String, String)]) -> WriterProperties {
         .build()
 }
 
+/// [`writer_properties`] for a file of `schema`, as every file is written: dictionary
+/// pages only for the string columns (on the f64 columns, every value distinct, they cost
+/// a hash per value for nothing; measured 0.6 ms of the 3.5 ms a 4096-row results file
+/// takes to write).
+pub fn file_properties(schema: &Schema, metadata: &[(String, String)]) -> WriterProperties {
+    let mut props = writer_properties(metadata)
+        .into_builder()
+        .set_dictionary_enabled(false);
+    for field in schema.fields() {
+        if matches!(field.data_type(), DataType::Dictionary(..) | DataType::Utf8) {
+            props =
+                props.set_column_dictionary_enabled(ColumnPath::from(field.name().as_str()), true);
+        }
+    }
+    props.build()
+}
+
 /// A Parquet file being written to a temporary path and published by [`Self::finish`].
 pub struct AtomicParquetWriter {
     final_path: PathBuf,
@@ -461,24 +478,13 @@ impl AtomicParquetWriter {
         metadata: &[(String, String)],
     ) -> Result<Self, OutputError> {
         let temp_path = temp_path.to_path_buf();
-        // Dictionary pages only for the string columns: on the f64 columns (every value
-        // distinct) they cost a hash per value for nothing; measured 0.6 ms of the 3.5 ms a
-        // 4096-row results file takes to write.
-        let mut props = writer_properties(metadata)
-            .into_builder()
-            .set_dictionary_enabled(false);
-        for field in schema.fields() {
-            if matches!(field.data_type(), DataType::Dictionary(..) | DataType::Utf8) {
-                props = props
-                    .set_column_dictionary_enabled(ColumnPath::from(field.name().as_str()), true);
-            }
-        }
+        let props = file_properties(&schema, metadata);
         let file = quarter_sweep_io::create_temp(&temp_path).map_err(|source| OutputError::Io {
             op: "creating",
             path: temp_path.clone(),
             source,
         })?;
-        let writer = ArrowWriter::try_new(file, schema, Some(props.build())).map_err(|source| {
+        let writer = ArrowWriter::try_new(file, schema, Some(props)).map_err(|source| {
             OutputError::Parquet {
                 path: temp_path.clone(),
                 source,

@@ -36,8 +36,10 @@ pub(crate) struct Identity {
 
 /// A sealed part: runs `runs` of the plan.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub(crate) struct Part {
+pub struct Part {
+    /// The part's runs (`run_id`s).
     pub runs: Range<u64>,
+    /// The part's results file.
     pub results: PathBuf,
     /// The part's time series, if its runs recorded any.
     pub timeseries: Option<PathBuf>,

@@ -39,11 +39,12 @@ mod spec;
 pub use check::{check_report, estimate_car_steps_per_s, printable, RECORD_WARN_BYTES};
 pub use error::{Loc, RunError, SpecError};
 pub use exec::{
-    check_output_dir, run, worker_threads, RunOptions, RunSummary, Shard, DEFAULT_BATCH_SIZE,
-    DEFAULT_CHECKPOINT_RUNS, MAX_THREADS, OVERSUBSCRIBE_FACTOR, TOOL_VERSION, WAVE_CAR_STEPS,
+    check_output_dir, resume_checkpoint, run, worker_threads, RunOptions, RunSummary, Shard,
+    DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS, MAX_THREADS, OVERSUBSCRIBE_FACTOR,
+    RECORD_WAVE_POINTS, TOOL_VERSION, WAVE_CAR_STEPS,
 };
 pub use param::Values;
-pub use plan::{Batch, Group, Plan};
+pub use plan::{Batch, Group, Plan, RECORD_BATCH_POINTS};
 pub use spec::{
     road_seed, Axis, RecordFilter, RoadCase, Simulation, Spec, MAX_RUNS, MAX_SPEC_BYTES,
     RK4_STABILITY_LIMIT,

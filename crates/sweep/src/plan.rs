@@ -18,6 +18,10 @@
 use crate::spec::{RoadCase, Spec};
 use quarter_sweep_model::{CarParams, ModelKind};
 
+/// Step points of recorded runs per batch, at most (unless one run has more): 1,048,576
+/// points, 117 MB of samples while the batch is simulated.
+pub const RECORD_BATCH_POINTS: u64 = 1 << 20;
+
 /// One model on one road realisation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Group {
@@ -145,16 +149,24 @@ impl Plan {
         &self.spec.road_cases[group.case]
     }
 
-    /// Splits every group into batches of at most `batch_size` runs, in run order.
+    /// Splits every group into batches of at most `batch_size` runs (and, for recorded
+    /// runs, at most [`RECORD_BATCH_POINTS`] step points), in run order.
     pub fn batches(&self, batch_size: u64) -> Vec<Batch> {
         self.batches_in(0..self.total_runs(), batch_size)
     }
 
     /// The batches of the runs whose `run_id` is in `runs`, in run order.
     pub fn batches_in(&self, runs: std::ops::Range<u64>, batch_size: u64) -> Vec<Batch> {
-        let size = batch_size.max(1);
         let mut out = Vec::new();
+        let points_per_run = self.spec.simulation.n_steps as u64 + 1;
         for (g, group) in self.groups.iter().enumerate() {
+            // A recorded batch holds its runs' samples (112 bytes a point) until it ends.
+            let size = if group.record {
+                batch_size.min(RECORD_BATCH_POINTS / points_per_run)
+            } else {
+                batch_size
+            }
+            .max(1);
             let lo = runs.start.max(group.first_run_id) - group.first_run_id;
             let hi = runs.end.min(group.first_run_id + group.runs);
             let hi = hi.saturating_sub(group.first_run_id);

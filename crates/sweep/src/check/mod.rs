@@ -1,5 +1,6 @@
 //! `sweep check`: what a spec will do, before it runs.
 
+mod budget;
 mod contact;
 
 use crate::plan::Plan;
@@ -146,6 +147,38 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
     }
 
+    let needs = budget::needs(plan, threads);
+    let _ = writeln!(
+        s,
+        "output: results about {}{}; {} on DIR's file system at the peak{}",
+        budget::human_bytes(needs.results_bytes),
+        if needs.timeseries_bytes > 0.0 {
+            format!(
+                ", time series about {}",
+                budget::human_bytes(needs.timeseries_bytes)
+            )
+        } else {
+            String::new()
+        },
+        budget::human_bytes(needs.peak_disk_bytes),
+        if needs.waves > 1 {
+            format!(
+                " (the merge: {} sealed parts and the merged files at once)",
+                needs.waves
+            )
+        } else {
+            " (one wave: written once, no merge)".to_string()
+        }
+    );
+    let _ = writeln!(
+        s,
+        "memory: about {} at the peak on {threads} thread(s) (the largest wave: {} runs, {} road \
+         realisation(s), {} recorded step points)",
+        budget::human_bytes(needs.peak_memory_bytes),
+        needs.wave.0,
+        needs.wave.1,
+        needs.wave.2
+    );
     for w in &spec.warnings {
         let _ = writeln!(s, "warning: {}", printable(w));
     }
@@ -178,14 +211,11 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
     }
 
-    let mut seconds = 0.0;
-    for &(model, runs) in &per_model {
-        let rate = estimate_car_steps_per_s(model, sim.control);
-        seconds += runs as f64 * sim.n_steps as f64 / (rate * threads as f64);
-    }
+    let seconds = budget::seconds(plan, threads, needs.waves);
     let _ = writeln!(
         s,
-        "estimated time: {} on {threads} thread(s) (from a short measured run of each model)",
+        "estimated time: {} on {threads} thread(s) (from a sample batch of each model \
+         simulated and written here)",
         human_seconds(seconds)
     );
 
@@ -350,8 +380,10 @@ pub(crate) fn smallest_air_stroke_m<'a>(cars: impl Iterator<Item = &'a CarParams
 }
 
 fn human_seconds(s: f64) -> String {
-    if s < 1.0 {
-        "under 1 s".into()
+    if s < 0.05 {
+        "under 0.1 s".into()
+    } else if s < 10.0 {
+        format!("about {s:.1} s")
     } else if s < 120.0 {
         format!("about {s:.0} s")
     } else if s < 7200.0 {

@@ -1,13 +1,13 @@
 //! Running a plan: batches over a rayon pool, rows streamed to Parquet in run order
 //! ([`publish`] writes them).
 
-mod publish;
+pub(crate) mod publish;
 
 use publish::{part_counts, run_batch, test_pause, BatchOutput, Output};
 
 use crate::checkpoint::{Checkpoint, Identity};
 use crate::error::RunError;
-use crate::plan::Plan;
+use crate::plan::{Batch, Plan};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quarter_sweep_analysis::{footer_metadata, ResultsSchema};
 use quarter_sweep_model::RoadProfile;
@@ -109,6 +109,11 @@ pub const DEFAULT_CHECKPOINT_RUNS: u64 = 16_384;
 /// Car-steps per wave, at most (about 7 s of one core's `air_skyhook` work on the
 /// README's machine), so that progress is sealed often even for long simulations.
 pub const WAVE_CAR_STEPS: u64 = 1_000_000_000;
+
+/// Recorded step points held in memory per wave, at most (unless one batch has more):
+/// 4,194,304 points, 336 MB of Arrow columns at 80 bytes a point. Batches of recorded
+/// runs hold at most [`crate::RECORD_BATCH_POINTS`] each while they are simulated.
+pub const RECORD_WAVE_POINTS: u64 = 1 << 22;
 
 /// Road realisations per wave, at most.
 const WAVE_ROADS: usize = 64;
@@ -342,6 +347,86 @@ pub fn check_output_dir(out_dir: &Path) -> Result<String, RunError> {
     Err(unusable("no parent directory of it exists".into()))
 }
 
+/// Runs per wave, at most: `--checkpoint-every`, and [`WAVE_CAR_STEPS`] worth of runs.
+pub(crate) fn wave_runs(checkpoint_runs: u64, n_steps: usize) -> u64 {
+    checkpoint_runs
+        .min(WAVE_CAR_STEPS / (n_steps as u64).max(1))
+        .max(1)
+}
+
+/// The batches simulated together between two seals.
+pub(crate) struct Wave {
+    /// One past the wave's last batch.
+    pub end: usize,
+    /// Road realisations the wave needs, each generated once and shared by its batches.
+    pub cases: Vec<usize>,
+    /// Runs in the wave.
+    pub runs: u64,
+    /// Step points of time series the wave holds until it is sealed.
+    pub recorded_points: u64,
+}
+
+/// The wave that starts at batch `start`: at most `wave_runs` runs, [`WAVE_ROADS`] road
+/// realisations and [`RECORD_WAVE_POINTS`] recorded step points, and at least one batch.
+pub(crate) fn next_wave(plan: &Plan, batches: &[Batch], start: usize, wave_runs: u64) -> Wave {
+    let points_per_run = plan.spec.simulation.n_steps as u64 + 1;
+    let mut wave = Wave {
+        end: start,
+        cases: Vec::new(),
+        runs: 0,
+        recorded_points: 0,
+    };
+    // Runs are ordered by realisation, so a wave's realisations are contiguous.
+    while wave.end < batches.len() {
+        let b = &batches[wave.end];
+        let group = &plan.groups[b.group];
+        let points = if group.record {
+            b.len * points_per_run
+        } else {
+            0
+        };
+        if wave.end > start
+            && (wave.runs >= wave_runs || wave.recorded_points + points > RECORD_WAVE_POINTS)
+        {
+            break;
+        }
+        if wave.cases.last() != Some(&group.case) {
+            if wave.cases.len() == WAVE_ROADS {
+                break;
+            }
+            wave.cases.push(group.case);
+        }
+        wave.runs += b.len;
+        wave.recorded_points += points;
+        wave.end += 1;
+    }
+    wave
+}
+
+/// What `sweep run --resume` does with an existing checkpoint directory `dir` of `plan`
+/// before it simulates anything: open it (owner, mode, manifest, spec copy, part names),
+/// distrust and remove the parts whose footers do not match, and read the kept parts'
+/// status counts. Returns the trusted parts. Public for the fuzz targets in `fuzz/`.
+#[doc(hidden)]
+pub fn resume_checkpoint(
+    dir: &Path,
+    plan: &Plan,
+) -> Result<Vec<crate::checkpoint::Part>, RunError> {
+    let id = Identity {
+        spec_text: plan.spec.text.clone(),
+        version: TOOL_VERSION.to_string(),
+        runs: 0..plan.total_runs(),
+    };
+    let schema = ResultsSchema {
+        param_columns: plan.param_columns.clone(),
+    };
+    let (checkpoint, sealed) = Checkpoint::open(dir.to_path_buf(), &id)?;
+    let parts = publish::trusted_parts(sealed, &id, &schema)?;
+    part_counts(&parts)?;
+    drop(checkpoint);
+    Ok(parts)
+}
+
 /// Runs the plan (or its shard) and publishes `results.parquet` (and
 /// `DIR.timeseries/results.parquet`) for `opts.out_dir`; files appear only when complete.
 /// Finished waves are sealed in a checkpoint beside the directory as the sweep goes
@@ -525,10 +610,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     bar.reset_eta();
 
     let sim = &plan.spec.simulation;
-    let wave_runs = opts
-        .checkpoint_runs
-        .min(WAVE_CAR_STEPS / (sim.n_steps as u64).max(1))
-        .max(1);
+    let wave_runs = wave_runs(opts.checkpoint_runs, sim.n_steps);
     let batches = plan.batches_in(done..run_range.end, opts.batch_size);
     let cancelled = || {
         opts.cancel
@@ -537,23 +619,11 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     };
     let mut wave_start = 0;
     while wave_start < batches.len() {
-        let mut wave_end = wave_start;
-        let mut runs = 0;
-        // Road realisations needed by this wave (runs are ordered by realisation, so they
-        // are contiguous): each is generated once and shared by all its batches, of every
-        // model. Bounded per wave so their memory stays small.
-        let mut cases: Vec<usize> = Vec::new();
-        while wave_end < batches.len() && (runs < wave_runs || wave_end == wave_start) {
-            let case = plan.groups[batches[wave_end].group].case;
-            if cases.last() != Some(&case) {
-                if cases.len() == WAVE_ROADS {
-                    break;
-                }
-                cases.push(case);
-            }
-            runs += batches[wave_end].len;
-            wave_end += 1;
-        }
+        let Wave {
+            end: wave_end,
+            cases,
+            ..
+        } = next_wave(plan, &batches, wave_start, wave_runs);
         let outputs: Vec<Option<BatchOutput>> = pool.install(|| {
             let profiles: Vec<RoadProfile> = cases
                 .par_iter()

@@ -12,21 +12,23 @@ use quarter_sweep_analysis::{
     ResultRow, ResultsSchema, StepTarget,
 };
 use quarter_sweep_engine::{run_metrics, run_recorded, Job};
-use quarter_sweep_model::{LaneStatus, Road, RoadProfile, Sample};
+use quarter_sweep_model::{LaneStatus, Road, RoadProfile};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Output of one batch.
-pub(super) struct BatchOutput {
+pub(crate) struct BatchOutput {
     pub rows: Vec<ResultRow>,
     /// The rows as Arrow columns, built by the worker (in parallel).
     pub table: Result<RecordBatch, arrow_schema::ArrowError>,
-    pub series: Vec<(u64, Vec<Sample>)>,
+    /// The recorded runs' time series as Arrow columns (one batch per run), built by the
+    /// worker: 80 bytes a step point instead of the 112 of a [`quarter_sweep_model::Sample`].
+    pub series: Vec<Result<RecordBatch, arrow_schema::ArrowError>>,
 }
 
 /// Simulates one batch: one road realisation shared by all its cars.
-pub(super) fn run_batch(
+pub(crate) fn run_batch(
     plan: &Plan,
     schema: &ResultsSchema,
     batch: &Batch,
@@ -83,7 +85,7 @@ pub(super) fn run_batch(
     if group.record {
         for (index, (lane, samples)) in run_recorded(&job).into_iter().enumerate() {
             let run_id = push(index, lane);
-            series.push((run_id, samples));
+            series.push(timeseries_batch(run_id, &samples));
         }
     } else {
         for (index, lane) in run_metrics(&job).into_iter().enumerate() {
@@ -236,10 +238,12 @@ impl Output<'_> {
                 timeseries_schema(),
                 &metadata,
             )?;
-            for (run_id, samples) in outputs.iter().flat_map(|o| &o.series) {
-                let b =
-                    timeseries_batch(*run_id, samples).map_err(Self::arrow_err(&self.ts_path))?;
-                w.write(&b)?;
+            for b in outputs.iter().flat_map(|o| &o.series) {
+                let b = b
+                    .as_ref()
+                    .map_err(|e| arrow_schema::ArrowError::ComputeError(e.to_string()))
+                    .map_err(Self::arrow_err(&self.ts_path))?;
+                w.write(b)?;
             }
             if let Some(json) = &summary {
                 w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json.clone());

@@ -1,0 +1,305 @@
+//! What a sweep will need: disk for its results and time series (and for the merge at
+//! its peak) and memory at its peak, from the plan's waves as `sweep run` forms them.
+
+use crate::exec::publish::run_batch;
+use crate::exec::{next_wave, wave_runs};
+use crate::plan::{Batch, Plan};
+use crate::{DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS};
+use arrow_array::RecordBatch;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::ArrowWriter;
+use quarter_sweep_analysis::{file_properties, ResultRow, ResultsSchema, ROW_GROUP_ROWS};
+use quarter_sweep_model::ModelKind;
+use std::time::Instant;
+
+/// Resident memory of the process before any wave: binary, allocator, rayon workers
+/// (measured: 9 MB for `sweeps/smoke.yaml` at 1 thread, peak RSS minus its waves).
+const BASE_BYTES: f64 = 12e6;
+
+/// Bytes of one step point of a recorded run: 80 as Arrow columns (u64 run id, 9 f64,
+/// one bit), while sealed; 112 as a `Sample` while its batch is simulated.
+const TS_ARROW_BYTES: f64 = 80.0;
+const TS_SAMPLE_BYTES: f64 = 112.0;
+
+/// Compressed (zstd) bytes on disk per result row, per column (measured 3.1 to 4.4 on
+/// `sweeps/pressure_vs_zeta.yaml`, `sweeps/smoke.yaml` and a 1e6-run grid; the high end).
+const RESULT_DISK_BYTES_PER_COLUMN: f64 = 4.5;
+
+/// Compressed bytes on disk per recorded step point (measured 38 on a step response,
+/// 52 on an ISO 8608 road, of the 80 uncompressed; the high end).
+const TS_DISK_BYTES_PER_POINT: f64 = 55.0;
+
+/// Columns of the time-series file.
+const TS_COLUMNS: f64 = 11.0;
+
+/// A Parquet file's fixed bytes besides the spec text in its footer: schema, summary,
+/// statistics (measured 8 kB for 24 rows of `sweeps/smoke.yaml`'s columns).
+const FILE_BYTES: f64 = 8e3;
+
+/// Bytes a Parquet writer holds per buffered cell (a row group of [`ROW_GROUP_ROWS`]
+/// rows at most): encoders, pages and the compressed chunk (measured 23 to 31 on the
+/// merge of 1e6- and 1e7-run grids).
+const WRITER_BYTES_PER_CELL: f64 = 30.0;
+
+/// Memory of a writer of `rows` rows of `columns` columns.
+fn writer_bytes(rows: u64, columns: f64) -> f64 {
+    rows.min(ROW_GROUP_ROWS as u64) as f64 * columns * WRITER_BYTES_PER_CELL
+}
+
+/// What [`needs`] finds.
+pub(super) struct Needs {
+    /// Bytes of the published results file.
+    pub results_bytes: f64,
+    /// Bytes of the published time-series file.
+    pub timeseries_bytes: f64,
+    /// Bytes on the output's file system at the merge's peak (sealed parts and the
+    /// merged files at once), or the published bytes for a sweep of one wave.
+    pub peak_disk_bytes: f64,
+    /// Resident memory at the peak, bytes.
+    pub peak_memory_bytes: f64,
+    /// The largest wave's runs, realisations and recorded step points.
+    pub wave: (u64, usize, u64),
+    /// How many waves (sealed parts).
+    pub waves: usize,
+}
+
+/// The disk and memory a run of `plan` needs on `threads` workers with the default batch
+/// size and checkpoint interval.
+pub(super) fn needs(plan: &Plan, threads: usize) -> Needs {
+    let sim = &plan.spec.simulation;
+    let schema = ResultsSchema {
+        param_columns: plan.param_columns.clone(),
+    };
+    let columns = schema.arrow_schema().fields().len() as f64;
+    // A row lives as a `ResultRow` (its parameters on the heap), as a batch's Arrow
+    // columns, and once more in the wave's concatenated table while it is written.
+    let row_bytes = std::mem::size_of::<ResultRow>() as f64
+        + plan.param_columns.len() as f64 * 16.0
+        + 2.0 * 8.0 * columns;
+    let profile_bytes = (2.0 * sim.n_steps as f64 + 1.0) * 8.0;
+    let points_per_run = sim.n_steps as f64 + 1.0;
+
+    let batches = plan.batches(DEFAULT_BATCH_SIZE);
+    let per_wave = wave_runs(DEFAULT_CHECKPOINT_RUNS, sim.n_steps);
+    let (mut start, mut waves) = (0, 0);
+    let mut peak_wave = 0.0f64;
+    let mut wave = (0, 0, 0);
+    let mut recorded_points = 0u64;
+    while start < batches.len() {
+        let w = next_wave(plan, &batches, start, per_wave);
+        let in_flight = batches[start..w.end]
+            .iter()
+            .filter(|b| plan.groups[b.group].record)
+            .map(|b| b.len)
+            .max()
+            .unwrap_or(0);
+        let bytes = w.cases.len() as f64 * profile_bytes
+            + w.runs as f64 * row_bytes
+            + w.recorded_points as f64 * TS_ARROW_BYTES
+            + (threads as f64).min((w.end - start) as f64)
+                * in_flight as f64
+                * points_per_run
+                * TS_SAMPLE_BYTES;
+        let writers = writer_bytes(w.runs, columns)
+            + if w.recorded_points > 0 {
+                writer_bytes(w.recorded_points, TS_COLUMNS)
+            } else {
+                0.0
+            };
+        let bytes = bytes + writers;
+        if bytes > peak_wave {
+            peak_wave = bytes;
+            wave = (w.runs, w.cases.len(), w.recorded_points);
+        }
+        recorded_points += w.recorded_points;
+        waves += 1;
+        start = w.end;
+    }
+    // The merge streams the parts through one writer at a time (time series, then
+    // results), each buffering a row group.
+    let merge = if waves > 1 {
+        writer_bytes(plan.total_runs(), columns).max(if recorded_points > 0 {
+            writer_bytes(recorded_points, TS_COLUMNS)
+        } else {
+            0.0
+        })
+    } else {
+        0.0
+    };
+    let results_bytes = FILE_BYTES
+        + plan.spec.text.len() as f64
+        + plan.total_runs() as f64 * columns * RESULT_DISK_BYTES_PER_COLUMN;
+    let timeseries_bytes = if recorded_points > 0 {
+        FILE_BYTES + plan.spec.text.len() as f64 + recorded_points as f64 * TS_DISK_BYTES_PER_POINT
+    } else {
+        0.0
+    };
+    let published = results_bytes + timeseries_bytes;
+    Needs {
+        results_bytes,
+        timeseries_bytes,
+        peak_disk_bytes: if waves > 1 {
+            2.0 * published
+        } else {
+            published
+        },
+        peak_memory_bytes: BASE_BYTES + peak_wave.max(merge),
+        wave,
+        waves,
+    }
+}
+
+/// `bytes` as "12.3 MB".
+pub(super) fn human_bytes(bytes: f64) -> String {
+    if bytes < 1e6 {
+        format!("{:.0} kB", bytes / 1e3)
+    } else if bytes < 1e9 {
+        format!("{:.1} MB", bytes / 1e6)
+    } else {
+        format!("{:.2} GB", bytes / 1e9)
+    }
+}
+
+/// Car-steps a sample batch may take (about 10 ms of one core), so that `sweep check`
+/// stays quick on long runs.
+const SAMPLE_CAR_STEPS: u64 = 4_000_000;
+
+/// For runs too long to sample, measured on this project's 2-core AMD EPYC host: the
+/// seconds recording adds to a step point's simulation, and to write one recorded point
+/// and merge it. Writing and merging are `sweep check`'s own figures on a 4e5-step ISO
+/// road (`linear_skyhook`, `air_skyhook`); recording is what remains of a 5e6-step run
+/// of each with `record` (8.75 s) after the run without (0.65 s) and the writing.
+const RECORD_S_PER_POINT: f64 = 0.31e-6;
+const TS_WRITE_S_PER_POINT: f64 = 0.19e-6;
+const TS_MERGE_S_PER_POINT: f64 = 0.31e-6;
+
+/// Wall seconds `sweep run` is expected to take on `threads` workers, measured on this
+/// machine: one sample batch of each model (and of a recorded group) goes through the
+/// same path as in `sweep run` (road, simulation, metrics, rows, Arrow columns) and its
+/// rows and series are encoded as Parquet in memory. Simulation runs on every worker;
+/// writing and the merge run on one, between waves.
+pub(super) fn seconds(plan: &Plan, threads: usize, waves: usize) -> f64 {
+    let sim = &plan.spec.simulation;
+    let schema = ResultsSchema {
+        param_columns: plan.param_columns.clone(),
+    };
+    let n_steps = sim.n_steps as u64;
+    let sample_len = (SAMPLE_CAR_STEPS / n_steps.max(1)).clamp(1, DEFAULT_BATCH_SIZE);
+    // Seconds per run (simulated) and per row and per step point (written), by
+    // (model, recorded).
+    let mut per_run: Vec<((ModelKind, bool), f64)> = Vec::new();
+    let mut write_per_row = 0.0f64;
+    let mut write_per_point = 0.0f64;
+    let (mut merge_per_row, mut merge_per_point) = (0.0f64, 0.0f64);
+    let mut road_s = 0.0f64;
+    for (g, group) in plan.groups.iter().enumerate() {
+        let key = (group.model, group.record);
+        if per_run.iter().any(|(k, _)| *k == key) {
+            continue;
+        }
+        let batch = Batch {
+            group: g,
+            start: 0,
+            len: sample_len.min(group.runs),
+        };
+        if batch.len == 0 {
+            continue;
+        }
+        if n_steps > SAMPLE_CAR_STEPS {
+            // One run is too long to sample: the kernel's measured rate (a run's fixed
+            // costs are nothing beside its steps), recording at its measured cost.
+            let rate = super::estimate_car_steps_per_s(group.model, sim.control);
+            let record = if group.record {
+                RECORD_S_PER_POINT * (n_steps as f64 + 1.0)
+            } else {
+                0.0
+            };
+            per_run.push((key, n_steps as f64 / rate + record));
+            write_per_point = write_per_point.max(TS_WRITE_S_PER_POINT);
+            merge_per_point = merge_per_point.max(TS_MERGE_S_PER_POINT);
+            continue;
+        }
+        let started = Instant::now();
+        let profile = plan.case(group).road.profile(sim.dt_s, sim.n_steps);
+        road_s = road_s.max(started.elapsed().as_secs_f64());
+        // The quickest of repeats (for 20 ms at most): a single short batch is mostly
+        // the cold caches of its first call.
+        let (mut t, mut spent, mut out) = (f64::INFINITY, 0.0, None);
+        while out.is_none() || (spent < 0.02 && t < 0.005) {
+            let started = Instant::now();
+            let o = run_batch(plan, &schema, &batch, &profile);
+            let dt = started.elapsed().as_secs_f64();
+            (t, spent, out) = (t.min(dt), spent + dt, Some(o));
+        }
+        let out = out.expect("one sample at least");
+        per_run.push((key, t / batch.len as f64));
+        if let Ok(table) = &out.table {
+            let (w, m) = encode_seconds(table);
+            let rows = table.num_rows().max(1) as f64;
+            write_per_row = write_per_row.max(w / rows);
+            merge_per_row = merge_per_row.max(m / rows);
+        }
+        if let Some(Ok(series)) = out.series.first() {
+            let (w, m) = encode_seconds(series);
+            let points = series.num_rows().max(1) as f64;
+            write_per_point = write_per_point.max(w / points);
+            merge_per_point = merge_per_point.max(m / points);
+        }
+    }
+    let cost = |key: (ModelKind, bool)| {
+        per_run
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map_or(0.0, |(_, c)| *c)
+    };
+    let simulate: f64 = plan
+        .groups
+        .iter()
+        .map(|g| g.runs as f64 * cost((g.model, g.record)))
+        .sum();
+    let points: f64 = plan
+        .groups
+        .iter()
+        .filter(|g| g.record)
+        .map(|g| g.runs as f64 * (n_steps as f64 + 1.0))
+        .sum();
+    let merged = if waves > 1 { 1.0 } else { 0.0 };
+    (simulate + plan.spec.road_cases.len() as f64 * road_s) / threads as f64
+        + plan.total_runs() as f64 * (write_per_row + merged * merge_per_row)
+        + points * (write_per_point + merged * merge_per_point)
+}
+
+/// Seconds to encode `table` as Parquet (zstd, the run's writer settings) in memory, and
+/// to encode it after decoding it again (what the merge does with a sealed part), at
+/// least 4,096 rows' worth so that the figure is not one row group's fixed cost.
+fn encode_seconds(table: &RecordBatch) -> (f64, f64) {
+    let rows = table.num_rows().max(1);
+    let copies = 4096usize.div_ceil(rows);
+    let encode = || -> Option<Vec<u8>> {
+        let mut w = ArrowWriter::try_new(
+            Vec::<u8>::new(),
+            table.schema(),
+            Some(file_properties(&table.schema(), &[])),
+        )
+        .ok()?;
+        for _ in 0..copies {
+            w.write(table).ok()?;
+        }
+        w.into_inner().ok()
+    };
+    let started = Instant::now();
+    let bytes = encode();
+    let write = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    if let Some(reader) = bytes.and_then(|b| {
+        ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::from(b))
+            .and_then(|b| b.build())
+            .ok()
+    }) {
+        for batch in reader {
+            std::hint::black_box(batch.ok());
+        }
+    }
+    let read = started.elapsed().as_secs_f64();
+    (write / copies as f64, (read + write) / copies as f64)
+}
