@@ -32,6 +32,39 @@ fn stderr(o: &std::process::Output) -> String {
 }
 
 /// A directory of the victim's files, and what it held.
+/// `sweep run SPEC --out OUT EXTRA...` stopped for good at the test hook `point`
+/// (`QUARTER_SWEEP_TEST_PAUSE_AT`); returned still running, for the caller to look at
+/// and then [`kill`].
+fn paused_run(spec: &Path, out: &Path, extra: &[&str], point: &str) -> std::process::Child {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .args(["run", &spec.display().to_string(), "--out"])
+        .arg(out)
+        .arg("--quiet")
+        .args(extra)
+        .env("QUARTER_SWEEP_TEST_PAUSE_AT", point)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let name = point.split(':').next().unwrap();
+    if !line.contains(&format!("paused at {name}")) {
+        kill(child);
+        panic!("not paused at {point}: {line}");
+    }
+    child
+}
+
+/// `kill -9` and reap.
+fn kill(mut child: std::process::Child) {
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
+
 fn victim(s: &Scratch) -> PathBuf {
     let v = s.path().join("victim");
     std::fs::create_dir(&v).unwrap();
@@ -130,32 +163,22 @@ fn defect_02_a_checkpoint_directory_others_may_write_is_refused() {
 
 #[test]
 fn defect_02_the_checkpoint_is_created_with_mode_700() {
-    use std::io::{BufRead, BufReader};
     use std::os::unix::fs::PermissionsExt;
     let s = Scratch::new();
     // Two waves, so a checkpoint is used; paused once the first part is written.
     let spec = s.spec("tiny.yaml", TINY);
     let out = s.path().join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
-        .args(["run", &spec.display().to_string(), "--out"])
-        .arg(&out)
-        .args(["--quiet", "--checkpoint-every", "2", "--threads", "1"])
-        .env("QUARTER_SWEEP_TEST_PAUSE_AT", "part-written")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    assert!(line.contains("paused at part-written"), "{line}");
+    let child = paused_run(
+        &spec,
+        &out,
+        &["--checkpoint-every", "2", "--threads", "1"],
+        "part-written",
+    );
     let mode = std::fs::metadata(checkpoint_of(&out))
         .unwrap()
         .permissions()
         .mode();
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill(child);
     assert_eq!(mode & 0o777, 0o700, "checkpoint mode {:o}", mode & 0o777);
 }
 
@@ -401,23 +424,12 @@ roads:
 
 /// `kill -9` once two parts are sealed (the third is in its temporary file).
 fn killed_after_two_parts(spec: &Path, out: &Path) {
-    use std::io::{BufRead, BufReader};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
-        .args(["run", &spec.display().to_string(), "--out"])
-        .arg(out)
-        .args(["--quiet", "--checkpoint-every", "2", "--threads", "1"])
-        .env("QUARTER_SWEEP_TEST_PAUSE_AT", "part-written:3")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    assert!(line.contains("paused at part-written"), "{line}");
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill(paused_run(
+        spec,
+        out,
+        &["--checkpoint-every", "2", "--threads", "1"],
+        "part-written:3",
+    ));
 }
 
 fn sealed_results_parts(out: &Path) -> Vec<PathBuf> {
@@ -530,26 +542,15 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
 
 #[test]
 fn defect_16_a_kill_just_after_publishing_leaves_nothing_that_blocks_a_plain_re_run() {
-    use std::io::{BufRead, BufReader};
     let s = Scratch::new();
     let spec = s.spec("waves.yaml", THREE_WAVES.replace("SEED", "7"));
     let out = s.path().join("out");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
-        .args(["run", &spec.display().to_string(), "--out"])
-        .arg(&out)
-        .args(["--quiet", "--checkpoint-every", "2", "--threads", "1"])
-        .env("QUARTER_SWEEP_TEST_PAUSE_AT", "published")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    assert!(line.contains("paused at published"), "{line}");
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill(paused_run(
+        &spec,
+        &out,
+        &["--checkpoint-every", "2", "--threads", "1"],
+        "published",
+    ));
     assert!(checkpoint_of(&out).exists() && out.join("results.parquet").exists());
     // A plain re-run (no --resume) finishes the clean-up and runs, instead of calling the
     // sweep "unfinished (12 of 12 saved)".
@@ -896,24 +897,9 @@ fn defect_13_a_speed_that_looks_like_km_h_is_warned_of() {
 /// Peak resident memory (VmHWM) of a `sweep run` stopped at the `published` test hook,
 /// i.e. after simulating, sealing and merging everything, in bytes.
 fn peak_rss_at_publish(spec: &Path, out: &Path, threads: &str) -> f64 {
-    use std::io::{BufRead, BufReader};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sweep"))
-        .args(["run", &spec.display().to_string(), "--out"])
-        .arg(out)
-        .args(["--quiet", "--threads", threads])
-        .env("QUARTER_SWEEP_TEST_PAUSE_AT", "published")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stderr.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
+    let child = paused_run(spec, out, &["--threads", threads], "published");
     let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap();
-    child.kill().unwrap();
-    child.wait().unwrap();
-    assert!(line.contains("paused at published"), "{line}");
+    kill(child);
     let kb: f64 = status
         .lines()
         .find_map(|l| l.strip_prefix("VmHWM:"))

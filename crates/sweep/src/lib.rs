@@ -32,6 +32,8 @@ mod check;
 pub mod checkpoint;
 mod error;
 mod exec;
+#[doc(hidden)]
+pub mod fuzzing;
 mod param;
 mod plan;
 mod spec;
