@@ -457,7 +457,7 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
 
     // How each case tampers with the two sealed parts of an interrupted run.
     type Tamper = fn(&[PathBuf], &[PathBuf]);
-    let cases: [(&str, Tamper, &str); 3] = [
+    let cases: [(&str, Tamper, &str); 4] = [
         (
             "a part copied from a run with another seed",
             |ours, theirs| {
@@ -501,18 +501,41 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
                 let props = parquet::file::properties::WriterProperties::builder()
                     .set_key_value_metadata(Some(
                         kv.into_iter()
-                            .filter(|(k, _)| k.starts_with("quarter_sweep"))
+                            .filter(|(k, _)| {
+                                k.starts_with("quarter_sweep")
+                                    && k != quarter_sweep_io::PAGES_CRC_KEY
+                            })
                             .map(|(k, v)| parquet::file::metadata::KeyValue::new(k, v))
                             .collect(),
                     ))
                     .build();
-                let f = std::fs::File::create(&ours[0]).unwrap();
+                // With a checksum of its own pages, as a careful forger would write.
+                let f =
+                    quarter_sweep_io::Crc32Writer::new(std::fs::File::create(&ours[0]).unwrap());
                 let mut w =
                     parquet::arrow::ArrowWriter::try_new(f, batch.schema(), Some(props)).unwrap();
                 w.write(&batch).unwrap();
+                w.flush().unwrap();
+                w.sync().unwrap();
+                let crc = w.inner().checksum();
+                w.append_key_value_metadata(parquet::file::metadata::KeyValue::new(
+                    quarter_sweep_io::PAGES_CRC_KEY.to_string(),
+                    crc,
+                ));
                 w.close().unwrap();
             },
             "its columns are not this sweep's",
+        ),
+        (
+            "a part damaged under an intact footer",
+            |ours, _| {
+                // One byte of the first page flipped: the Parquet reader may loop forever
+                // on such pages (the fuzzer found one), so the checksum must catch it.
+                let mut bytes = std::fs::read(&ours[0]).unwrap();
+                bytes[64] ^= 0x5a;
+                std::fs::write(&ours[0], bytes).unwrap();
+            },
+            "do not match their checksum",
         ),
     ];
     for (what, tamper, why) in cases {

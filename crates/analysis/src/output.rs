@@ -437,7 +437,7 @@ pub fn file_properties(schema: &Schema, metadata: &[(String, String)]) -> Writer
 pub struct AtomicParquetWriter {
     final_path: PathBuf,
     temp_path: PathBuf,
-    writer: Option<ArrowWriter<File>>,
+    writer: Option<ArrowWriter<quarter_sweep_io::Crc32Writer<File>>>,
 }
 
 /// Where the temporary file for `final_path` lives: beside the dataset directory (same
@@ -484,6 +484,7 @@ impl AtomicParquetWriter {
             path: temp_path.clone(),
             source,
         })?;
+        let file = quarter_sweep_io::Crc32Writer::new(file);
         let writer = ArrowWriter::try_new(file, schema, Some(props)).map_err(|source| {
             OutputError::Parquet {
                 path: temp_path.clone(),
@@ -542,6 +543,30 @@ impl AtomicParquetWriter {
         }
     }
 
+    /// Writes the buffered rows and records in the footer the checksum of every byte
+    /// before it ([`quarter_sweep_io::PAGES_CRC_KEY`]), for a checkpoint part; then only
+    /// [`Self::finish`] may follow.
+    pub fn seal_checksum(&mut self) -> Result<(), OutputError> {
+        let w = self.writer.as_mut().expect("writer used after finish");
+        // The rows into pages, and the writer's buffer into the file, so that the
+        // checksum covers every byte before the footer.
+        w.flush().map_err(|source| OutputError::Parquet {
+            path: self.temp_path.clone(),
+            source,
+        })?;
+        w.sync().map_err(|source| OutputError::Io {
+            op: "writing",
+            path: self.temp_path.clone(),
+            source,
+        })?;
+        let checksum = w.inner().checksum();
+        w.append_key_value_metadata(KeyValue::new(
+            quarter_sweep_io::PAGES_CRC_KEY.to_string(),
+            checksum,
+        ));
+        Ok(())
+    }
+
     /// Closes the file, fsyncs it, renames it into place and fsyncs the directory.
     pub fn finish(mut self) -> Result<PathBuf, OutputError> {
         let writer = self.writer.take().expect("finish called twice");
@@ -549,7 +574,7 @@ impl AtomicParquetWriter {
             path: self.temp_path.clone(),
             source,
         })?;
-        drop(file);
+        drop(file.into_inner());
         // fsync, rename into place, fsync the directory: the one publishing helper.
         quarter_sweep_io::publish(&self.temp_path, &self.final_path)
             .map_err(OutputError::Publish)?;

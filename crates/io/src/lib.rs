@@ -43,6 +43,83 @@ pub const SUMMARY_KEY: &str = "quarter_sweep.summary";
 
 /// Suffix of the directory beside `DIR` holding the recorded time series.
 pub const TIMESERIES_SUFFIX: &str = ".timeseries";
+
+/// Footer key of a sealed checkpoint part's checksum: `CRC LEN`, the CRC-32 (hex) of
+/// the file's first `LEN` bytes (magic and every page, all but the footer). A resume
+/// trusts a part only if its bytes still match: the Parquet reader can loop forever on
+/// pages damaged under an intact footer.
+pub const PAGES_CRC_KEY: &str = "quarter_sweep.pages_crc32";
+
+/// A writer that counts and CRC-32s what passes through it.
+#[derive(Debug)]
+pub struct Crc32Writer<W> {
+    inner: W,
+    hasher: crc32fast::Hasher,
+    len: u64,
+}
+
+impl<W: std::io::Write> Crc32Writer<W> {
+    /// Wraps `inner`.
+    pub fn new(inner: W) -> Self {
+        Self {
+            inner,
+            hasher: crc32fast::Hasher::new(),
+            len: 0,
+        }
+    }
+
+    /// The [`PAGES_CRC_KEY`] value of what was written so far.
+    pub fn checksum(&self) -> String {
+        format!("{:08x} {}", self.hasher.clone().finalize(), self.len)
+    }
+
+    /// The wrapped writer.
+    pub fn into_inner(self) -> W {
+        self.inner
+    }
+}
+
+impl<W: std::io::Write> std::io::Write for Crc32Writer<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hasher.update(&buf[..n]);
+        self.len += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// Whether the file at `path` still matches a [`PAGES_CRC_KEY`] value `checksum`
+/// (`Err` says why not).
+pub fn check_pages_crc(path: &Path, checksum: &str) -> Result<(), String> {
+    use std::io::Read;
+    let (crc, len) = checksum
+        .split_once(' ')
+        .and_then(|(c, l)| Some((u32::from_str_radix(c, 16).ok()?, l.parse::<u64>().ok()?)))
+        .ok_or_else(|| format!("its {PAGES_CRC_KEY} entry {checksum:?} is not `CRC LEN`"))?;
+    let file = File::open(path).map_err(|e| format!("it cannot be read ({e})"))?;
+    let mut hasher = crc32fast::Hasher::new();
+    let mut reader = file.take(len);
+    let mut buf = vec![0u8; 1 << 16];
+    let mut read = 0u64;
+    loop {
+        let n = reader
+            .read(&mut buf)
+            .map_err(|e| format!("it cannot be read ({e})"))?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+        read += n as u64;
+    }
+    if read != len || hasher.finalize() != crc {
+        return Err("its pages do not match their checksum (the file was damaged)".into());
+    }
+    Ok(())
+}
 /// Suffix of the directory beside `DIR` holding `sweep report`'s output.
 pub const REPORT_SUFFIX: &str = ".report";
 

@@ -116,12 +116,11 @@ pub fn checkpoint(data: &[u8], scratch: &Path, seed_part: &[u8]) {
             let name: String = String::from_utf8_lossy(rest)
                 .chars()
                 .filter(|c| *c != '/' && *c != '\0')
-                .take(200)
                 .collect();
-            if name.is_empty() || name == "." || name == ".." {
+            // A name the file system refuses (too long, say) is not a case to fuzz.
+            if name == "." || name == ".." || std::fs::write(dir.join(&name), seed_part).is_err() {
                 return;
             }
-            write(&name, seed_part);
         }
     }
     if let Ok(parts) = crate::resume_checkpoint(&dir, plan) {

@@ -247,6 +247,8 @@ impl Output<'_> {
             }
             if let Some(json) = &summary {
                 w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json.clone());
+            } else {
+                w.seal_checksum()?;
             }
             w.finish()?;
             test_pause("between-seals");
@@ -271,6 +273,8 @@ impl Output<'_> {
         w.write(&tables)?;
         if let Some(json) = summary {
             w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json);
+        } else {
+            w.seal_checksum()?;
         }
         test_pause("part-written");
         if summary_given {
@@ -315,8 +319,21 @@ impl Output<'_> {
     }
 }
 
+/// Why the file at `path` is not the one sealed, if it is not: its bytes before the
+/// footer must match the checksum the footer holds.
+fn pages_intact(path: &Path, kv: &std::collections::HashMap<String, String>) -> Option<String> {
+    match kv.get(quarter_sweep_io::PAGES_CRC_KEY) {
+        Some(c) => quarter_sweep_io::check_pages_crc(path, c).err(),
+        None => Some(format!(
+            "its footer has no {} entry",
+            quarter_sweep_io::PAGES_CRC_KEY
+        )),
+    }
+}
+
 /// Why the sealed part `p` cannot be trusted, if it cannot: its footers (results and time
-/// series) must carry this sweep's spec text and tool version and its own run range, its
+/// series) must carry this sweep's spec text and tool version and its own run range, their
+/// bytes must match the checksum sealed with them, its
 /// results must hold one row per run with this sweep's schema, and its status counts must
 /// add up to its rows.
 fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
@@ -338,7 +355,7 @@ fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
         Ok(f) => f,
         Err(e) => return Some(format!("its footer cannot be read ({e})")),
     };
-    if let Some(why) = check_kv(&f.kv) {
+    if let Some(why) = check_kv(&f.kv).or_else(|| pages_intact(&p.results, &f.kv)) {
         return Some(why);
     }
     let want_rows = p.runs.end - p.runs.start;
@@ -370,7 +387,7 @@ fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
     if let Some(ts) = &p.timeseries {
         match quarter_sweep_io::read_footer_summary(ts) {
             Ok(f) => {
-                if let Some(why) = check_kv(&f.kv) {
+                if let Some(why) = check_kv(&f.kv).or_else(|| pages_intact(ts, &f.kv)) {
                     return Some(format!("its time series: {why}"));
                 }
             }
