@@ -457,11 +457,17 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
 
     // How each case tampers with the two sealed parts of an interrupted run.
     type Tamper = fn(&[PathBuf], &[PathBuf]);
-    let cases: [(&str, Tamper, &str); 4] = [
+    let cases: [(&str, Tamper, &str); 6] = [
         (
             "a part copied from a run with another seed",
             |ours, theirs| {
+                // With its checksum file: the copy is whole, just not this sweep's.
                 std::fs::copy(&theirs[1], &ours[1]).unwrap();
+                std::fs::copy(
+                    quarter_sweep_io::checksum_path(&theirs[1]),
+                    quarter_sweep_io::checksum_path(&ours[1]),
+                )
+                .unwrap();
             },
             "another spec text",
         ),
@@ -482,6 +488,11 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
                     field(&ours[1], 1)
                 ));
                 std::fs::remove_file(&ours[1]).unwrap();
+                std::fs::rename(
+                    quarter_sweep_io::checksum_path(&ours[0]),
+                    quarter_sweep_io::checksum_path(&renamed),
+                )
+                .unwrap();
                 std::fs::rename(&ours[0], renamed).unwrap();
             },
             "its footer says runs",
@@ -501,28 +512,22 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
                 let props = parquet::file::properties::WriterProperties::builder()
                     .set_key_value_metadata(Some(
                         kv.into_iter()
-                            .filter(|(k, _)| {
-                                k.starts_with("quarter_sweep")
-                                    && k != quarter_sweep_io::PAGES_CRC_KEY
-                            })
+                            .filter(|(k, _)| k.starts_with("quarter_sweep"))
                             .map(|(k, v)| parquet::file::metadata::KeyValue::new(k, v))
                             .collect(),
                     ))
                     .build();
-                // With a checksum of its own pages, as a careful forger would write.
-                let f =
-                    quarter_sweep_io::Crc32Writer::new(std::fs::File::create(&ours[0]).unwrap());
+                // With a checksum file of its own, as a careful forger would write.
+                let f = std::fs::File::create(&ours[0]).unwrap();
                 let mut w =
                     parquet::arrow::ArrowWriter::try_new(f, batch.schema(), Some(props)).unwrap();
                 w.write(&batch).unwrap();
-                w.flush().unwrap();
-                w.sync().unwrap();
-                let crc = w.inner().checksum();
-                w.append_key_value_metadata(parquet::file::metadata::KeyValue::new(
-                    quarter_sweep_io::PAGES_CRC_KEY.to_string(),
-                    crc,
-                ));
                 w.close().unwrap();
+                std::fs::write(
+                    quarter_sweep_io::checksum_path(&ours[0]),
+                    quarter_sweep_io::file_checksum(&ours[0]).unwrap(),
+                )
+                .unwrap();
             },
             "its columns are not this sweep's",
         ),
@@ -535,7 +540,26 @@ fn defect_03_resume_checks_every_part_and_simulates_again_what_fails() {
                 bytes[64] ^= 0x5a;
                 std::fs::write(&ours[0], bytes).unwrap();
             },
-            "do not match their checksum",
+            "do not match the checksum sealed with it",
+        ),
+        (
+            "a part whose footer was damaged",
+            |ours, _| {
+                // A byte of the footer's metadata (before its length and magic): the
+                // fuzzer's second hang.
+                let mut bytes = std::fs::read(&ours[1]).unwrap();
+                let n = bytes.len();
+                bytes[n - 40] ^= 0x01;
+                std::fs::write(&ours[1], bytes).unwrap();
+            },
+            "do not match the checksum sealed with it",
+        ),
+        (
+            "a part sealed without its checksum file (killed between the two)",
+            |ours, _| {
+                std::fs::remove_file(quarter_sweep_io::checksum_path(&ours[1])).unwrap();
+            },
+            "checksum file cannot be read",
         ),
     ];
     for (what, tamper, why) in cases {

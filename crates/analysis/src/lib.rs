@@ -47,5 +47,6 @@ pub use metrics::{
 };
 pub use output::{
     file_properties, footer_metadata, temp_path_for, timeseries_batch, timeseries_schema,
-    writer_properties, AtomicParquetWriter, OutputError, ResultRow, ResultsSchema, ROW_GROUP_ROWS,
+    writer_properties, AtomicParquetWriter, OutputError, ParquetConcat, ResultRow, ResultsSchema,
+    ROW_GROUP_ROWS,
 };

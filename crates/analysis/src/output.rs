@@ -19,11 +19,12 @@ use arrow_array::builder::{
 use arrow_array::types::Int32Type;
 use arrow_array::{ArrayRef, DictionaryArray, RecordBatch, StringArray};
 use arrow_schema::{ArrowError, DataType, Field, Schema, SchemaRef};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
-use parquet::file::metadata::KeyValue;
+use parquet::column::writer::ColumnCloseResult;
+use parquet::file::metadata::{KeyValue, PageIndexPolicy, ParquetMetaDataReader};
 use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::ColumnPath;
 use quarter_sweep_io::columns as col;
 use quarter_sweep_model::{
@@ -512,30 +513,6 @@ impl AtomicParquetWriter {
         self.final_path = final_path.to_path_buf();
     }
 
-    /// Copies every record batch of the Parquet file at `path` (same schema) into this
-    /// writer, one batch at a time; returns the rows copied.
-    pub fn copy_from(&mut self, path: &Path) -> Result<u64, OutputError> {
-        let read_err = |source| OutputError::Read {
-            path: path.to_path_buf(),
-            source,
-        };
-        let file = File::open(path).map_err(|source| OutputError::Io {
-            op: "opening",
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-            .and_then(|b| b.build())
-            .map_err(read_err)?;
-        let mut rows = 0;
-        for batch in reader {
-            let batch = batch.map_err(|e| read_err(e.into()))?;
-            rows += batch.num_rows() as u64;
-            self.write(&batch)?;
-        }
-        Ok(rows)
-    }
-
     /// Adds footer metadata known only at the end (a run summary).
     pub fn append_metadata(&mut self, key: &str, value: String) {
         if let Some(w) = self.writer.as_mut() {
@@ -543,47 +520,187 @@ impl AtomicParquetWriter {
         }
     }
 
-    /// Writes the buffered rows and records in the footer the checksum of every byte
-    /// before it ([`quarter_sweep_io::PAGES_CRC_KEY`]), for a checkpoint part; then only
-    /// [`Self::finish`] may follow.
-    pub fn seal_checksum(&mut self) -> Result<(), OutputError> {
-        let w = self.writer.as_mut().expect("writer used after finish");
-        // The rows into pages, and the writer's buffer into the file, so that the
-        // checksum covers every byte before the footer.
-        w.flush().map_err(|source| OutputError::Parquet {
-            path: self.temp_path.clone(),
-            source,
-        })?;
-        w.sync().map_err(|source| OutputError::Io {
-            op: "writing",
-            path: self.temp_path.clone(),
-            source,
-        })?;
-        let checksum = w.inner().checksum();
-        w.append_key_value_metadata(KeyValue::new(
-            quarter_sweep_io::PAGES_CRC_KEY.to_string(),
-            checksum,
-        ));
-        Ok(())
+    /// Closes the file, fsyncs it, renames it into place and fsyncs the directory.
+    pub fn finish(self) -> Result<PathBuf, OutputError> {
+        self.finish_with_checksum().map(|(path, _)| path)
     }
 
-    /// Closes the file, fsyncs it, renames it into place and fsyncs the directory.
-    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+    /// [`Self::finish`], also returning the whole file's `CRC LEN` checksum
+    /// ([`quarter_sweep_io::CHECKSUM_SUFFIX`]).
+    pub fn finish_with_checksum(mut self) -> Result<(PathBuf, String), OutputError> {
         let writer = self.writer.take().expect("finish called twice");
         let file = writer.into_inner().map_err(|source| OutputError::Parquet {
             path: self.temp_path.clone(),
             source,
         })?;
+        let checksum = file.checksum();
         drop(file.into_inner());
         // fsync, rename into place, fsync the directory: the one publishing helper.
+        quarter_sweep_io::publish(&self.temp_path, &self.final_path)
+            .map_err(OutputError::Publish)?;
+        Ok((self.final_path.clone(), checksum))
+    }
+}
+
+impl Drop for AtomicParquetWriter {
+    /// An unfinished writer (an error, or a panic elsewhere) removes its temporary file.
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.temp_path);
+        }
+    }
+}
+
+/// A Parquet file made of other Parquet files of one schema, their row groups copied as
+/// they are (column chunks and page indexes, never decoded: the merge of checkpoint parts
+/// costs a file copy, not a decode and an encode), written to a temporary path and
+/// published by [`Self::finish`]. The footer holds the given metadata and the Arrow
+/// schema of the first file.
+pub struct ParquetConcat {
+    final_path: PathBuf,
+    temp_path: PathBuf,
+    metadata: Vec<(String, String)>,
+    writer: Option<SerializedFileWriter<File>>,
+    /// The first file's schema, which every later one must have.
+    schema: Option<parquet::schema::types::SchemaDescPtr>,
+    rows: u64,
+}
+
+impl ParquetConcat {
+    /// A concatenation to be written at `temp_path` and published at `final_path`.
+    pub fn create_at(temp_path: &Path, final_path: &Path, metadata: &[(String, String)]) -> Self {
+        Self {
+            final_path: final_path.to_path_buf(),
+            temp_path: temp_path.to_path_buf(),
+            metadata: metadata.to_vec(),
+            writer: None,
+            schema: None,
+            rows: 0,
+        }
+    }
+
+    fn parquet_err(&self, source: parquet::errors::ParquetError) -> OutputError {
+        OutputError::Parquet {
+            path: self.temp_path.clone(),
+            source,
+        }
+    }
+
+    /// Appends every row group of the Parquet file at `path`; returns its rows.
+    pub fn append_file(&mut self, path: &Path) -> Result<u64, OutputError> {
+        let read_err = |source| OutputError::Read {
+            path: path.to_path_buf(),
+            source,
+        };
+        let input = File::open(path).map_err(|source| OutputError::Io {
+            op: "opening",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let meta = ParquetMetaDataReader::new()
+            .with_page_index_policy(PageIndexPolicy::Optional)
+            .parse_and_finish(&input)
+            .map_err(read_err)?;
+        let schema = meta.file_metadata().schema_descr_ptr();
+        match &self.schema {
+            Some(first) if **first != *schema => {
+                return Err(read_err(parquet::errors::ParquetError::General(
+                    "its columns are not those of the files before it".into(),
+                )))
+            }
+            Some(_) => {}
+            None => {
+                // The first file: its Arrow schema goes into the footer, as ArrowWriter
+                // would have written it.
+                let mut kv = self.metadata.clone();
+                if let Some(arrow) = meta.file_metadata().key_value_metadata().and_then(|kv| {
+                    kv.iter()
+                        .find(|e| e.key == parquet::arrow::ARROW_SCHEMA_META_KEY)
+                        .cloned()
+                }) {
+                    kv.push((arrow.key, arrow.value.unwrap_or_default()));
+                }
+                let file = quarter_sweep_io::create_temp(&self.temp_path).map_err(|source| {
+                    OutputError::Io {
+                        op: "creating",
+                        path: self.temp_path.clone(),
+                        source,
+                    }
+                })?;
+                let writer = SerializedFileWriter::new(
+                    file,
+                    schema.root_schema_ptr(),
+                    Arc::new(writer_properties(&kv)),
+                )
+                .map_err(|e| self.parquet_err(e))?;
+                self.writer = Some(writer);
+                self.schema = Some(schema.clone());
+            }
+        }
+        let writer = self.writer.as_mut().expect("opened with the first file");
+        let page_index = meta.page_index();
+        let mut rows = 0;
+        for (rg_idx, rg) in meta.row_groups().iter().enumerate() {
+            let mut rg_out = writer
+                .next_row_group()
+                .map_err(|source| OutputError::Parquet {
+                    path: self.temp_path.clone(),
+                    source,
+                })?;
+            for (col_idx, column) in rg.columns().iter().enumerate() {
+                let result = ColumnCloseResult {
+                    bytes_written: column.compressed_size() as _,
+                    rows_written: rg.num_rows() as _,
+                    metadata: column.clone(),
+                    bloom_filter: None,
+                    column_index: page_index
+                        .and_then(|pi| pi.column_index(rg_idx, col_idx))
+                        .cloned(),
+                    offset_index: page_index
+                        .and_then(|pi| pi.offset_index(rg_idx, col_idx))
+                        .cloned(),
+                };
+                rg_out
+                    .append_column(&input, result)
+                    .map_err(|source| OutputError::Parquet {
+                        path: self.temp_path.clone(),
+                        source,
+                    })?;
+            }
+            rg_out.close().map_err(|source| OutputError::Parquet {
+                path: self.temp_path.clone(),
+                source,
+            })?;
+            rows += rg.num_rows() as u64;
+        }
+        self.rows += rows;
+        Ok(rows)
+    }
+
+    /// Adds footer metadata known only at the end (a run summary).
+    pub fn append_metadata(&mut self, key: &str, value: String) {
+        match self.writer.as_mut() {
+            Some(w) => w.append_key_value_metadata(KeyValue::new(key.to_string(), value)),
+            None => self.metadata.push((key.to_string(), value)),
+        }
+    }
+
+    /// Closes the file, fsyncs it, renames it into place and fsyncs the directory.
+    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+        let writer = self.writer.take().ok_or_else(|| {
+            self.parquet_err(parquet::errors::ParquetError::General(
+                "nothing to concatenate".into(),
+            ))
+        })?;
+        writer.close().map_err(|e| self.parquet_err(e))?;
         quarter_sweep_io::publish(&self.temp_path, &self.final_path)
             .map_err(OutputError::Publish)?;
         Ok(self.final_path.clone())
     }
 }
 
-impl Drop for AtomicParquetWriter {
-    /// An unfinished writer (an error, or a panic elsewhere) removes its temporary file.
+impl Drop for ParquetConcat {
+    /// An unfinished concatenation removes its temporary file.
     fn drop(&mut self) {
         if self.writer.take().is_some() {
             let _ = std::fs::remove_file(&self.temp_path);

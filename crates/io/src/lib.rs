@@ -44,11 +44,25 @@ pub const SUMMARY_KEY: &str = "quarter_sweep.summary";
 /// Suffix of the directory beside `DIR` holding the recorded time series.
 pub const TIMESERIES_SUFFIX: &str = ".timeseries";
 
-/// Footer key of a sealed checkpoint part's checksum: `CRC LEN`, the CRC-32 (hex) of
-/// the file's first `LEN` bytes (magic and every page, all but the footer). A resume
-/// trusts a part only if its bytes still match: the Parquet reader can loop forever on
-/// pages damaged under an intact footer.
-pub const PAGES_CRC_KEY: &str = "quarter_sweep.pages_crc32";
+/// Suffix of a sealed checkpoint part's checksum file, `PART.crc32`: `CRC LEN`, the
+/// CRC-32 (hex) and length of the whole part, written once the part is sealed. A resume
+/// trusts a part only if its bytes still match: the Parquet reader can loop forever on a
+/// damaged file (pages, or the footer's page offsets), which the fuzzer found.
+pub const CHECKSUM_SUFFIX: &str = ".crc32";
+
+/// The checksum file of the part at `path` (`PATH.crc32`).
+pub fn checksum_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(CHECKSUM_SUFFIX);
+    PathBuf::from(name)
+}
+
+/// The `CRC LEN` checksum of the whole file at `path`.
+pub fn file_checksum(path: &Path) -> std::io::Result<String> {
+    let mut w = Crc32Writer::new(std::io::sink());
+    std::io::copy(&mut File::open(path)?, &mut w)?;
+    Ok(w.checksum())
+}
 
 /// A writer that counts and CRC-32s what passes through it.
 #[derive(Debug)]
@@ -68,7 +82,7 @@ impl<W: std::io::Write> Crc32Writer<W> {
         }
     }
 
-    /// The [`PAGES_CRC_KEY`] value of what was written so far.
+    /// `CRC LEN` of what was written so far ([`CHECKSUM_SUFFIX`]).
     pub fn checksum(&self) -> String {
         format!("{:08x} {}", self.hasher.clone().finalize(), self.len)
     }
@@ -92,31 +106,24 @@ impl<W: std::io::Write> std::io::Write for Crc32Writer<W> {
     }
 }
 
-/// Whether the file at `path` still matches a [`PAGES_CRC_KEY`] value `checksum`
-/// (`Err` says why not).
-pub fn check_pages_crc(path: &Path, checksum: &str) -> Result<(), String> {
-    use std::io::Read;
-    let (crc, len) = checksum
+/// Whether the file at `path` is whole and unchanged: its checksum file
+/// ([`checksum_path`]) must exist and match it (`Err` says why not).
+pub fn check_file_checksum(path: &Path) -> Result<(), String> {
+    let sealed = std::fs::read_to_string(checksum_path(path))
+        .map_err(|e| format!("its checksum file cannot be read ({e})"))?;
+    let ok = sealed
+        .trim()
         .split_once(' ')
         .and_then(|(c, l)| Some((u32::from_str_radix(c, 16).ok()?, l.parse::<u64>().ok()?)))
-        .ok_or_else(|| format!("its {PAGES_CRC_KEY} entry {checksum:?} is not `CRC LEN`"))?;
-    let file = File::open(path).map_err(|e| format!("it cannot be read ({e})"))?;
-    let mut hasher = crc32fast::Hasher::new();
-    let mut reader = file.take(len);
-    let mut buf = vec![0u8; 1 << 16];
-    let mut read = 0u64;
-    loop {
-        let n = reader
-            .read(&mut buf)
-            .map_err(|e| format!("it cannot be read ({e})"))?;
-        if n == 0 {
-            break;
-        }
-        hasher.update(&buf[..n]);
-        read += n as u64;
+        .is_some();
+    if !ok {
+        return Err(format!("its checksum file holds {sealed:?}, not `CRC LEN`"));
     }
-    if read != len || hasher.finalize() != crc {
-        return Err("its pages do not match their checksum (the file was damaged)".into());
+    let actual = file_checksum(path).map_err(|e| format!("it cannot be read ({e})"))?;
+    if actual != sealed.trim() {
+        return Err(
+            "its bytes do not match the checksum sealed with it (the file was damaged)".into(),
+        );
     }
     Ok(())
 }

@@ -375,6 +375,9 @@ fn is_own_file(name: &str) -> bool {
         || name == SPEC_COPY
         || name.ends_with(".partial")
         || parse_part_name(name).is_some()
+        || name
+            .strip_suffix(quarter_sweep_io::CHECKSUM_SUFFIX)
+            .is_some_and(|part| parse_part_name(part).is_some())
 }
 
 /// Removes the files this tool writes in the checkpoint `dir` (regular files only; a

@@ -76,8 +76,9 @@ roads:
 
 /// The checkpoint a `--resume` finds, under `scratch` (a directory of the caller's):
 /// the first byte picks what is fuzzed, 0 the manifest text, 1 the bytes of the part of
-/// runs 0..3, 2 a part file's name (its bytes `seed_part`, a real part of
-/// [`CHECKPOINT_SPEC`]). Trusted parts or a `RunError`, never a panic; a trusted part
+/// runs 0..3 (its checksum file `seed_part`'s), 2 a part file's name (its bytes and
+/// checksum `seed_part`'s, a real part of [`CHECKPOINT_SPEC`]), 3 the part's checksum
+/// file. Trusted parts or a `RunError`, never a panic; a trusted part
 /// must read back or fail with an error (what the merge then copies).
 pub fn checkpoint(data: &[u8], scratch: &Path, seed_part: &[u8]) {
     static PLAN: OnceLock<Plan> = OnceLock::new();
@@ -105,11 +106,28 @@ pub fn checkpoint(data: &[u8], scratch: &Path, seed_part: &[u8]) {
     let write = |name: &str, bytes: &[u8]| std::fs::write(dir.join(name), bytes).expect("write");
     write("spec.yaml", plan.spec.text.as_bytes());
     let part = |start: u64, end: u64| format!("part-{start:020}-{end:020}.results.parquet");
-    match mode % 3 {
-        0 => write("manifest.txt", rest),
+    let seed_checksum = || {
+        let mut w = quarter_sweep_io::Crc32Writer::new(std::io::sink());
+        std::io::Write::write_all(&mut w, seed_part).expect("a sink");
+        w.checksum()
+    };
+    let checksum_of = |name: &str| format!("{name}{}", quarter_sweep_io::CHECKSUM_SUFFIX);
+    match mode % 4 {
+        0 => {
+            write("manifest.txt", rest);
+            write(&part(0, 3), seed_part);
+            write(&checksum_of(&part(0, 3)), seed_checksum().as_bytes());
+        }
         1 => {
+            // Damage the seed would have: its sealed checksum stays.
             write("manifest.txt", manifest.as_bytes());
             write(&part(0, 3), rest);
+            write(&checksum_of(&part(0, 3)), seed_checksum().as_bytes());
+        }
+        3 => {
+            write("manifest.txt", manifest.as_bytes());
+            write(&part(0, 3), seed_part);
+            write(&checksum_of(&part(0, 3)), rest);
         }
         _ => {
             write("manifest.txt", manifest.as_bytes());
@@ -118,7 +136,11 @@ pub fn checkpoint(data: &[u8], scratch: &Path, seed_part: &[u8]) {
                 .filter(|c| *c != '/' && *c != '\0')
                 .collect();
             // A name the file system refuses (too long, say) is not a case to fuzz.
-            if name == "." || name == ".." || std::fs::write(dir.join(&name), seed_part).is_err() {
+            if name == "."
+                || name == ".."
+                || std::fs::write(dir.join(&name), seed_part).is_err()
+                || std::fs::write(dir.join(checksum_of(&name)), seed_checksum()).is_err()
+            {
                 return;
             }
         }

@@ -6,7 +6,6 @@ use crate::exec::{next_wave, wave_runs};
 use crate::plan::{Batch, Plan};
 use crate::{DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS};
 use arrow_array::RecordBatch;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ArrowWriter;
 use quarter_sweep_analysis::{file_properties, ResultRow, ResultsSchema, ROW_GROUP_ROWS};
 use quarter_sweep_model::ModelKind;
@@ -115,14 +114,10 @@ pub(super) fn needs(plan: &Plan, threads: usize) -> Needs {
         waves += 1;
         start = w.end;
     }
-    // The merge streams the parts through one writer at a time (time series, then
-    // results), each buffering a row group.
+    // The merge copies the parts' column chunks one at a time: a chunk's bytes at most
+    // (a row group of one column).
     let merge = if waves > 1 {
-        writer_bytes(plan.total_runs(), columns).max(if recorded_points > 0 {
-            writer_bytes(recorded_points, TS_COLUMNS)
-        } else {
-            0.0
-        })
+        writer_bytes(plan.total_runs(), 1.0)
     } else {
         0.0
     };
@@ -164,21 +159,25 @@ pub(super) fn human_bytes(bytes: f64) -> String {
 /// stays quick on long runs.
 const SAMPLE_CAR_STEPS: u64 = 4_000_000;
 
-/// For runs too long to sample, measured on this project's 2-core AMD EPYC host: the
-/// seconds recording adds to a step point's simulation, and to write one recorded point
-/// and merge it. Writing and merging are `sweep check`'s own figures on a 4e5-step ISO
-/// road (`linear_skyhook`, `air_skyhook`); recording is what remains of a 5e6-step run
-/// of each with `record` (8.75 s) after the run without (0.65 s) and the writing.
-const RECORD_S_PER_POINT: f64 = 0.31e-6;
+/// For runs too long to sample, measured on a 2-core Intel Xeon (AVX-512) host: the
+/// seconds recording adds to a step point's simulation, and to write one recorded point.
+/// Writing is `sweep check`'s own figure on a 4e5-step ISO road (`linear_skyhook`,
+/// `air_skyhook`); recording is what remains of two 5e6-step runs with `record` (4.90 s
+/// on one thread) after the same runs without (0.67 s), the writing and the merge.
+const RECORD_S_PER_POINT: f64 = 0.1e-6;
 const TS_WRITE_S_PER_POINT: f64 = 0.19e-6;
-const TS_MERGE_S_PER_POINT: f64 = 0.31e-6;
+
+/// Bytes a second the merge concatenates (parts read, merged file written and fsynced,
+/// with the parts' own seals): a 1e6-run grid (100 MB of results) took 0.42 s more in
+/// 62 waves than in one, on the host above; 240 MB/s, rounded.
+const MERGE_BYTES_PER_S: f64 = 250e6;
 
 /// Wall seconds `sweep run` is expected to take on `threads` workers, measured on this
 /// machine: one sample batch of each model (and of a recorded group) goes through the
 /// same path as in `sweep run` (road, simulation, metrics, rows, Arrow columns) and its
-/// rows and series are encoded as Parquet in memory. Simulation runs on every worker;
-/// writing and the merge run on one, between waves.
-pub(super) fn seconds(plan: &Plan, threads: usize, waves: usize) -> f64 {
+/// rows and series are encoded as Parquet in memory; the merge copies bytes. Simulation
+/// runs on every worker; writing and the merge run on one, between waves.
+pub(super) fn seconds(plan: &Plan, threads: usize, needs: &Needs) -> f64 {
     let sim = &plan.spec.simulation;
     let schema = ResultsSchema {
         param_columns: plan.param_columns.clone(),
@@ -190,7 +189,6 @@ pub(super) fn seconds(plan: &Plan, threads: usize, waves: usize) -> f64 {
     let mut per_run: Vec<((ModelKind, bool), f64)> = Vec::new();
     let mut write_per_row = 0.0f64;
     let mut write_per_point = 0.0f64;
-    let (mut merge_per_row, mut merge_per_point) = (0.0f64, 0.0f64);
     let mut road_s = 0.0f64;
     for (g, group) in plan.groups.iter().enumerate() {
         let key = (group.model, group.record);
@@ -216,7 +214,6 @@ pub(super) fn seconds(plan: &Plan, threads: usize, waves: usize) -> f64 {
             };
             per_run.push((key, n_steps as f64 / rate + record));
             write_per_point = write_per_point.max(TS_WRITE_S_PER_POINT);
-            merge_per_point = merge_per_point.max(TS_MERGE_S_PER_POINT);
             continue;
         }
         let started = Instant::now();
@@ -234,16 +231,12 @@ pub(super) fn seconds(plan: &Plan, threads: usize, waves: usize) -> f64 {
         let out = out.expect("one sample at least");
         per_run.push((key, t / batch.len as f64));
         if let Ok(table) = &out.table {
-            let (w, m) = encode_seconds(table);
             let rows = table.num_rows().max(1) as f64;
-            write_per_row = write_per_row.max(w / rows);
-            merge_per_row = merge_per_row.max(m / rows);
+            write_per_row = write_per_row.max(encode_seconds(table) / rows);
         }
         if let Some(Ok(series)) = out.series.first() {
-            let (w, m) = encode_seconds(series);
             let points = series.num_rows().max(1) as f64;
-            write_per_point = write_per_point.max(w / points);
-            merge_per_point = merge_per_point.max(m / points);
+            write_per_point = write_per_point.max(encode_seconds(series) / points);
         }
     }
     let cost = |key: (ModelKind, bool)| {
@@ -263,43 +256,36 @@ pub(super) fn seconds(plan: &Plan, threads: usize, waves: usize) -> f64 {
         .filter(|g| g.record)
         .map(|g| g.runs as f64 * (n_steps as f64 + 1.0))
         .sum();
-    let merged = if waves > 1 { 1.0 } else { 0.0 };
+    // The merge copies the parts' bytes, never decoding them.
+    let merge = if needs.waves > 1 {
+        (needs.results_bytes + needs.timeseries_bytes) / MERGE_BYTES_PER_S
+    } else {
+        0.0
+    };
     (simulate + plan.spec.road_cases.len() as f64 * road_s) / threads as f64
-        + plan.total_runs() as f64 * (write_per_row + merged * merge_per_row)
-        + points * (write_per_point + merged * merge_per_point)
+        + plan.total_runs() as f64 * write_per_row
+        + points * write_per_point
+        + merge
 }
 
-/// Seconds to encode `table` as Parquet (zstd, the run's writer settings) in memory, and
-/// to encode it after decoding it again (what the merge does with a sealed part), at
+/// Seconds to encode `table` as Parquet (zstd, the run's writer settings) in memory, at
 /// least 4,096 rows' worth so that the figure is not one row group's fixed cost.
-fn encode_seconds(table: &RecordBatch) -> (f64, f64) {
+fn encode_seconds(table: &RecordBatch) -> f64 {
     let rows = table.num_rows().max(1);
     let copies = 4096usize.div_ceil(rows);
-    let encode = || -> Option<Vec<u8>> {
-        let mut w = ArrowWriter::try_new(
-            Vec::<u8>::new(),
-            table.schema(),
-            Some(file_properties(&table.schema(), &[])),
-        )
-        .ok()?;
+    let started = Instant::now();
+    let encoded = ArrowWriter::try_new(
+        Vec::<u8>::new(),
+        table.schema(),
+        Some(file_properties(&table.schema(), &[])),
+    )
+    .ok()
+    .and_then(|mut w| {
         for _ in 0..copies {
             w.write(table).ok()?;
         }
         w.into_inner().ok()
-    };
-    let started = Instant::now();
-    let bytes = encode();
-    let write = started.elapsed().as_secs_f64();
-    let started = Instant::now();
-    if let Some(reader) = bytes.and_then(|b| {
-        ParquetRecordBatchReaderBuilder::try_new(bytes::Bytes::from(b))
-            .and_then(|b| b.build())
-            .ok()
-    }) {
-        for batch in reader {
-            std::hint::black_box(batch.ok());
-        }
-    }
-    let read = started.elapsed().as_secs_f64();
-    (write / copies as f64, (read + write) / copies as f64)
+    });
+    std::hint::black_box(encoded);
+    started.elapsed().as_secs_f64() / copies as f64
 }

@@ -211,7 +211,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
     }
 
-    let seconds = budget::seconds(plan, threads, needs.waves);
+    let seconds = budget::seconds(plan, threads, &needs);
     let _ = writeln!(
         s,
         "estimated time: {} on {threads} thread(s) (from a sample batch of each model \

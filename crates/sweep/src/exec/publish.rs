@@ -9,7 +9,7 @@ use arrow_array::RecordBatch;
 use arrow_select::concat::concat_batches;
 use quarter_sweep_analysis::{
     footer_metadata, timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricConfig,
-    ResultRow, ResultsSchema, StepTarget,
+    ParquetConcat, ResultRow, ResultsSchema, StepTarget,
 };
 use quarter_sweep_engine::{run_metrics, run_recorded, Job};
 use quarter_sweep_model::{LaneStatus, Road, RoadProfile};
@@ -247,10 +247,11 @@ impl Output<'_> {
             }
             if let Some(json) = &summary {
                 w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json.clone());
-            } else {
-                w.seal_checksum()?;
             }
-            w.finish()?;
+            let (path, checksum) = w.finish_with_checksum()?;
+            if summary.is_none() {
+                seal_checksum(&path, &checksum)?;
+            }
             test_pause("between-seals");
         }
         let mut w = AtomicParquetWriter::create_at(
@@ -273,14 +274,15 @@ impl Output<'_> {
         w.write(&tables)?;
         if let Some(json) = summary {
             w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json);
-        } else {
-            w.seal_checksum()?;
         }
         test_pause("part-written");
         if summary_given {
             self.remove_stale()?;
         }
-        w.finish()?;
+        let (path, checksum) = w.finish_with_checksum()?;
+        if !summary_given {
+            seal_checksum(&path, &checksum)?;
+        }
         Ok((part, counts))
     }
 
@@ -290,26 +292,25 @@ impl Output<'_> {
         let json = summary.to_json();
         if parts.iter().any(|p| p.timeseries.is_some()) {
             self.make_timeseries_dir()?;
-            let mut w = AtomicParquetWriter::create_at(
+            let mut w = ParquetConcat::create_at(
                 &self.checkpoint.temp_path("merged.timeseries"),
                 &self.ts_path,
-                timeseries_schema(),
                 &self.metadata,
-            )?;
+            );
             for p in parts.iter().filter_map(|p| p.timeseries.as_ref()) {
-                w.copy_from(p)?;
+                w.append_file(p)?;
             }
             w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json.clone());
             w.finish()?;
         }
-        let mut w = AtomicParquetWriter::create_at(
+        // Row groups copied whole, never decoded: the merge costs a file copy.
+        let mut w = ParquetConcat::create_at(
             &self.checkpoint.temp_path("merged.results"),
             &self.results_path,
-            self.schema.arrow_schema(),
             &self.metadata,
-        )?;
+        );
         for p in parts {
-            w.copy_from(&p.results)?;
+            w.append_file(&p.results)?;
         }
         w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json);
         test_pause("merged");
@@ -319,21 +320,25 @@ impl Output<'_> {
     }
 }
 
-/// Why the file at `path` is not the one sealed, if it is not: its bytes before the
-/// footer must match the checksum the footer holds.
-fn pages_intact(path: &Path, kv: &std::collections::HashMap<String, String>) -> Option<String> {
-    match kv.get(quarter_sweep_io::PAGES_CRC_KEY) {
-        Some(c) => quarter_sweep_io::check_pages_crc(path, c).err(),
-        None => Some(format!(
-            "its footer has no {} entry",
-            quarter_sweep_io::PAGES_CRC_KEY
-        )),
-    }
+/// Writes the checksum file of the sealed part at `path`. Not fsynced nor renamed into
+/// place: a checksum file lost or cut short by a crash fails the check, and its part is
+/// simulated again, so it needs neither (62 parts of a 1e6-run sweep would otherwise
+/// cost 0.4 s of fsyncs).
+fn seal_checksum(path: &Path, checksum: &str) -> Result<(), RunError> {
+    use std::io::Write;
+    let sum = quarter_sweep_io::checksum_path(path);
+    quarter_sweep_io::create_temp(&sum)
+        .and_then(|mut f| f.write_all(checksum.as_bytes()))
+        .map_err(|source| RunError::Checkpoint {
+            op: "writing",
+            path: sum,
+            source,
+        })
 }
 
 /// Why the sealed part `p` cannot be trusted, if it cannot: its footers (results and time
 /// series) must carry this sweep's spec text and tool version and its own run range, their
-/// bytes must match the checksum sealed with them, its
+/// bytes must match the checksum files sealed with them, its
 /// results must hold one row per run with this sweep's schema, and its status counts must
 /// add up to its rows.
 fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
@@ -351,11 +356,20 @@ fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
             None => Some(format!("its footer has no {PART_RUNS_KEY} entry")),
         }
     };
+    // The bytes first: a damaged file is never parsed.
+    if let Err(why) = quarter_sweep_io::check_file_checksum(&p.results) {
+        return Some(why);
+    }
+    if let Some(ts) = &p.timeseries {
+        if let Err(why) = quarter_sweep_io::check_file_checksum(ts) {
+            return Some(format!("its time series: {why}"));
+        }
+    }
     let f = match quarter_sweep_io::read_footer_summary(&p.results) {
         Ok(f) => f,
         Err(e) => return Some(format!("its footer cannot be read ({e})")),
     };
-    if let Some(why) = check_kv(&f.kv).or_else(|| pages_intact(&p.results, &f.kv)) {
+    if let Some(why) = check_kv(&f.kv) {
         return Some(why);
     }
     let want_rows = p.runs.end - p.runs.start;
@@ -387,7 +401,7 @@ fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
     if let Some(ts) = &p.timeseries {
         match quarter_sweep_io::read_footer_summary(ts) {
             Ok(f) => {
-                if let Some(why) = check_kv(&f.kv).or_else(|| pages_intact(ts, &f.kv)) {
+                if let Some(why) = check_kv(&f.kv) {
                     return Some(format!("its time series: {why}"));
                 }
             }
@@ -417,6 +431,7 @@ pub(super) fn trusted_parts(
     );
     for p in &parts[bad..] {
         for path in std::iter::once(&p.results).chain(&p.timeseries) {
+            let _ = std::fs::remove_file(quarter_sweep_io::checksum_path(path));
             std::fs::remove_file(path).map_err(|source| RunError::Checkpoint {
                 op: "removing",
                 path: path.clone(),
