@@ -405,8 +405,8 @@ pub(crate) fn next_wave(plan: &Plan, batches: &[Batch], start: usize, wave_runs:
 
 /// What `sweep run --resume` does with an existing checkpoint directory `dir` of `plan`
 /// before it simulates anything: open it (owner, mode, manifest, spec copy, part names),
-/// distrust and remove the parts whose footers do not match, and read the kept parts'
-/// status counts. Returns the trusted parts. Public for the fuzz targets in `fuzz/`.
+/// distrust and remove the parts whose checksum files or footers do not match, and read
+/// the kept parts' status counts. Returns the trusted parts. Public for the fuzz targets in `fuzz/`.
 #[doc(hidden)]
 pub fn resume_checkpoint(
     dir: &Path,
