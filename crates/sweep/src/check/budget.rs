@@ -12,7 +12,7 @@ use quarter_sweep_model::ModelKind;
 use std::time::Instant;
 
 /// Resident memory of the process before any wave: binary, allocator, rayon workers
-/// (measured: 9 MB for `sweeps/smoke.yaml` at 1 thread, peak RSS minus its waves).
+/// (a run that stops before simulating peaks at 9.6 MB; 12 MB leaves room for the pool).
 const BASE_BYTES: f64 = 12e6;
 
 /// Bytes of one step point of a recorded run: 80 as Arrow columns (u64 run id, 9 f64,
@@ -20,24 +20,25 @@ const BASE_BYTES: f64 = 12e6;
 const TS_ARROW_BYTES: f64 = 80.0;
 const TS_SAMPLE_BYTES: f64 = 112.0;
 
-/// Compressed (zstd) bytes on disk per result row, per column (measured 3.1 to 4.4 on
-/// `sweeps/pressure_vs_zeta.yaml`, `sweeps/smoke.yaml` and a 1e6-run grid; the high end).
+/// Compressed (zstd) bytes on disk per result row, per column (measured 3.2 on a 1e7-run
+/// grid, 998 MB for 31 columns; 4.5 leaves room for less regular metrics).
 const RESULT_DISK_BYTES_PER_COLUMN: f64 = 4.5;
 
-/// Compressed bytes on disk per recorded step point (measured 38 on a step response,
-/// 52 on an ISO 8608 road, of the 80 uncompressed; the high end).
+/// Compressed bytes on disk per recorded step point (measured 54 on an ISO 8608 road:
+/// 521 MB for 24 runs of 400,001 points, of the 80 uncompressed).
 const TS_DISK_BYTES_PER_POINT: f64 = 55.0;
 
 /// Columns of the time-series file.
 const TS_COLUMNS: f64 = 11.0;
 
 /// A Parquet file's fixed bytes besides the spec text in its footer: schema, summary,
-/// statistics (measured 8 kB for 24 rows of `sweeps/smoke.yaml`'s columns).
+/// statistics (a 24-row results file measured 10.8 kB, its 300-byte spec included).
 const FILE_BYTES: f64 = 8e3;
 
 /// Bytes a Parquet writer holds per buffered cell (a row group of [`ROW_GROUP_ROWS`]
-/// rows at most): encoders, pages and the compressed chunk (measured 23 to 31 on the
-/// merge of 1e6- and 1e7-run grids).
+/// rows at most): encoders, pages and the compressed chunk (23 to 31 fitted to the peak
+/// RSS of the decoding merge of 1e6- and 1e7-run grids, which it no longer does; it
+/// still bounds a wave's writer).
 const WRITER_BYTES_PER_CELL: f64 = 30.0;
 
 /// Memory of a writer of `rows` rows of `columns` columns.
