@@ -7,8 +7,8 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use quarter_sweep::{
-    check_output_dir, check_report, printable, worker_threads, Plan, RunError, RunOptions, Shard,
-    Spec, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS,
+    check_output_dir, check_report, printable, printable_lines, worker_threads, Plan, RunError,
+    RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS,
 };
 use quarter_sweep_io::columns as col;
 use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
@@ -151,7 +151,8 @@ fn main() {
         {
             std::process::exit(0);
         }
-        eprintln!("Error: {}", message(&err));
+        // A file name or a quoted spec line may hold terminal escape codes: never raw.
+        eprintln!("Error: {}", printable_lines(&message(&err)));
         std::process::exit(1);
     }
 }

@@ -1133,3 +1133,19 @@ fn defect_14_check_estimates_the_results_size_and_the_time_within_2x() {
         "check estimated {seconds_estimate} s, the run took {seconds:.1} s\n{text}"
     );
 }
+
+#[test]
+fn defect_14_error_messages_never_send_escape_codes_to_the_terminal() {
+    // Before: `Error: .../evil<ESC>[2J.yaml: cannot read the spec ...` cleared the screen.
+    let s = Scratch::new();
+    let missing = s.path().join("evil\u{1b}[2J.yaml");
+    let o = sweep(["check", &missing.display().to_string()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(!e.contains('\u{1b}') && e.contains("\\u{1b}[2J"), "{e}");
+    // A bad spec whose message quotes its line: the escape is shown, the line break kept.
+    let bad = s.spec("bad.yaml", "models: [linear_passive]\nroads: [\u{1b}[2J]\n");
+    let o = sweep(["check", &bad.display().to_string()]);
+    assert!(!o.status.success());
+    assert!(!stderr(&o).contains('\u{1b}'), "{}", stderr(&o));
+}

@@ -38,7 +38,9 @@ mod param;
 mod plan;
 mod spec;
 
-pub use check::{check_report, estimate_car_steps_per_s, printable, RECORD_WARN_BYTES};
+pub use check::{
+    check_report, estimate_car_steps_per_s, printable, printable_lines, RECORD_WARN_BYTES,
+};
 pub use error::{Loc, RunError, SpecError};
 pub use exec::{
     check_output_dir, resume_checkpoint, run, worker_threads, RunOptions, RunSummary, Shard,

@@ -62,6 +62,20 @@ pub fn printable(text: &str) -> String {
         .collect()
 }
 
+/// [`printable`] but for line breaks and tabs, which stay: for multi-line messages
+/// (errors on stderr) that may quote a file name or a spec's text.
+pub fn printable_lines(text: &str) -> String {
+    text.split('\n')
+        .map(|line| {
+            line.split('\t')
+                .map(printable)
+                .collect::<Vec<_>>()
+                .join("\t")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// The text `sweep check` prints.
 pub fn check_report(plan: &Plan, threads: usize) -> String {
     let spec = &plan.spec;
