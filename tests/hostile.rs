@@ -964,10 +964,15 @@ fn check_memory_estimate(spec: &Path, threads: &str) -> f64 {
         .lines()
         .find_map(|l| l.strip_prefix("memory: about "))
         .unwrap_or_else(|| panic!("no memory estimate in\n{out}"));
-    let mut words = figure.split(' ');
+    bytes_figure(figure)
+}
+
+/// A figure such as `12.3 MB` or `660 kB` at the start of `text`, in bytes.
+fn bytes_figure(text: &str) -> f64 {
+    let mut words = text.split(' ');
     let value: f64 = words.next().unwrap().parse().unwrap();
     value
-        * match words.next().unwrap() {
+        * match words.next().unwrap().trim_end_matches([',', ';']) {
             "kB" => 1e3,
             "MB" => 1e6,
             "GB" => 1e9,
@@ -1053,19 +1058,6 @@ fn defect_08_check_s_memory_estimate_is_within_2x_of_the_peak() {
             peak / 1e6
         );
     }
-}
-
-/// A figure such as `12.3 MB` or `660 kB` at the start of `text`, in bytes.
-fn bytes_figure(text: &str) -> f64 {
-    let mut words = text.split(' ');
-    let value: f64 = words.next().unwrap().parse().unwrap();
-    value
-        * match words.next().unwrap().trim_end_matches([',', ';']) {
-            "kB" => 1e3,
-            "MB" => 1e6,
-            "GB" => 1e9,
-            u => panic!("unit {u}"),
-        }
 }
 
 #[test]

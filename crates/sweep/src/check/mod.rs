@@ -105,7 +105,6 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         "  {:<22}{:>10}{:>10}{:>10}{:>10}{:>12}",
         "model", kinds[0], kinds[1], kinds[2], kinds[3], "total"
     );
-    let mut per_model = Vec::new();
     for &model in &spec.models {
         let mut row = [0u64; 4];
         for g in plan.groups.iter().filter(|g| g.model == model) {
@@ -116,7 +115,6 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             row[k] += g.runs;
         }
         let total: u64 = row.iter().sum();
-        per_model.push((model, total));
         let _ = writeln!(
             s,
             "  {:<22}{:>10}{:>10}{:>10}{:>10}{:>12}",
