@@ -11,7 +11,9 @@ use quarter_sweep::{
     RunOptions, Shard, Spec, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS,
 };
 use quarter_sweep_io::columns as col;
-use quarter_sweep_report::{plot, write_report, PlotKind, PlotRequest, Results};
+use quarter_sweep_report::{
+    plot, sensitivity, write_report, PlotKind, PlotRequest, Results, SensitivityRequest,
+};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -76,13 +78,13 @@ enum Command {
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
-        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), one colour per --by (default model), non-dominated runs\n               highlighted and written to <figure>.csv\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
+        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), one colour per --by (default model), non-dominated runs\n               highlighted and written to <figure>.csv\n  sensitivity  Sobol' indices S1 and ST per parameter with 95 % intervals, from\n               DIR.sensitivity.parquet (`sweep sensitivity` writes it; --metric picks one)\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
     )]
     Plot {
         /// The results directory (what `sweep run --out` wrote).
         dir: PathBuf,
-        /// heatmap, line, timeseries, improvement or pareto.
-        #[arg(value_parser = ["heatmap", "line", "timeseries", "improvement", "pareto"])]
+        /// heatmap, line, timeseries, improvement, pareto or sensitivity.
+        #[arg(value_parser = ["heatmap", "line", "timeseries", "improvement", "pareto", "sensitivity"])]
         kind: String,
         /// The metric (heatmap, line; repeatable for improvement).
         #[arg(long, value_name = "COLUMN")]
@@ -125,6 +127,26 @@ enum Command {
     Report {
         /// The results directory.
         dir: PathBuf,
+    },
+    /// First-order and total Sobol' indices of a Saltelli sweep, per group, with bootstrap
+    /// 95 % intervals: printed and written to DIR.sensitivity.parquet.
+    #[command(
+        after_help = "The estimators are SALib's `analyze.sobol` without second order (Saltelli 2010 first\norder, Jansen total), on the metric standardised per group; the intervals are +-1.96\nstandard deviations of the estimates over --bootstrap resamples of the base points.\nEvery group must hold all N (d + 2) runs of the design (read a sharded sweep whole).\n\nExamples:\n  sweep run sweeps/sensitivity.yaml --out out/sensitivity\n  sweep sensitivity out/sensitivity --metric rms_acc_wk_m_s2 --metric dlc\n  sweep sensitivity out/sensitivity --metric rms_acc_m_s2 --by model,road\n  sweep plot out/sensitivity sensitivity --out sensitivity.png"
+    )]
+    Sensitivity {
+        /// The results directory of a `design: {kind: saltelli}` sweep.
+        dir: PathBuf,
+        /// The metric column (repeatable).
+        #[arg(long, value_name = "COLUMN", required = true)]
+        metric: Vec<String>,
+        /// Group keys, comma-separated [default: model, road and every other column
+        /// that identifies a run and varies].
+        #[arg(long, value_name = "COLUMNS", value_delimiter = ',')]
+        by: Option<Vec<String>>,
+        /// Bootstrap resamples for the intervals (0: none).
+        #[arg(long, value_name = "N", default_value_t = 1000,
+              value_parser = clap::value_parser!(u64).range(0..=100_000))]
+        bootstrap: u64,
     },
     /// Validate a spec; print the grid size, a time estimate and air-spring sanity figures.
     #[command(after_help = "Example:\n  sweep check sweeps/pressure_vs_zeta.yaml")]
@@ -223,6 +245,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         metric
                     },
                 },
+                "sensitivity" => PlotKind::Sensitivity {
+                    metric: match metric.as_slice() {
+                        [] => None,
+                        [m] => Some(m.clone()),
+                        _ => anyhow::bail!("`sweep plot sensitivity` takes at most one --metric"),
+                    },
+                },
                 _ => PlotKind::Pareto {
                     x: x.unwrap_or_else(|| col::RMS_ACC_M_S2.into()),
                     y: y.unwrap_or_else(|| col::RMS_TIRE_FORCE_N.into()),
@@ -267,6 +296,39 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     .figures_dir()
                     .display()
             )?;
+        }
+        Command::Sensitivity {
+            dir,
+            metric,
+            by,
+            bootstrap,
+        } => {
+            let results = Results::load(&dir)?;
+            let text = results.spec.as_deref().with_context(|| {
+                format!("{}: the results footer holds no spec", dir.display())
+            })?;
+            let footer_spec = format!("{} (the spec in its results footer)", dir.display());
+            let spec = Spec::parse(&footer_spec, text.as_bytes())?;
+            let design = match &spec.design {
+                Some(d) if d.kind() == quarter_sweep::DesignKind::Saltelli => d,
+                other => anyhow::bail!(
+                    "{} is a {} sweep: Sobol' indices need a Saltelli design (`design: {{kind: saltelli, samples: N, parameters: ...}}`)",
+                    dir.display(),
+                    other.as_ref().map_or("grid", |d| d.kind().name())
+                ),
+            };
+            let request = SensitivityRequest {
+                parameters: design.params.iter().map(|p| p.key().to_string()).collect(),
+                metrics: metric,
+                by,
+                bootstrap: bootstrap as usize,
+                seed: design.design.seed(),
+            };
+            let table = sensitivity(&results, &request)?;
+            write!(stdout, "{}", table.text())?;
+            let path = quarter_sweep_io::Layout::new(&dir, None).sensitivity();
+            table.write(&path)?;
+            writeln!(stdout, "\nwrote {}", path.display())?;
         }
         Command::Check { spec, threads, out } => {
             let spec = Spec::load(&spec)?;

@@ -104,6 +104,9 @@ pub struct ResultRow {
     pub speed_mps: Option<f64>,
     /// Replicate index of a random road.
     pub replicate: Option<u32>,
+    /// Index of the run's design point (designs other than the grid; see
+    /// [`ResultsSchema::sample_id`]).
+    pub sample_id: Option<u64>,
     /// Values of the swept parameters, in [`ResultsSchema::param_columns`] order; `None`
     /// where a parameter does not apply to the run.
     pub params: Vec<Option<f64>>,
@@ -116,6 +119,9 @@ pub struct ResultRow {
 /// The dynamic part of the results schema: which swept parameters get columns.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct ResultsSchema {
+    /// Whether the table has a `sample_id` column (after `replicate`): sweeps of a
+    /// design other than the grid, and `sweep evaluate`.
+    pub sample_id: bool,
     /// Column names of the swept parameters (their spec keys).
     pub param_columns: Vec<String>,
 }
@@ -149,6 +155,9 @@ impl ResultsSchema {
             Field::new(col::SPEED_MPS, DataType::Float64, true),
             Field::new(col::REPLICATE, DataType::UInt32, true),
         ];
+        if self.sample_id {
+            fields.push(Field::new(col::SAMPLE_ID, DataType::UInt64, false));
+        }
         fields.extend(self.param_columns.iter().map(|c| {
             let ty = if words_of(c).is_some() {
                 dict()
@@ -184,6 +193,7 @@ impl ResultsSchema {
         let mut keys: Vec<Int32Builder> = (0..7).map(|_| Int32Builder::with_capacity(n)).collect();
         let mut speed = Float64Builder::with_capacity(n);
         let mut replicate = UInt32Builder::with_capacity(n);
+        let mut sample_id = UInt64Builder::with_capacity(if self.sample_id { n } else { 0 });
         let mut params: Vec<Float64Builder> = self
             .param_columns
             .iter()
@@ -219,6 +229,15 @@ impl ResultsSchema {
             key(5, Some(row.status.name()))?;
             speed.append_option(row.speed_mps);
             replicate.append_option(row.replicate);
+            if self.sample_id {
+                let id = row.sample_id.ok_or_else(|| {
+                    ArrowError::InvalidArgumentError(format!(
+                        "run {} has no sample_id in a designed sweep",
+                        row.run_id
+                    ))
+                })?;
+                sample_id.append_value(id);
+            }
             assert_eq!(row.params.len(), params.len(), "row {} params", row.run_id);
             for (b, v) in params.iter_mut().zip(&row.params) {
                 b.append_option(*v);
@@ -247,6 +266,9 @@ impl ResultsSchema {
         columns.extend(strings.by_ref().take(5));
         columns.push(Arc::new(speed.finish()));
         columns.push(Arc::new(replicate.finish()));
+        if self.sample_id {
+            columns.push(Arc::new(sample_id.finish()));
+        }
         for (c, b) in self.param_columns.iter().zip(params.iter_mut()) {
             let values = b.finish();
             columns.push(match words_of(c) {

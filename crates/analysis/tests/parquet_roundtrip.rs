@@ -41,6 +41,7 @@ fn rows() -> Vec<ResultRow> {
             road_class: None,
             speed_mps: None,
             replicate: None,
+            sample_id: None,
             params: vec![Some(0.7e6), None],
             status: LaneStatus::Ok,
             metrics: Some(metrics),
@@ -52,6 +53,7 @@ fn rows() -> Vec<ResultRow> {
             road_class: Some("C"),
             speed_mps: Some(20.0),
             replicate: Some(3),
+            sample_id: None,
             params: vec![None, Some(0.4)],
             status: LaneStatus::StrokeExceeded,
             metrics: None,
@@ -62,6 +64,7 @@ fn rows() -> Vec<ResultRow> {
 #[test]
 fn results_round_trip_through_memory() {
     let schema = ResultsSchema {
+        sample_id: false,
         param_columns: vec!["p0_pa".into(), "zeta_sky".into()],
     };
     let batch = schema.record_batch(&rows()).unwrap();
@@ -138,6 +141,7 @@ fn atomic_writer_publishes_only_on_finish() {
     std::fs::create_dir(&dir).unwrap();
     let final_path = dir.join("results.parquet");
     let schema = ResultsSchema {
+        sample_id: false,
         param_columns: vec!["p0_pa".into(), "zeta_sky".into()],
     };
     let mut w = AtomicParquetWriter::create(&final_path, schema.arrow_schema(), &[]).unwrap();
@@ -165,6 +169,7 @@ fn atomic_writer_publishes_only_on_finish() {
 #[test]
 fn string_columns_share_categories_and_files_hold_only_used_values() {
     let schema = ResultsSchema {
+        sample_id: false,
         param_columns: vec!["p0_pa".into(), "zeta_sky".into()],
     };
     let a = schema.record_batch(&rows()).unwrap();
@@ -206,6 +211,7 @@ fn string_columns_share_categories_and_files_hold_only_used_values() {
 #[test]
 fn a_word_parameter_is_a_column_of_its_words_and_road_holding_is_written() {
     let schema = ResultsSchema {
+        sample_id: false,
         param_columns: vec!["contact".into()],
     };
     let mut rows = rows();

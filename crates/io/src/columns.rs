@@ -18,6 +18,8 @@ pub const ROAD_CLASS: &str = "road_class";
 pub const SPEED_MPS: &str = "speed_mps";
 /// Random-road replicate.
 pub const REPLICATE: &str = "replicate";
+/// Index of a run's design point (designs other than the grid, and `sweep evaluate`).
+pub const SAMPLE_ID: &str = "sample_id";
 /// Run health.
 pub const STATUS: &str = "status";
 /// The `status` of a healthy run.

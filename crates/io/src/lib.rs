@@ -130,6 +130,9 @@ pub fn check_file_checksum(path: &Path) -> Result<(), String> {
 /// Suffix of the directory beside `DIR` holding `sweep report`'s output.
 pub const REPORT_SUFFIX: &str = ".report";
 
+/// Suffix of the Sobol' indices table beside `DIR` (`DIR.sensitivity.parquet`).
+pub const SENSITIVITY_SUFFIX: &str = ".sensitivity.parquet";
+
 /// Errors of the I/O layer, naming the path and what was attempted.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
@@ -221,6 +224,11 @@ impl Layout {
     /// `DIR.report/`.
     pub fn report_dir(&self) -> PathBuf {
         self.beside(REPORT_SUFFIX)
+    }
+
+    /// `DIR.sensitivity.parquet`, what `sweep sensitivity` writes.
+    pub fn sensitivity(&self) -> PathBuf {
+        self.beside(SENSITIVITY_SUFFIX)
     }
 
     /// `DIR.report/figures`.

@@ -258,7 +258,7 @@ pub struct Results {
     pub version: Option<String>,
 }
 
-fn read_table(path: &Path) -> Result<(Table, Vec<(String, String)>), ReportError> {
+pub(crate) fn read_table(path: &Path) -> Result<(Table, Vec<(String, String)>), ReportError> {
     let pq = |source| ReportError::Parquet {
         file: path.to_path_buf(),
         source,
@@ -379,7 +379,12 @@ impl Results {
         }
         let mut axes: Vec<String> = Vec::new();
         let candidates =
-            std::iter::once(col::SPEED_MPS).chain(t.names[start..end].iter().map(String::as_str));
+            std::iter::once(col::SPEED_MPS).chain(
+                t.names[start..end]
+                    .iter()
+                    .map(String::as_str)
+                    .filter(|n| *n != col::SAMPLE_ID),
+            );
         for name in candidates {
             let swept = by_road
                 .values()

@@ -30,12 +30,16 @@
 mod data;
 mod plot;
 mod report;
+mod sensitivity;
 
 pub use data::{Column, Results, Table};
 pub use plot::{
     label, pareto_front, plot, road_label, PlotKind, PlotRequest, MAX_SIDE_PX, MIN_SIDE_PX,
 };
 pub use report::{write_report, ReportSummary, REPORT_METRICS, ROAD_HOLDING_METRICS};
+pub use sensitivity::{
+    sensitivity, Sensitivity, SensitivityRequest, SensitivityRow, SENSITIVITY_COLUMNS,
+};
 
 use std::path::PathBuf;
 

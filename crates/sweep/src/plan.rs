@@ -6,9 +6,11 @@
 //!    its keys in the order of the spec reference with the last fastest, then (for
 //!    `iso8608`) class, speed, cut-off and replicate;
 //! 2. models in the order of the spec's `models` list;
-//! 3. the car-parameter axes that apply to the model, in the registry's order
+//! 3. the design's points (`sample_id`, for designs other than the grid), then
+//! 4. the car-parameter axes that apply to the model, in the registry's order
 //!    ([`quarter_sweep_model::Param::ALL`]: `vehicle`, then `air_spring`, then `control`,
-//!    as the README's spec table lists them), the last axis fastest.
+//!    as the README's spec table lists them), the last axis fastest (sampled parameters
+//!    are not axes: the design sets them).
 //!
 //! `run_id` is the position in that order, from 0, so it is stable for a spec. A *group*
 //! is one model on one road realisation; batches are slices of a group, so each batch
@@ -77,12 +79,13 @@ impl Plan {
         for (case_idx, case) in spec.road_cases.iter().enumerate() {
             for &model in &spec.models {
                 let axes: Vec<usize> = (0..spec.axes.len())
-                    .filter(|&i| spec.axes[i].applies_to(model))
+                    .filter(|&i| spec.axes[i].multiplies(model))
                     .collect();
                 let runs: u64 = axes
                     .iter()
                     .map(|&i| spec.axes[i].values.len() as u64)
-                    .product();
+                    .product::<u64>()
+                    * spec.design_points();
                 let record = spec.record.iter().any(|f| f.matches(model, case));
                 groups.push(Group {
                     model,
@@ -223,13 +226,30 @@ impl Plan {
         at(k)..at(k + 1)
     }
 
-    /// The car of run `index` within `group` (mixed-radix decoding, last axis fastest).
+    /// The design point of run `index` within `group`: `None` for the grid.
+    pub fn sample_id(&self, group: &Group, index: u64) -> Option<u64> {
+        let points = self.spec.design_points();
+        self.spec
+            .design
+            .as_ref()
+            .map(|_| index / (group.runs / points))
+    }
+
+    /// The car of run `index` within `group` (the design point slowest, then
+    /// mixed-radix decoding of the axes, last axis fastest).
     pub fn car(&self, group: &Group, index: u64) -> CarParams {
         let mut car = CarParams::default();
         for axis in &self.spec.axes {
             car[axis.param] = axis.values[0];
         }
-        let mut rest = index;
+        let per_point = group.runs / self.spec.design_points();
+        let mut rest = index % per_point;
+        if let Some(d) = &self.spec.design {
+            let sample = index / per_point;
+            for (j, p) in d.params.iter().enumerate() {
+                car[*p] = d.design.value(sample, j);
+            }
+        }
         for &a in group.axes.iter().rev() {
             let axis = &self.spec.axes[a];
             let n = axis.values.len() as u64;

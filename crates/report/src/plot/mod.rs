@@ -1,4 +1,4 @@
-//! The five plot kinds, drawn with plotters to PNG or SVG (by the file's extension) with
+//! The six plot kinds, drawn with plotters to PNG or SVG (by the file's extension) with
 //! an embedded DejaVu font, so no system font library is needed. One file per kind
 //! gathers its data ([`Figure`]) and draws it; [`common`] holds the shared pieces.
 
@@ -7,6 +7,7 @@ mod heatmap;
 mod improvement;
 mod line;
 mod pareto;
+mod sensitivity;
 mod timeseries;
 
 pub use common::road_label;
@@ -108,6 +109,12 @@ pub enum PlotKind {
         y: String,
         /// One colour per value of this column (e.g. `damper`); all runs grey without.
         by: Option<String>,
+    },
+    /// The Sobol' indices `sweep sensitivity` wrote (`DIR.sensitivity.parquet`): bars of
+    /// S1 and ST per parameter with their intervals, one panel per group and metric.
+    Sensitivity {
+        /// Only this metric's indices (all in the file if `None`).
+        metric: Option<String>,
     },
 }
 
@@ -257,6 +264,10 @@ enum Figure {
         front: Vec<(f64, f64)>,
         table: String,
     },
+    Sensitivity {
+        title: String,
+        panels: Vec<sensitivity::Panel>,
+    },
 }
 
 impl Figure {
@@ -269,6 +280,7 @@ impl Figure {
                 improvement::build(results, req, baseline, metrics)
             }
             PlotKind::Pareto { x, y, by } => pareto::build(results, req, x, y, by.as_deref()),
+            PlotKind::Sensitivity { metric } => sensitivity::build(results, metric.as_deref()),
         }
     }
 
@@ -305,6 +317,7 @@ impl Figure {
                 front,
                 ..
             } => pareto::draw(root, title, (x_label, y_label), groups, front),
+            Figure::Sensitivity { title, panels } => sensitivity::draw(root, title, panels),
         }
     }
 }

@@ -68,6 +68,7 @@ pub(super) struct Needs {
 pub(super) fn needs(plan: &Plan, threads: usize) -> Needs {
     let sim = &plan.spec.simulation;
     let schema = ResultsSchema {
+        sample_id: plan.spec.design.is_some(),
         param_columns: plan.param_columns.clone(),
     };
     let columns = schema.arrow_schema().fields().len() as f64;
@@ -181,6 +182,7 @@ const MERGE_BYTES_PER_S: f64 = 250e6;
 pub(super) fn seconds(plan: &Plan, threads: usize, needs: &Needs) -> f64 {
     let sim = &plan.spec.simulation;
     let schema = ResultsSchema {
+        sample_id: plan.spec.design.is_some(),
         param_columns: plan.param_columns.clone(),
     };
     let n_steps = sim.n_steps as u64;

@@ -133,6 +133,40 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         spec.road_cases.len(),
         plan.total_car_steps() as f64
     );
+    if let Some(d) = &plan.spec.design {
+        let design = &d.design;
+        let per = if d.kind() == quarter_sweep_design::DesignKind::Saltelli {
+            format!(" x (d + 2 = {})", d.params.len() + 2)
+        } else {
+            String::new()
+        };
+        let ranges: Vec<String> = d
+            .params
+            .iter()
+            .zip(design.bounds())
+            .map(|(p, b)| {
+                let log = if b.scale == quarter_sweep_design::Scale::Log {
+                    ", log"
+                } else {
+                    ""
+                };
+                format!("{} in [{}, {}{log}]", p.key(), b.min, b.max)
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "design: {}, {} samples{per} = {} points per model and road realisation{}; sampled: {}",
+            d.kind().name(),
+            design.samples(),
+            design.points(),
+            if d.kind() == quarter_sweep_design::DesignKind::Halton {
+                String::new()
+            } else {
+                format!(" (seed {})", design.seed())
+            },
+            ranges.join(", ")
+        );
+    }
     if !plan.param_columns.is_empty() {
         let _ = writeln!(s, "swept columns: {}", plan.param_columns.join(", "));
     }

@@ -271,6 +271,10 @@ fn foreign_dataset(
     if !out.is_empty() && std::fs::symlink_metadata(&report).is_ok() {
         out.push((report, "the report of that dataset".into()));
     }
+    let indices = layout.sensitivity();
+    if !out.is_empty() && std::fs::symlink_metadata(&indices).is_ok() {
+        out.push((indices, "the sensitivity indices of that dataset".into()));
+    }
     out
 }
 
@@ -418,6 +422,7 @@ pub fn resume_checkpoint(
         runs: 0..plan.total_runs(),
     };
     let schema = ResultsSchema {
+        sample_id: plan.spec.design.is_some(),
         param_columns: plan.param_columns.clone(),
     };
     let (checkpoint, sealed) = Checkpoint::open(dir.to_path_buf(), &id)?;
@@ -561,6 +566,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         return Err(e);
     }
     let schema = ResultsSchema {
+        sample_id: plan.spec.design.is_some(),
         param_columns: plan.param_columns.clone(),
     };
     let mut sealed = publish::trusted_parts(sealed, &id, &schema)?;

@@ -75,6 +75,7 @@ pub(crate) fn run_batch(
             road_class: case.class.map(|c| c.letter()),
             speed_mps: case.speed_mps,
             replicate: case.replicate,
+            sample_id: plan.sample_id(group, batch.start + index as u64),
             params: plan.param_values(group, &cars[index]),
             status: lane.outcome.status,
             metrics: lane.metrics,

@@ -7,9 +7,12 @@
 //! RK4 stability, and expands the grids and the roads ([`roads`]). Nothing is simulated
 //! before the whole spec is valid.
 
+mod design;
 mod raw;
 mod roads;
 mod validate;
+
+pub use design::SampledDesign;
 
 pub use roads::road_seed;
 
@@ -41,6 +44,9 @@ pub struct Axis {
     pub values: Vec<f64>,
     /// Where the values were written, if they were.
     pub loc: Option<Location>,
+    /// Whether the design samples this parameter: its values are then the ends of its
+    /// range, and it does not multiply the runs (the design's points do).
+    pub designed: bool,
 }
 
 /// `name` is the default output directory `out/NAME`: one plain path component, so that a
@@ -71,9 +77,14 @@ impl Axis {
         self.param.key()
     }
 
-    /// Whether the axis multiplies `model`'s runs.
+    /// Whether the parameter is one of `model`'s (a sampled one too).
     pub fn applies_to(&self, model: ModelKind) -> bool {
         self.param.applies_to(model)
+    }
+
+    /// Whether the axis's values multiply `model`'s runs (a sampled parameter's do not).
+    pub fn multiplies(&self, model: ModelKind) -> bool {
+        !self.designed && self.applies_to(model)
     }
 
     /// The smallest value.
@@ -173,6 +184,8 @@ pub struct Spec {
     pub road_cases: Vec<RoadCase>,
     /// Time-series filters.
     pub record: Vec<RecordFilter>,
+    /// The design of the sampled parameters; `None` for the grid.
+    pub design: Option<SampledDesign>,
     /// Values that are allowed but look like a slip (a speed in km/h), each with its
     /// `file:line:column`: `sweep check` prints them, `sweep run` says them on stderr.
     pub warnings: Vec<String>,
@@ -403,6 +416,10 @@ impl Spec {
             }
         };
 
+        let mut warnings = speed_warnings(file, text);
+        let design = design::parse(&c, &raw.design, &models, &mut warnings)?;
+        let points = design.as_ref().map_or(1, |d| d.points());
+
         let mut sections: Vec<(&str, Section, &RawSection)> = Vec::new();
         for (written, raw_section) in [
             ("vehicle", &raw.vehicle),
@@ -417,7 +434,8 @@ impl Spec {
             }
         }
         // Counted before anything is expanded: a grid of 1e8 steps is 800 MB of values.
-        let (runs, mut sizes) = validate::count_runs(&sections, &models, &raw.roads.value);
+        let (runs, mut sizes) =
+            validate::count_runs(&sections, &models, &raw.roads.value, points);
         if runs > u128::from(MAX_RUNS) {
             sizes.sort_by_key(|s| std::cmp::Reverse(s.1));
             let largest = sizes
@@ -433,7 +451,10 @@ impl Spec {
                 largest,
             });
         }
-        let axes = validate::axes(&c, &sections)?;
+        let mut axes = validate::axes(&c, &sections)?;
+        if let Some(d) = &design {
+            design::apply(&c, d, &mut axes)?;
+        }
         validate::relations(&c, &axes, &models)?;
         validate::stability(&c, &axes, &models, &simulation, dt_loc)?;
 
@@ -478,7 +499,6 @@ impl Spec {
             });
         }
 
-        let warnings = speed_warnings(file, text);
         let spec = Spec {
             file: file.into(),
             text: text.into(),
@@ -488,6 +508,7 @@ impl Spec {
             axes,
             road_cases,
             record,
+            design,
             warnings,
         };
         debug_assert_eq!(
@@ -498,13 +519,21 @@ impl Spec {
         Ok(spec)
     }
 
-    /// Runs of one model on one road realisation: the product of the applicable axes.
+    /// Points of the design: 1 for the grid.
+    pub fn design_points(&self) -> u64 {
+        self.design.as_ref().map_or(1, |d| d.points())
+    }
+
+    /// Runs of one model on one road realisation: the design's points times the product
+    /// of the axes that multiply the model.
     pub fn runs_per_case(&self, model: ModelKind) -> u128 {
-        self.axes
+        let grid: u128 = self
+            .axes
             .iter()
-            .filter(|a| a.applies_to(model))
+            .filter(|a| a.multiplies(model))
             .map(|a| a.values.len() as u128)
-            .product()
+            .product();
+        grid * u128::from(self.design_points())
     }
 
     /// Total runs in the sweep.

@@ -21,6 +21,53 @@ pub(super) struct RawSpec {
     pub models: Option<Spanned<RawModels>>,
     pub roads: Spanned<Vec<RawRoad>>,
     pub record: Option<Vec<Spanned<RawRecord>>>,
+    pub design: Option<Spanned<RawDesign>>,
+}
+
+/// `design:` the points of a sweep other than the grid.
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawDesign {
+    pub kind: Option<Spanned<String>>,
+    pub samples: Option<Spanned<u64>>,
+    pub seed: Option<Spanned<u64>>,
+    pub parameters: Option<Spanned<RawDesignParameters>>,
+}
+
+/// `parameters:` sampled parameters in file order, each `section.key: {min, max, scale}`.
+#[derive(Debug, Default)]
+pub(super) struct RawDesignParameters(pub Vec<(String, Spanned<RawBounds>)>);
+
+impl<'de> Deserialize<'de> for RawDesignParameters {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawDesignParameters;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a map of parameter keys to {min, max} ranges")
+            }
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<RawDesignParameters, A::Error> {
+                let mut out = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    out.push((key, map.next_value::<Spanned<RawBounds>>()?));
+                }
+                Ok(RawDesignParameters(out))
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
+/// One sampled parameter's range.
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawBounds {
+    pub min: Spanned<f64>,
+    pub max: Spanned<f64>,
+    pub scale: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize, Debug, Default)]

@@ -224,6 +224,7 @@ pub(super) fn count_runs(
     sections: &[(&str, Section, &RawSection)],
     models: &[ModelKind],
     roads: &[RawRoad],
+    design_points: u64,
 ) -> (u128, Vec<(String, u128)>) {
     let n = |p: &P| p.as_ref().map_or(1, |s| u128::from(s.value.len()));
     let mut given = Vec::new();
@@ -240,7 +241,9 @@ pub(super) fn count_runs(
             given
                 .iter()
                 .filter(|(p, _, _)| p.applies_to(*m))
-                .fold(1u128, |acc, (_, _, len)| acc.saturating_mul(*len))
+                .fold(u128::from(design_points), |acc, (_, _, len)| {
+                    acc.saturating_mul(*len)
+                })
         })
         .fold(0u128, u128::saturating_add);
     let road_count = |r: &RawRoad| -> u128 {
@@ -278,6 +281,9 @@ pub(super) fn count_runs(
         .filter(|(_, _, len)| *len > 1)
         .map(|(_, key, len)| (key, len))
         .collect();
+    if design_points > 1 {
+        sizes.push(("design (points)".into(), u128::from(design_points)));
+    }
     sizes.push(("roads (realisations)".into(), road_total));
     (car.saturating_mul(road_total), sizes)
 }
@@ -345,6 +351,7 @@ pub(super) fn axes(
             section_written: written.to_string(),
             values,
             loc,
+            designed: false,
         });
     }
     Ok(out)
