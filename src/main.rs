@@ -304,9 +304,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             bootstrap,
         } => {
             let results = Results::load(&dir)?;
-            let text = results.spec.as_deref().with_context(|| {
-                format!("{}: the results footer holds no spec", dir.display())
-            })?;
+            let text = results
+                .spec
+                .as_deref()
+                .with_context(|| format!("{}: the results footer holds no spec", dir.display()))?;
             let footer_spec = format!("{} (the spec in its results footer)", dir.display());
             let spec = Spec::parse(&footer_spec, text.as_bytes())?;
             let design = match &spec.design {
@@ -319,6 +320,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             let request = SensitivityRequest {
                 parameters: design.params.iter().map(|p| p.key().to_string()).collect(),
+                points: design.points(),
                 metrics: metric,
                 by,
                 bootstrap: bootstrap as usize,

@@ -28,14 +28,14 @@ record: [{model: air_skyhook, road: step}]
 const EVERY: &[&str] = &["--checkpoint-every", "8", "--threads", "2"];
 
 /// The checkpoint directory of `out` (a hidden sibling).
-fn checkpoint_of(out: &Path) -> PathBuf {
+pub(crate) fn checkpoint_of(out: &Path) -> PathBuf {
     out.parent().unwrap().join(format!(
         ".{}.sweep-partial",
         out.file_name().unwrap().to_string_lossy()
     ))
 }
 
-fn sealed_parts(out: &Path) -> usize {
+pub(crate) fn sealed_parts(out: &Path) -> usize {
     std::fs::read_dir(checkpoint_of(out))
         .map(|rd| {
             rd.filter_map(|e| e.ok())
@@ -49,7 +49,7 @@ fn sealed_parts(out: &Path) -> usize {
         .unwrap_or(0)
 }
 
-fn spawn(spec: &Path, out: &Path, extra: &[&str], pause_at: Option<&str>) -> Child {
+pub(crate) fn spawn(spec: &Path, out: &Path, extra: &[&str], pause_at: Option<&str>) -> Child {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_sweep"));
     cmd.arg("run")
         .arg(spec)

@@ -378,13 +378,12 @@ impl Results {
             by_road.entry(key).or_default().push(r);
         }
         let mut axes: Vec<String> = Vec::new();
-        let candidates =
-            std::iter::once(col::SPEED_MPS).chain(
-                t.names[start..end]
-                    .iter()
-                    .map(String::as_str)
-                    .filter(|n| *n != col::SAMPLE_ID),
-            );
+        let candidates = std::iter::once(col::SPEED_MPS).chain(
+            t.names[start..end]
+                .iter()
+                .map(String::as_str)
+                .filter(|n| *n != col::SAMPLE_ID),
+        );
         for name in candidates {
             let swept = by_road
                 .values()

@@ -15,13 +15,16 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// The columns of the sensitivity table after the group keys.
-pub const SENSITIVITY_COLUMNS: [&str; 6] = ["parameter", "s1", "s1_conf", "st", "st_conf", "metric"];
+pub const SENSITIVITY_COLUMNS: [&str; 6] =
+    ["parameter", "s1", "s1_conf", "st", "st_conf", "metric"];
 
 /// What to compute.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SensitivityRequest {
     /// The sampled parameters' columns, in design order.
     pub parameters: Vec<String>,
+    /// Points of the design, `N (d + 2)`: the runs each group must hold.
+    pub points: u64,
     /// Metrics (numeric result columns).
     pub metrics: Vec<String>,
     /// Group keys; `None`: every column that identifies a run apart from the design
@@ -98,7 +101,10 @@ fn default_keys(results: &Results, parameters: &[String]) -> Vec<String> {
 /// Computes the indices. Every group must hold each `sample_id` of the design exactly
 /// once (all `N (d + 2)` runs): a sharded sweep is read whole, and a column that varies
 /// inside a group must be one of its keys.
-pub fn sensitivity(results: &Results, req: &SensitivityRequest) -> Result<Sensitivity, ReportError> {
+pub fn sensitivity(
+    results: &Results,
+    req: &SensitivityRequest,
+) -> Result<Sensitivity, ReportError> {
     let t = &results.table;
     let d = req.parameters.len();
     let ids = t.num(col::SAMPLE_ID).map_err(|_| {
@@ -140,10 +146,29 @@ pub fn sensitivity(results: &Results, req: &SensitivityRequest) -> Result<Sensit
     for key in order {
         let rows = &groups[&key];
         let name = group_name(&keys, &key);
+        if rows.len() as u64 > req.points {
+            let other = varying_columns(t, rows, &keys, &req.parameters);
+            return Err(no_data(format!(
+                "{name}: {} runs, more than the design's {} points: other columns vary inside the group; give them to --by (they vary: {})",
+                rows.len(),
+                req.points,
+                if other.is_empty() { "none found".to_string() } else { other.join(", ") }
+            )));
+        }
+        if (rows.len() as u64) < req.points {
+            return Err(no_data(format!(
+                "{name}: {} of the design's {} points (sample_id 0..{}) are in {}: the indices need them all (a sharded sweep is read with every shard in DIR)",
+                rows.len(),
+                req.points,
+                req.points,
+                results.dir.display()
+            )));
+        }
         // The runs in sample_id order, each id once.
         let mut by_id: Vec<Option<usize>> = vec![None; rows.len()];
         for &r in rows {
-            let id = ids[r].ok_or_else(|| no_data(format!("{name}: a run without a sample_id")))? as usize;
+            let id = ids[r].ok_or_else(|| no_data(format!("{name}: a run without a sample_id")))?
+                as usize;
             if id >= rows.len() || by_id[id].is_some() {
                 let other = varying_columns(t, rows, &keys, &req.parameters);
                 return Err(no_data(format!(
@@ -154,7 +179,10 @@ pub fn sensitivity(results: &Results, req: &SensitivityRequest) -> Result<Sensit
             }
             by_id[id] = Some(r);
         }
-        let ordered: Vec<usize> = by_id.into_iter().map(|r| r.expect("each id once")).collect();
+        let ordered: Vec<usize> = by_id
+            .into_iter()
+            .map(|r| r.expect("each id once"))
+            .collect();
         for metric in &req.metrics {
             let v = t.num(metric)?;
             let y: Vec<f64> = ordered.iter().map(|&r| v[r].unwrap_or(f64::NAN)).collect();
@@ -207,7 +235,11 @@ fn group_name(keys: &[String], values: &[String]) -> String {
 /// among `rows`.
 fn varying_columns(t: &Table, rows: &[usize], keys: &[String], params: &[String]) -> Vec<String> {
     let skip = [col::RUN_ID, col::SAMPLE_ID, col::STATUS];
-    let stop = t.names.iter().position(|n| n == col::STATUS).unwrap_or(t.names.len());
+    let stop = t
+        .names
+        .iter()
+        .position(|n| n == col::STATUS)
+        .unwrap_or(t.names.len());
     t.names[..stop]
         .iter()
         .filter(|n| !skip.contains(&n.as_str()) && !keys.contains(n) && !params.contains(n))
@@ -227,7 +259,11 @@ impl Sensitivity {
         for r in &self.rows {
             if last != Some((&r.group, &r.metric)) {
                 let _ = writeln!(s, "\n{} -- {}:", group_name(&self.keys, &r.group), r.metric);
-                let _ = writeln!(s, "  {:<26} {:>8} {:>9} {:>8} {:>9}", "parameter", "S1", "+-95%", "ST", "+-95%");
+                let _ = writeln!(
+                    s,
+                    "  {:<26} {:>8} {:>9} {:>8} {:>9}",
+                    "parameter", "S1", "+-95%", "ST", "+-95%"
+                );
                 last = Some((&r.group, &r.metric));
             }
             let _ = writeln!(
@@ -245,7 +281,11 @@ impl Sensitivity {
     /// The table as one Arrow batch: the group keys (text), then
     /// [`SENSITIVITY_COLUMNS`]; NaN (not computed) is null.
     pub fn record_batch(&self) -> Result<RecordBatch, arrow_schema::ArrowError> {
-        let mut fields: Vec<Field> = self.keys.iter().map(|k| Field::new(k, DataType::Utf8, true)).collect();
+        let mut fields: Vec<Field> = self
+            .keys
+            .iter()
+            .map(|k| Field::new(k, DataType::Utf8, true))
+            .collect();
         fields.push(Field::new("parameter", DataType::Utf8, false));
         for c in ["s1", "s1_conf", "st", "st_conf"] {
             fields.push(Field::new(c, DataType::Float64, true));
@@ -265,7 +305,10 @@ impl Sensitivity {
             }
             metric.append_value(&r.metric);
         }
-        let mut columns: Vec<ArrayRef> = keys.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef).collect();
+        let mut columns: Vec<ArrayRef> = keys
+            .iter_mut()
+            .map(|b| Arc::new(b.finish()) as ArrayRef)
+            .collect();
         columns.push(Arc::new(parameter.finish()));
         columns.extend(nums.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
         columns.push(Arc::new(metric.finish()));
@@ -293,11 +336,23 @@ impl Sensitivity {
     /// Reads a table [`Sensitivity::write`] wrote.
     pub fn read(path: &Path) -> Result<Self, ReportError> {
         let (t, _) = crate::data::read_table(path)?;
-        let stop = t.names.iter().position(|n| n == "parameter").ok_or_else(|| {
-            no_data(format!("{}: not a sensitivity table (no `parameter` column)", path.display()))
-        })?;
+        let stop = t
+            .names
+            .iter()
+            .position(|n| n == "parameter")
+            .ok_or_else(|| {
+                no_data(format!(
+                    "{}: not a sensitivity table (no `parameter` column)",
+                    path.display()
+                ))
+            })?;
         let keys: Vec<String> = t.names[..stop].to_vec();
-        let (s1, s1c, st, stc) = (t.num("s1")?, t.num("s1_conf")?, t.num("st")?, t.num("st_conf")?);
+        let (s1, s1c, st, stc) = (
+            t.num("s1")?,
+            t.num("s1_conf")?,
+            t.num("st")?,
+            t.num("st_conf")?,
+        );
         let (param, metric) = (t.str("parameter")?, t.str("metric")?);
         let rows = (0..t.rows)
             .map(|r| SensitivityRow {

@@ -48,8 +48,9 @@ pub use exec::{
     RECORD_WAVE_POINTS, TOOL_VERSION, WAVE_CAR_STEPS,
 };
 pub use param::Values;
-pub use quarter_sweep_design::{Bounds, DesignKind, Scale};
 pub use plan::{Batch, Group, Plan, RECORD_BATCH_POINTS};
+pub use quarter_sweep_design::{Bounds, DesignKind, Scale};
 pub use spec::{
-    road_seed, Axis, RecordFilter, RoadCase, Simulation, Spec, MAX_RUNS, MAX_SPEC_BYTES,
-    RK4_STABILITY_LIMIT, SampledDesign};
+    road_seed, Axis, RecordFilter, RoadCase, SampledDesign, Simulation, Spec, MAX_RUNS,
+    MAX_SPEC_BYTES, RK4_STABILITY_LIMIT,
+};

@@ -29,8 +29,17 @@ pub(super) fn build(results: &Results, metric: Option<&str>) -> Result<Figure, R
     }
     let table = Sensitivity::read(&path)?;
     let mut panels: Vec<Panel> = Vec::new();
-    for r in table.rows.iter().filter(|r| metric.is_none_or(|m| r.metric == m)) {
-        let group: Vec<&str> = r.group.iter().map(String::as_str).filter(|g| !g.is_empty()).collect();
+    for r in table
+        .rows
+        .iter()
+        .filter(|r| metric.is_none_or(|m| r.metric == m))
+    {
+        let group: Vec<&str> = r
+            .group
+            .iter()
+            .map(String::as_str)
+            .filter(|g| !g.is_empty())
+            .collect();
         let title = format!("{} -- {}", group.join(", "), r.metric);
         if panels.last().is_none_or(|p| p.0 != title) {
             panels.push((title, Vec::new(), Vec::new()));
@@ -75,8 +84,11 @@ pub(super) fn draw<DB: DrawingBackend>(
     let font = ("sans-serif", 15).into_font();
     for (k, name) in ["S1 (first order)", "ST (total)"].iter().enumerate() {
         let x = 20 + 200 * k as i32;
-        top.draw(&Rectangle::new([(x, 6), (x + 16, 20)], colour(k + 1).filled()))
-            .map_err(err)?;
+        top.draw(&Rectangle::new(
+            [(x, 6), (x + 16, 20)],
+            colour(k + 1).filled(),
+        ))
+        .map_err(err)?;
         top.draw(&Text::new(name.to_string(), (x + 22, 5), font.clone()))
             .map_err(err)?;
     }
@@ -122,9 +134,15 @@ pub(super) fn draw<DB: DrawingBackend>(
             let c = colour(k + 1);
             let x0 = |i: usize| i as f64 + 0.15 + 0.35 * k as f64;
             chart
-                .draw_series(values.iter().enumerate().filter(|(_, v)| v[value].is_finite()).map(
-                    |(i, v)| Rectangle::new([(x0(i), 0.0), (x0(i) + 0.33, v[value])], c.filled()),
-                ))
+                .draw_series(
+                    values
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, v)| v[value].is_finite())
+                        .map(|(i, v)| {
+                            Rectangle::new([(x0(i), 0.0), (x0(i) + 0.33, v[value])], c.filled())
+                        }),
+                )
                 .map_err(err)?;
             for (i, v) in values.iter().enumerate() {
                 if v[value].is_finite() && v[conf].is_finite() {
@@ -139,7 +157,10 @@ pub(super) fn draw<DB: DrawingBackend>(
             }
         }
         chart
-            .draw_series(LineSeries::new([(0.0, 0.0), (n as f64, 0.0)], BLACK.stroke_width(1)))
+            .draw_series(LineSeries::new(
+                [(0.0, 0.0), (n as f64, 0.0)],
+                BLACK.stroke_width(1),
+            ))
             .map_err(err)?;
     }
     Ok(())

@@ -49,14 +49,22 @@ pub(super) fn parse(
     let kind = match &raw.kind {
         None => DesignKind::Grid,
         Some(k) => DesignKind::from_name(&k.value).ok_or_else(|| {
-            c.invalid(&k.referenced, "design.kind", format!("{:?}", k.value), kinds())
+            c.invalid(
+                &k.referenced,
+                "design.kind",
+                format!("{:?}", k.value),
+                kinds(),
+            )
         })?,
     };
     if kind == DesignKind::Grid {
         for (given, key) in [
             (raw.samples.as_ref().map(|s| s.referenced), "design.samples"),
             (raw.seed.as_ref().map(|s| s.referenced), "design.seed"),
-            (raw.parameters.as_ref().map(|s| s.referenced), "design.parameters"),
+            (
+                raw.parameters.as_ref().map(|s| s.referenced),
+                "design.parameters",
+            ),
         ] {
             if let Some(l) = given {
                 return Err(c.invalid(
@@ -100,7 +108,11 @@ pub(super) fn parse(
     };
     let d = list.len() as u64;
     let n = samples.value;
-    let per_sample = if kind == DesignKind::Saltelli { d + 2 } else { 1 };
+    let per_sample = if kind == DesignKind::Saltelli {
+        d + 2
+    } else {
+        1
+    };
     // Sobol' and LHS points are indexed by 32-bit integers.
     let cap = (MAX_RUNS / per_sample).min(1 << 32);
     if n == 0 || n > cap {
@@ -157,7 +169,8 @@ pub(super) fn parse(
                 .collect();
             format!("a car parameter `section.key`, one of {}", keys.join(", "))
         };
-        let p = Param::from_key(name).ok_or_else(|| c.invalid(l, &key, "an unknown key", known()))?;
+        let p =
+            Param::from_key(name).ok_or_else(|| c.invalid(l, &key, "an unknown key", known()))?;
         let def = p.def();
         if let Some(s) = section {
             if Section::from_key(s) != Some(def.section) {
@@ -165,7 +178,11 @@ pub(super) fn parse(
                     l,
                     &key,
                     "in the wrong section",
-                    format!("{name} belongs in {} (write {}.{name})", def.section.key(), def.section.key()),
+                    format!(
+                        "{name} belongs in {} (write {}.{name})",
+                        def.section.key(),
+                        def.section.key()
+                    ),
                 ));
             }
         }
@@ -174,7 +191,9 @@ pub(super) fn parse(
                 l,
                 &key,
                 "a parameter written as words",
-                format!("a numeric parameter; list the words of {name} in its section to sweep them"),
+                format!(
+                    "a numeric parameter; list the words of {name} in its section to sweep them"
+                ),
             ));
         }
         if sampled.contains(&p) {
@@ -192,7 +211,12 @@ pub(super) fn parse(
         let rule = Rule::Registry(def.range, def.reason);
         for (v, which) in [(&range.value.min, "min"), (&range.value.max, "max")] {
             if !rule.ok(v.value) {
-                return Err(c.invalid(&v.referenced, &format!("{key}.{which}"), Num(v.value), rule.describe()));
+                return Err(c.invalid(
+                    &v.referenced,
+                    &format!("{key}.{which}"),
+                    Num(v.value),
+                    rule.describe(),
+                ));
             }
         }
         let (min, max) = (range.value.min.value, range.value.max.value);
@@ -210,7 +234,12 @@ pub(super) fn parse(
                 "linear" => Scale::Linear,
                 "log" => Scale::Log,
                 other => {
-                    return Err(c.invalid(&s.referenced, &format!("{key}.scale"), format!("{other:?}"), "linear or log"))
+                    return Err(c.invalid(
+                        &s.referenced,
+                        &format!("{key}.scale"),
+                        format!("{other:?}"),
+                        "linear or log",
+                    ))
                 }
             },
         };

@@ -434,8 +434,7 @@ impl Spec {
             }
         }
         // Counted before anything is expanded: a grid of 1e8 steps is 800 MB of values.
-        let (runs, mut sizes) =
-            validate::count_runs(&sections, &models, &raw.roads.value, points);
+        let (runs, mut sizes) = validate::count_runs(&sections, &models, &raw.roads.value, points);
         if runs > u128::from(MAX_RUNS) {
             sizes.sort_by_key(|s| std::cmp::Reverse(s.1));
             let largest = sizes
