@@ -276,3 +276,40 @@ fn sensitivity_says_what_it_cannot_analyse() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::metadata(&fig).unwrap().len() > 1000);
 }
+
+/// The committed study, docs/sensitivity/report.md: its three tables are what
+/// `sweep run sweeps/sensitivity.yaml && sweep sensitivity` print now (36,864 runs,
+/// about 4 s on 2 cores), and its count of failed runs holds.
+#[test]
+fn the_committed_sensitivity_report_is_what_the_study_gives() {
+    let s = Scratch::new();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = s.path().join("sensitivity");
+    run_ok(&root.join("sweeps/sensitivity.yaml"), &out, &[]);
+    let o = sweep([
+        "sensitivity".as_ref(),
+        out.as_os_str(),
+        "--metric".as_ref(),
+        "rms_acc_wk_m_s2".as_ref(),
+        "--metric".as_ref(),
+        "dlc".as_ref(),
+        "--metric".as_ref(),
+        "rms_travel_m".as_ref(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let report = std::fs::read_to_string(root.join("docs/sensitivity/report.md")).unwrap();
+    // Each printed row `name S1 conf ST conf` is a row `| name | S1 | conf | ST | conf |`.
+    let mut rows = 0;
+    for line in printed.lines() {
+        let cells: Vec<&str> = line.split_whitespace().collect();
+        if cells.len() == 5 && cells[1].parse::<f64>().is_ok() {
+            let md = format!("| {} |", cells.join(" | "));
+            assert!(report.contains(&md), "the report lacks {md}");
+            rows += 1;
+        }
+    }
+    assert_eq!(rows, 3 * 7);
+    assert!(printed.contains("(3947 base points)"), "{printed}");
+    assert!(report.contains("283 of the 36,864 runs") && report.contains("(3,947)"));
+}

@@ -69,7 +69,9 @@ def test_indices_equal_salib_and_rows_follow_its_layout(tmp_path: Path) -> None:
         assert (x[:, :, j] >= lo).all() and (x[:, :, j] <= hi).all()
 
     ours = pl.read_parquet(tmp_path / "out.sensitivity.parquet")
-    assert ours.columns[-6:] == ["parameter", "s1", "s1_conf", "st", "st_conf", "metric"]
+    assert ours.columns[-7:] == ["parameter", "s1", "s1_conf", "st", "st_conf", "metric",
+                                 "base_points"]
+    assert (ours["base_points"] == N).all()
     problem = {
         "num_vars": d,
         "names": cols,

@@ -39,5 +39,5 @@ mod sobol;
 pub use design::{Bounds, Design, DesignKind, Scale};
 pub use halton::{halton, HALTON_MAX_DIMS};
 pub use lhs::lhs;
-pub use sensitivity::{sobol_indices, Indices, SensitivityError, Z_95};
+pub use sensitivity::{complete_blocks, sobol_indices, Indices, SensitivityError, Z_95};
 pub use sobol::{Sobol, SOBOL_MAX_DIMS};

@@ -146,6 +146,24 @@ impl Blocks {
     }
 }
 
+/// The outputs of the Saltelli blocks (of `d + 2`) whose every output is finite, and the
+/// number of blocks left out: a failed run takes its base point out of the estimate
+/// (block-wise deletion, which estimates the indices over the region where the runs
+/// succeed).
+pub fn complete_blocks(y: &[f64], d: usize) -> (Vec<f64>, usize) {
+    let block = d + 2;
+    let mut out = Vec::with_capacity(y.len());
+    let mut dropped = 0;
+    for b in y.chunks(block) {
+        if b.len() == block && b.iter().all(|v| v.is_finite()) {
+            out.extend_from_slice(b);
+        } else {
+            dropped += 1;
+        }
+    }
+    (out, dropped)
+}
+
 /// First-order and total indices of the `d` parameters of a Saltelli design from its
 /// outputs `y` in `sample_id` order (blocks of `d + 2`: A, AB_1..AB_d, B). With
 /// `resamples > 0`, also the half-widths of bootstrap 95 % intervals (`Z_95` times the

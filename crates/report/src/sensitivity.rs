@@ -7,7 +7,7 @@ use arrow_array::builder::{Float64Builder, StringBuilder};
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::ArrowWriter;
-use quarter_sweep_design::sobol_indices;
+use quarter_sweep_design::{complete_blocks, sobol_indices};
 use quarter_sweep_io::columns as col;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -15,8 +15,19 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// The columns of the sensitivity table after the group keys.
-pub const SENSITIVITY_COLUMNS: [&str; 6] =
-    ["parameter", "s1", "s1_conf", "st", "st_conf", "metric"];
+pub const SENSITIVITY_COLUMNS: [&str; 7] = [
+    "parameter",
+    "s1",
+    "s1_conf",
+    "st",
+    "st_conf",
+    "metric",
+    "base_points",
+];
+
+/// Most of a group's base points that may be left out (failed runs) before its indices
+/// are not computed at all.
+pub const MAX_DROPPED_SHARE: f64 = 0.1;
 
 /// What to compute.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,6 +64,8 @@ pub struct SensitivityRow {
     pub st_conf: f64,
     /// The metric.
     pub metric: String,
+    /// Base points the estimate used: those whose `d + 2` runs are all ok.
+    pub base_points: u64,
 }
 
 /// The indices of every group, parameter and metric.
@@ -187,7 +200,22 @@ pub fn sensitivity(
             let v = t.num(metric)?;
             let y: Vec<f64> = ordered.iter().map(|&r| v[r].unwrap_or(f64::NAN)).collect();
             let nan = |_: ()| vec![f64::NAN; d];
-            let (s1, s1c, st, stc) = match sobol_indices(&y, d, req.bootstrap, req.seed) {
+            let base = y.len() / (d + 2);
+            let (y, dropped) = complete_blocks(&y, d);
+            if dropped > 0 {
+                out.warnings.push(format!(
+                    "{name}, {metric}: {dropped} of {base} base points left out (a run of their block is not ok); the indices describe the region where the runs succeed"
+                ));
+            }
+            let estimate = if dropped as f64 > MAX_DROPPED_SHARE * base as f64 {
+                Err(format!(
+                    "more than {:.0} % of the base points have a failed run: indices not computed",
+                    100.0 * MAX_DROPPED_SHARE
+                ))
+            } else {
+                sobol_indices(&y, d, req.bootstrap, req.seed).map_err(|e| e.to_string())
+            };
+            let (s1, s1c, st, stc) = match estimate {
                 Ok(ix) => {
                     let conf = |c: Vec<f64>| if c.is_empty() { nan(()) } else { c };
                     (ix.s1, conf(ix.s1_conf), ix.st, conf(ix.st_conf))
@@ -213,6 +241,7 @@ pub fn sensitivity(
                     st: st[j],
                     st_conf: stc[j],
                     metric: metric.clone(),
+                    base_points: (base - dropped) as u64,
                 });
             }
         }
@@ -258,7 +287,13 @@ impl Sensitivity {
         let mut last: Option<(&[String], &str)> = None;
         for r in &self.rows {
             if last != Some((&r.group, &r.metric)) {
-                let _ = writeln!(s, "\n{} -- {}:", group_name(&self.keys, &r.group), r.metric);
+                let _ = writeln!(
+                    s,
+                    "\n{} -- {} ({} base points):",
+                    group_name(&self.keys, &r.group),
+                    r.metric,
+                    r.base_points
+                );
                 let _ = writeln!(
                     s,
                     "  {:<26} {:>8} {:>9} {:>8} {:>9}",
@@ -266,10 +301,21 @@ impl Sensitivity {
                 );
                 last = Some((&r.group, &r.metric));
             }
+            let f = |v: f64| {
+                if v.is_finite() {
+                    format!("{v:.4}")
+                } else {
+                    "-".into()
+                }
+            };
             let _ = writeln!(
                 s,
-                "  {:<26} {:>8.4} {:>9.4} {:>8.4} {:>9.4}",
-                r.parameter, r.s1, r.s1_conf, r.st, r.st_conf
+                "  {:<26} {:>8} {:>9} {:>8} {:>9}",
+                r.parameter,
+                f(r.s1),
+                f(r.s1_conf),
+                f(r.st),
+                f(r.st_conf)
             );
         }
         for w in &self.warnings {
@@ -291,10 +337,12 @@ impl Sensitivity {
             fields.push(Field::new(c, DataType::Float64, true));
         }
         fields.push(Field::new("metric", DataType::Utf8, false));
+        fields.push(Field::new("base_points", DataType::UInt64, false));
         let mut keys: Vec<StringBuilder> = self.keys.iter().map(|_| StringBuilder::new()).collect();
         let mut parameter = StringBuilder::new();
         let mut nums: Vec<Float64Builder> = (0..4).map(|_| Float64Builder::new()).collect();
         let mut metric = StringBuilder::new();
+        let mut base_points = arrow_array::builder::UInt64Builder::new();
         for r in &self.rows {
             for (b, v) in keys.iter_mut().zip(&r.group) {
                 b.append_value(v);
@@ -304,6 +352,7 @@ impl Sensitivity {
                 b.append_option(v.is_finite().then_some(v));
             }
             metric.append_value(&r.metric);
+            base_points.append_value(r.base_points);
         }
         let mut columns: Vec<ArrayRef> = keys
             .iter_mut()
@@ -312,6 +361,7 @@ impl Sensitivity {
         columns.push(Arc::new(parameter.finish()));
         columns.extend(nums.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
         columns.push(Arc::new(metric.finish()));
+        columns.push(Arc::new(base_points.finish()));
         RecordBatch::try_new(Arc::new(Schema::new(fields)), columns)
     }
 
@@ -354,6 +404,7 @@ impl Sensitivity {
             t.num("st_conf")?,
         );
         let (param, metric) = (t.str("parameter")?, t.str("metric")?);
+        let base = t.num("base_points")?;
         let rows = (0..t.rows)
             .map(|r| SensitivityRow {
                 group: keys.iter().map(|k| t.columns[k].text(r)).collect(),
@@ -363,6 +414,7 @@ impl Sensitivity {
                 st: st[r].unwrap_or(f64::NAN),
                 st_conf: stc[r].unwrap_or(f64::NAN),
                 metric: metric[r].clone().unwrap_or_default(),
+                base_points: base[r].unwrap_or(0.0) as u64,
             })
             .collect();
         Ok(Sensitivity {
