@@ -31,6 +31,43 @@ struct Cli {
     command: Command,
 }
 
+/// The flags of a run, shared by `sweep run` and `sweep evaluate`.
+#[derive(clap::Args, Debug, Clone, Copy)]
+struct RunFlags {
+    /// Worker threads; 0 means all cores.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    threads: usize,
+    /// Cars per batch (results are identical for any value).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_BATCH_SIZE, hide = true)]
+    batch_size: u64,
+    /// Run only part K of N of the plan (consecutive runs of about 1/N of the
+    /// cost), writing DIR/results-shard-K-of-N.parquet; the N shards together are the
+    /// whole sweep, read as one table from DIR.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<Shard>,
+    /// Finish the unfinished sweep saved for DIR (after a crash, kill or Ctrl-C):
+    /// only the missing runs are simulated, and the results equal an uninterrupted
+    /// run's. Refused if DIR was started with another spec. With nothing saved it runs
+    /// the whole sweep; with the results already complete it does nothing.
+    #[arg(long)]
+    resume: bool,
+    /// Seal progress after every RUNS finished runs (and at least every 1e9
+    /// car-steps) in the checkpoint beside DIR.
+    #[arg(long, value_name = "RUNS", default_value_t = DEFAULT_CHECKPOINT_RUNS,
+          value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
+    checkpoint_every: u64,
+    /// No progress bar and no summary.
+    #[arg(long)]
+    quiet: bool,
+    /// Allow more than 4 threads per available core (never more than 1024).
+    #[arg(long)]
+    oversubscribe: bool,
+    /// Replace another spec's dataset in DIR (its results, time series and report,
+    /// or shards of another layout) with this run's; without it DIR is refused.
+    #[arg(long)]
+    force: bool,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate every run of a spec and write DIR/results.parquet.
@@ -43,38 +80,8 @@ enum Command {
         /// Output directory [default: out/<spec name>].
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// Worker threads; 0 means all cores.
-        #[arg(long, value_name = "N", default_value_t = 0)]
-        threads: usize,
-        /// Cars per batch (results are identical for any value).
-        #[arg(long, value_name = "N", default_value_t = DEFAULT_BATCH_SIZE, hide = true)]
-        batch_size: u64,
-        /// Run only part K of N of the plan (consecutive runs of about 1/N of the
-        /// cost), writing DIR/results-shard-K-of-N.parquet; the N shards together are the
-        /// whole sweep, read as one table from DIR.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<Shard>,
-        /// Finish the unfinished sweep saved for DIR (after a crash, kill or Ctrl-C):
-        /// only the missing runs are simulated, and the results equal an uninterrupted
-        /// run's. Refused if DIR was started with another spec. With nothing saved it runs
-        /// the whole sweep; with the results already complete it does nothing.
-        #[arg(long)]
-        resume: bool,
-        /// Seal progress after every RUNS finished runs (and at least every 1e9
-        /// car-steps) in the checkpoint beside DIR.
-        #[arg(long, value_name = "RUNS", default_value_t = DEFAULT_CHECKPOINT_RUNS,
-              value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
-        checkpoint_every: u64,
-        /// No progress bar and no summary.
-        #[arg(long)]
-        quiet: bool,
-        /// Allow more than 4 threads per available core (never more than 1024).
-        #[arg(long)]
-        oversubscribe: bool,
-        /// Replace another spec's dataset in DIR (its results, time series and report,
-        /// or shards of another layout) with this run's; without it DIR is refused.
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        flags: RunFlags,
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
@@ -127,6 +134,24 @@ enum Command {
     Report {
         /// The results directory.
         dir: PathBuf,
+    },
+    /// Run a table of points from an outside sampler (SALib, scipy.stats.qmc, OpenTURNS,
+    /// pymoo): each row's parameters on every road and model of the base spec, in input
+    /// order, with sample_id the row.
+    #[command(
+        after_help = "POINTS is a .csv (a header of spec keys, one point per line) or a .parquet table\n(numeric columns named by spec key): `p0_pa` or `air_spring.p0_pa`. Every value must be\nin its parameter's range; an unknown column, a missing value or a value out of range is\nan error naming the row and the column. The base spec gives everything else (roads,\nmodels, simulation, the other parameters) and may not also give a column's parameter.\n\nExamples:\n  sweep evaluate points.csv --base sweeps/smoke.yaml --out out/points\n  python -c \"from scipy.stats import qmc; ...\" > points.csv && sweep evaluate points.csv --base base.yaml"
+    )]
+    Evaluate {
+        /// The points table (.csv or .parquet).
+        points: PathBuf,
+        /// The spec that gives the roads, models and the parameters the points do not.
+        #[arg(long, value_name = "SPEC")]
+        base: PathBuf,
+        /// Output directory [default: out/<points file stem>].
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        flags: RunFlags,
     },
     /// First-order and total Sobol' indices of a Saltelli sweep, per group, with bootstrap
     /// 95 % intervals: printed and written to DIR.sensitivity.parquet.
@@ -340,112 +365,140 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             write!(stdout, "{}", check_report(&plan, threads))?;
             writeln!(stdout, "{}", printable(&check_output_dir(&out_dir)?))?;
         }
-        Command::Run {
-            spec,
-            out,
-            threads,
-            batch_size,
-            shard,
-            resume,
-            checkpoint_every,
-            quiet,
-            oversubscribe,
-            force,
-        } => {
+        Command::Run { spec, out, flags } => {
             let spec_path = spec;
             let spec = Spec::load(&spec_path)?;
             let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&spec.name));
-            for w in &spec.warnings {
-                eprintln!("warning: {}", printable(w));
-            }
-            let plan = Plan::new(spec);
-            // Ctrl-C (and SIGTERM, as a scheduler sends before pre-empting) stops after
-            // the batches in flight; a second one exits at once. Sealed work is safe
-            // either way: it is only ever renamed into place complete.
-            let cancel = Arc::new(AtomicBool::new(false));
-            let flag = cancel.clone();
-            ctrlc::set_handler(move || {
-                if flag.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-                eprintln!("\nStopping: saving the finished runs (Ctrl-C again to quit now)");
-            })
-            .context("installing the Ctrl-C handler")?;
-            let opts = RunOptions {
-                out_dir: out_dir.clone(),
-                threads,
-                batch_size,
-                progress: !quiet && std::io::stderr().is_terminal(),
-                shard,
-                resume,
-                checkpoint_runs: checkpoint_every,
-                cancel: Some(cancel),
-                oversubscribe,
-                force,
-            };
-            let summary = match quarter_sweep::run(&plan, &opts) {
-                Err(e @ RunError::Interrupted { .. }) => {
-                    let shard = shard
-                        .map(|s| format!(" --shard {}/{}", s.k, s.n))
-                        .unwrap_or_default();
-                    // The binary as it was invoked (a path, an alias's target), so the hint
-                    // can be pasted as it is.
-                    let argv0 = std::env::args().next().unwrap_or_else(|| "sweep".into());
-                    eprintln!(
-                        "{e}.\nTo finish the sweep, run:\n  {argv0} run {} --out {}{shard} --resume",
-                        spec_path.display(),
-                        out_dir.display()
-                    );
-                    std::process::exit(130);
-                }
-                r => r.with_context(|| format!("running {}", plan.spec.file))?,
-            };
-            if summary.already_complete {
-                if !quiet {
-                    writeln!(
-                        stdout,
-                        "{} is already complete for this spec: nothing to do",
-                        summary.results_path.display()
-                    )?;
-                }
-                return Ok(());
-            }
-            if !quiet {
-                if summary.resumed_runs > 0 {
-                    writeln!(
-                        stdout,
-                        "resumed: {} of {} runs were saved, {} simulated now",
-                        summary.resumed_runs,
-                        summary.runs,
-                        summary.runs - summary.resumed_runs
-                    )?;
-                }
-                let flagged: Vec<String> = summary
-                    .status_counts
-                    .iter()
-                    .skip(1)
-                    .filter(|(_, n)| *n > 0)
-                    .map(|(k, n)| format!("{n} {k}"))
-                    .collect();
-                writeln!(
-                    stdout,
-                    "{} runs: {} ok{}; {:.2} s wall on {} thread(s), {:.3e} car-steps/s",
-                    summary.runs,
-                    summary.status_counts[0].1,
-                    if flagged.is_empty() {
-                        String::new()
-                    } else {
-                        format!(", flagged: {}", flagged.join(", "))
-                    },
-                    summary.wall_s,
-                    summary.threads,
-                    summary.car_steps_per_s()
-                )?;
-                writeln!(stdout, "results: {}", summary.results_path.display())?;
-                if let Some(ts) = &summary.timeseries_path {
-                    writeln!(stdout, "time series: {}", ts.display())?;
-                }
-            }
+            let again = format!("run {} --out {}", spec_path.display(), out_dir.display());
+            execute(Plan::new(spec), out_dir, &flags, &again, &mut stdout)?;
+        }
+        Command::Evaluate {
+            points,
+            base,
+            out,
+            flags,
+        } => {
+            let table = quarter_sweep::load_points(&points)?;
+            let spec = Spec::load(&base)?.with_points(&table)?;
+            let stem = points
+                .file_stem()
+                .map_or_else(|| "points".into(), |s| s.to_string_lossy().into_owned());
+            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(stem));
+            let again = format!(
+                "evaluate {} --base {} --out {}",
+                points.display(),
+                base.display(),
+                out_dir.display()
+            );
+            execute(Plan::new(spec), out_dir, &flags, &again, &mut stdout)?;
+        }
+    }
+    Ok(())
+}
+
+/// Simulates `plan` into `out_dir` and prints the summary; `again` is the subcommand that
+/// started it (for the hint after an interrupt).
+fn execute(
+    plan: Plan,
+    out_dir: PathBuf,
+    flags: &RunFlags,
+    again: &str,
+    stdout: &mut impl Write,
+) -> anyhow::Result<()> {
+    let RunFlags {
+        threads,
+        batch_size,
+        shard,
+        resume,
+        checkpoint_every,
+        quiet,
+        oversubscribe,
+        force,
+    } = *flags;
+    for w in &plan.spec.warnings {
+        eprintln!("warning: {}", printable(w));
+    }
+    // Ctrl-C (and SIGTERM, as a scheduler sends before pre-empting) stops after
+    // the batches in flight; a second one exits at once. Sealed work is safe
+    // either way: it is only ever renamed into place complete.
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\nStopping: saving the finished runs (Ctrl-C again to quit now)");
+    })
+    .context("installing the Ctrl-C handler")?;
+    let opts = RunOptions {
+        out_dir: out_dir.clone(),
+        threads,
+        batch_size,
+        progress: !quiet && std::io::stderr().is_terminal(),
+        shard,
+        resume,
+        checkpoint_runs: checkpoint_every,
+        cancel: Some(cancel),
+        oversubscribe,
+        force,
+    };
+    let summary = match quarter_sweep::run(&plan, &opts) {
+        Err(e @ RunError::Interrupted { .. }) => {
+            let shard = shard
+                .map(|s| format!(" --shard {}/{}", s.k, s.n))
+                .unwrap_or_default();
+            // The binary as it was invoked (a path, an alias's target), so the hint
+            // can be pasted as it is.
+            let argv0 = std::env::args().next().unwrap_or_else(|| "sweep".into());
+            eprintln!("{e}.\nTo finish the sweep, run:\n  {argv0} {again}{shard} --resume");
+            std::process::exit(130);
+        }
+        r => r.with_context(|| format!("running {}", plan.spec.file))?,
+    };
+    if summary.already_complete {
+        if !quiet {
+            writeln!(
+                stdout,
+                "{} is already complete for this spec: nothing to do",
+                summary.results_path.display()
+            )?;
+        }
+        return Ok(());
+    }
+    if !quiet {
+        if summary.resumed_runs > 0 {
+            writeln!(
+                stdout,
+                "resumed: {} of {} runs were saved, {} simulated now",
+                summary.resumed_runs,
+                summary.runs,
+                summary.runs - summary.resumed_runs
+            )?;
+        }
+        let flagged: Vec<String> = summary
+            .status_counts
+            .iter()
+            .skip(1)
+            .filter(|(_, n)| *n > 0)
+            .map(|(k, n)| format!("{n} {k}"))
+            .collect();
+        writeln!(
+            stdout,
+            "{} runs: {} ok{}; {:.2} s wall on {} thread(s), {:.3e} car-steps/s",
+            summary.runs,
+            summary.status_counts[0].1,
+            if flagged.is_empty() {
+                String::new()
+            } else {
+                format!(", flagged: {}", flagged.join(", "))
+            },
+            summary.wall_s,
+            summary.threads,
+            summary.car_steps_per_s()
+        )?;
+        writeln!(stdout, "results: {}", summary.results_path.display())?;
+        if let Some(ts) = &summary.timeseries_path {
+            writeln!(stdout, "time series: {}", ts.display())?;
         }
     }
     Ok(())

@@ -313,3 +313,158 @@ fn the_committed_sensitivity_report_is_what_the_study_gives() {
     assert!(printed.contains("(3947 base points)"), "{printed}");
     assert!(report.contains("283 of the 36,864 runs") && report.contains("(3,947)"));
 }
+
+/// `sweep evaluate` of a table written from a `sobol` run's own parameter columns (as
+/// Parquet and as CSV) reproduces that run bit for bit, sample_id included.
+#[test]
+fn evaluate_reproduces_a_sobol_run_from_its_own_columns() {
+    let s = Scratch::new();
+    let design = "design:\n  kind: sobol\n  samples: 64\n  seed: 9\n  parameters:\n    air_spring.p0_pa: {min: 0.5e6, max: 0.9e6}\n    control.zeta_sky: {min: 0.1, max: 1.0}\n";
+    let base_text = "name: base\nsimulation: {dt_s: 0.001, duration_s: 2.0, warmup_s: 0.5}\nmodels: [air_skyhook, air_passive]\nroads: [iso8608: {class: C, speed_mps: 20}, step: {amplitude_m: 0.04}]\n";
+    let sobol = s.spec("sobol.yaml", format!("{base_text}{design}"));
+    let base = s.spec("base.yaml", base_text);
+    let out = s.path().join("sobol");
+    run_ok(&sobol, &out, &[]);
+    let want = table(&out.join("results.parquet"));
+    // The first group (air_skyhook on the random road) holds every point once, in order.
+    let p0 = column_f64(&want, "p0_pa");
+    let zeta = column_f64(&want, "zeta_sky");
+    let (p0, zeta): (Vec<f64>, Vec<f64>) = (
+        p0[..64].iter().map(|v| v.unwrap()).collect(),
+        zeta[..64].iter().map(|v| v.unwrap()).collect(),
+    );
+    let csv: String = std::iter::once("air_spring.p0_pa,zeta_sky".to_string())
+        .chain(p0.iter().zip(&zeta).map(|(a, b)| format!("{a},{b}")))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let csv_path = s.spec("points.csv", csv);
+    let parquet_path = s.path().join("points.parquet");
+    {
+        use arrow_array::{ArrayRef, Float64Array};
+        use std::sync::Arc;
+        let batch = RecordBatch::try_from_iter([
+            (
+                "p0_pa",
+                Arc::new(Float64Array::from(p0.clone())) as ArrayRef,
+            ),
+            (
+                "zeta_sky",
+                Arc::new(Float64Array::from(zeta.clone())) as ArrayRef,
+            ),
+        ])
+        .unwrap();
+        let f = std::fs::File::create(&parquet_path).unwrap();
+        let mut w = parquet::arrow::ArrowWriter::try_new(f, batch.schema(), None).unwrap();
+        w.write(&batch).unwrap();
+        w.close().unwrap();
+    }
+    for points in [&csv_path, &parquet_path] {
+        let dir = s.path().join(format!(
+            "eval-{}",
+            points.extension().unwrap().to_string_lossy()
+        ));
+        let o = sweep([
+            "evaluate".as_ref(),
+            points.as_os_str(),
+            "--base".as_ref(),
+            base.as_os_str(),
+            "--out".as_ref(),
+            dir.as_os_str(),
+            "--quiet".as_ref(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            table(&dir.join("results.parquet")),
+            want,
+            "{}",
+            points.display()
+        );
+    }
+}
+
+/// A bad points table, or a base spec that clashes with it, is one error naming the row
+/// and the column; nothing is written.
+#[test]
+fn evaluate_names_the_row_and_column_of_a_bad_point() {
+    let s = Scratch::new();
+    let base = s.spec(
+        "base.yaml",
+        "simulation: {dt_s: 0.001, duration_s: 1.0, warmup_s: 0.2}\nmodels: [air_skyhook]\nroads: [step: {amplitude_m: 0.03}]\ncontrol: {zeta_sky: [0.2, 0.4]}\n",
+    );
+    let cases: [(&str, &str, &[&str]); 7] = [
+        (
+            "p0_pa,p0\n7e5,1\n",
+            "points0.csv",
+            &["column \"p0\"", "not a car parameter", "p0_pa"],
+        ),
+        (
+            "p0_pa,v0_m3\n7e5,0.1\n6e5,\n",
+            "points1.csv",
+            &["row 2 (line 3)", "column v0_m3", "missing value"],
+        ),
+        (
+            "p0_pa\n7e5\nabc\n",
+            "points2.csv",
+            &["row 2 (line 3)", "\"abc\" is not a number"],
+        ),
+        (
+            "p0_pa\n7e5\n2e9\n",
+            "points3.csv",
+            &["row 2 (line 3)", "column p0_pa", "out of range", "1000 bar"],
+        ),
+        (
+            "p0_pa,air_spring.p0_pa\n7e5,7e5\n",
+            "points4.csv",
+            &["same parameter"],
+        ),
+        ("p0_pa\n", "points5.csv", &["no points"]),
+        (
+            "zeta_sky\n0.3\n",
+            "points6.csv",
+            &["base.yaml:4:", "control.zeta_sky", "column of the points"],
+        ),
+    ];
+    for (text, name, words) in cases {
+        let points = s.spec(name, text);
+        let out = s.path().join(format!("out-{name}"));
+        let o = sweep([
+            "evaluate".as_ref(),
+            points.as_os_str(),
+            "--base".as_ref(),
+            base.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{name}");
+        for w in words {
+            assert!(err.contains(w), "{name}: {w:?} not in {err}");
+        }
+        assert!(!out.exists(), "{name}: output written");
+    }
+    // Not a table, and a base spec with a design of its own.
+    let txt = s.spec("points.txt", "p0_pa\n7e5\n");
+    let o = sweep([
+        "evaluate".as_ref(),
+        txt.as_os_str(),
+        "--base".as_ref(),
+        base.as_os_str(),
+    ]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains(".csv or a .parquet"));
+    let designed = s.spec(
+        "designed.yaml",
+        "models: [air_passive]\nroads: [step: {}]\ndesign: {kind: lhs, samples: 4, parameters: {air_spring.v0_m3: {min: 0.05, max: 0.1}}}\n",
+    );
+    let points = s.spec("p.csv", "p0_pa\n7e5\n");
+    let o = sweep([
+        "evaluate".as_ref(),
+        points.as_os_str(),
+        "--base".as_ref(),
+        designed.as_os_str(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("the points are the design"),
+        "{err}"
+    );
+}

@@ -18,10 +18,12 @@ pub enum DesignKind {
     Lhs,
     /// Saltelli's layout for Sobol' indices on a scrambled Sobol' base.
     Saltelli,
+    /// A table of points given from outside (`sweep evaluate`); not a spec word.
+    Points,
 }
 
 impl DesignKind {
-    /// Every kind, in the order the spec reference lists them.
+    /// Every kind a spec may name, in the order the spec reference lists them.
     pub const ALL: [Self; 5] = [
         Self::Grid,
         Self::Sobol,
@@ -38,6 +40,7 @@ impl DesignKind {
             Self::Halton => "halton",
             Self::Lhs => "lhs",
             Self::Saltelli => "saltelli",
+            Self::Points => "points",
         }
     }
 
@@ -54,6 +57,7 @@ impl DesignKind {
             Self::Halton => HALTON_MAX_DIMS,
             Self::Lhs => usize::MAX,
             Self::Saltelli => SOBOL_MAX_DIMS / 2,
+            Self::Points => usize::MAX,
         }
     }
 }
@@ -108,6 +112,8 @@ pub struct Design {
     seed: u64,
     bounds: Vec<Bounds>,
     sobol: Option<Sobol>,
+    /// The points of a [`DesignKind::Points`] design, row by row.
+    table: Vec<f64>,
 }
 
 impl Design {
@@ -139,6 +145,39 @@ impl Design {
             seed,
             bounds,
             sobol,
+            table: Vec::new(),
+        }
+    }
+
+    /// A design of given points: `rows` holds `n` points of `d` values each, row by row;
+    /// each parameter's bounds are its smallest and largest value.
+    ///
+    /// # Panics
+    /// If `rows.len()` is not a positive multiple of `d`.
+    pub fn from_points(rows: Vec<f64>, d: usize) -> Self {
+        assert!(
+            d >= 1 && !rows.is_empty() && rows.len().is_multiple_of(d),
+            "{} values of {d}",
+            rows.len()
+        );
+        let n = rows.len() / d;
+        let bounds = (0..d)
+            .map(|j| {
+                let col = rows.iter().skip(j).step_by(d);
+                Bounds {
+                    min: col.clone().copied().fold(f64::INFINITY, f64::min),
+                    max: col.copied().fold(f64::NEG_INFINITY, f64::max),
+                    scale: Scale::Linear,
+                }
+            })
+            .collect();
+        Design {
+            kind: DesignKind::Points,
+            samples: n as u64,
+            seed: 0,
+            bounds,
+            sobol: None,
+            table: rows,
         }
     }
 
@@ -174,6 +213,15 @@ impl Design {
     pub fn unit(&self, index: u64, dim: usize) -> f64 {
         match self.kind {
             DesignKind::Grid => 0.0,
+            DesignKind::Points => {
+                let b = &self.bounds[dim];
+                let v = self.value(index, dim);
+                if b.max > b.min {
+                    (v - b.min) / (b.max - b.min)
+                } else {
+                    0.0
+                }
+            }
             DesignKind::Sobol => self.sobol_unit(index, dim),
             DesignKind::Halton => halton(index, dim),
             DesignKind::Lhs => lhs(index, dim, self.samples, self.seed),
@@ -195,8 +243,11 @@ impl Design {
             .unit(index, dim)
     }
 
-    /// Value of parameter `dim` at point `index`.
+    /// Value of parameter `dim` at point `index` (a given point's value as given).
     pub fn value(&self, index: u64, dim: usize) -> f64 {
+        if self.kind == DesignKind::Points {
+            return self.table[index as usize * self.bounds.len() + dim];
+        }
         self.bounds[dim].at(self.unit(index, dim))
     }
 }

@@ -36,6 +36,7 @@ mod exec;
 pub mod fuzzing;
 mod param;
 mod plan;
+mod points;
 mod spec;
 
 pub use check::{
@@ -49,6 +50,7 @@ pub use exec::{
 };
 pub use param::Values;
 pub use plan::{Batch, Group, Plan, RECORD_BATCH_POINTS};
+pub use points::{load_points, Points, PointsError, MAX_POINTS};
 pub use quarter_sweep_design::{Bounds, DesignKind, Scale};
 pub use spec::{
     road_seed, Axis, RecordFilter, RoadCase, SampledDesign, Simulation, Spec, MAX_RUNS,

@@ -30,6 +30,16 @@ impl SampledDesign {
     pub fn kind(&self) -> DesignKind {
         self.design.kind()
     }
+
+    /// Given points (`sweep evaluate`): `values` row by row, one column per parameter.
+    pub(super) fn from_points(params: Vec<Param>, values: Vec<f64>) -> Self {
+        let d = params.len();
+        SampledDesign {
+            design: Design::from_points(values, d),
+            locs: vec![Location::UNKNOWN; d],
+            params,
+        }
+    }
 }
 
 fn kinds() -> String {
@@ -273,13 +283,21 @@ pub(super) fn apply(c: &Checker, d: &SampledDesign, axes: &mut [Axis]) -> Result
                 &given,
                 &format!("{}.{}", axis.section_written, p.key()),
                 "also sampled by the design",
-                format!(
-                    "one place: it is sampled by design.parameters at line {}; remove it here, or from the design",
-                    l.line()
-                ),
+                if d.kind() == DesignKind::Points {
+                    "one place: it is a column of the points; remove it from the base spec, or the column".to_string()
+                } else {
+                    format!(
+                        "one place: it is sampled by design.parameters at line {}; remove it here, or from the design",
+                        l.line()
+                    )
+                },
             ));
         }
-        axis.values = vec![b.min, b.max];
+        axis.values = if b.min < b.max {
+            vec![b.min, b.max]
+        } else {
+            vec![b.min]
+        };
         axis.loc = Some(*l);
         axis.designed = true;
     }
