@@ -119,6 +119,15 @@ fn every_kind_writes_sample_ids_and_values_inside_the_ranges() {
             .values()
             .to_vec();
         assert_eq!(ids, (0..points).collect::<Vec<_>>(), "{kind}");
+        // Shards compute their points from the index alone: together the same bits.
+        let sharded = s.path().join(format!("{kind}-shards"));
+        for k in 1..=3 {
+            run_ok(&spec, &sharded, &["--shard", &format!("{k}/3")]);
+        }
+        let parts: Vec<RecordBatch> = (1..=3)
+            .map(|k| table(&sharded.join(format!("results-shard-{k}-of-3.parquet"))))
+            .collect();
+        assert_eq!(concat(&parts), t, "{kind}: 3 shards");
         for (name, lo, hi) in [
             ("p0_pa", 0.5e6, 0.9e6),
             ("tire_stiffness_n_per_m", 1.0e5, 3.0e5),
@@ -226,6 +235,12 @@ fn sensitivity_says_what_it_cannot_analyse() {
     );
 
     let spec = s.spec("saltelli.yaml", SALTELLI);
+    let o = sweep(["check".as_ref(), spec.as_os_str()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("design: saltelli, 32 samples x (d + 2 = 5) = 160 points per model and road realisation (seed 5)"),
+        "{text}"
+    );
     let part = s.path().join("part");
     run_ok(&spec, &part, &["--shard", "1/3"]);
     let o = sweep([
@@ -256,6 +271,20 @@ fn sensitivity_says_what_it_cannot_analyse() {
         "50".as_ref(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Grouped by model alone, each group holds two roads' runs: the error names `road`.
+    let o = sweep([
+        "sensitivity".as_ref(),
+        whole.as_os_str(),
+        "--metric".as_ref(),
+        "rms_acc_m_s2".as_ref(),
+        "--by".as_ref(),
+        "model".as_ref(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("give them to --by") && err.contains("road"),
+        "{err}"
+    );
     let t = table(&s.path().join("whole.sensitivity.parquet"));
     // linear_passive has sprung_mass_kg only; air_skyhook all three; on two roads.
     assert_eq!(t.num_rows(), 2 * (1 + 3));
