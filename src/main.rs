@@ -129,11 +129,15 @@ enum Command {
     /// Write DIR.report/report.md with the seed study's tables and figures
     /// (DIR.report/figures/).
     #[command(
-        after_help = "Example:\n  sweep run sweeps/paper.yaml --out out/paper && sweep report out/paper"
+        after_help = "Example:\n  sweep run sweeps/paper.yaml --out out/paper && sweep report out/paper --claims docs/paper/claims.yaml"
     )]
     Report {
         /// The results directory.
         dir: PathBuf,
+        /// A claims file (YAML, e.g. docs/paper/claims.yaml): adds a "Claims" table with
+        /// the seed's value, ours and a verdict for each claim.
+        #[arg(long, value_name = "FILE")]
+        claims: Option<PathBuf>,
     },
     /// Run a table of points from an outside sampler (SALib, scipy.stats.qmc, OpenTURNS,
     /// pymoo): each row's parameters on every road and model of the base spec, in input
@@ -309,9 +313,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 writeln!(stdout, "wrote {}", w.display())?;
             }
         }
-        Command::Report { dir } => {
+        Command::Report { dir, claims } => {
             let results = Results::load(&dir)?;
-            let summary = write_report(&results)?;
+            let claims = match &claims {
+                Some(path) => Some((path.as_path(), quarter_sweep_report::Claims::load(path)?)),
+                None => None,
+            };
+            let summary = write_report(&results, claims.as_ref().map(|(p, c)| (*p, c)))?;
             writeln!(
                 stdout,
                 "wrote {} and {} figure file(s) in {}",

@@ -3,6 +3,7 @@
 mod util;
 
 mod bad_input;
+mod claims;
 mod designs;
 mod determinism;
 mod end_to_end;

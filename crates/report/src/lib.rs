@@ -27,11 +27,13 @@
 //! # Ok::<(), quarter_sweep_report::ReportError>(())
 //! ```
 
+mod claims;
 mod data;
 mod plot;
 mod report;
 mod sensitivity;
 
+pub use claims::{evaluate, Claim, ClaimKind, Claims, Reading, Verdict};
 pub use data::{Column, Results, Table};
 pub use plot::{
     label, pareto_front, plot, road_label, PlotKind, PlotRequest, MAX_SIDE_PX, MIN_SIDE_PX,
@@ -118,6 +120,14 @@ pub enum ReportError {
         /// The filter as given.
         filter: String,
         /// Why.
+        why: String,
+    },
+    /// A claims file that does not parse or check.
+    #[error("{file}: {why}")]
+    Claims {
+        /// The claims file.
+        file: PathBuf,
+        /// What is wrong, with the line and column where known.
         why: String,
     },
     /// Nothing to draw.

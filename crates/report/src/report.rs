@@ -198,8 +198,12 @@ fn road_holding_table(md: &mut String, t: &Table, g: &Groups) -> Result<(), Repo
     Ok(())
 }
 
-/// Writes `DIR.report/report.md` and its figures under `DIR.report/figures/`.
-pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
+/// Writes `DIR.report/report.md` and its figures under `DIR.report/figures/`; with a
+/// claims file (its path and its claims), a "Claims" table after the run counts.
+pub fn write_report(
+    results: &Results,
+    claims: Option<(&std::path::Path, &crate::claims::Claims)>,
+) -> Result<ReportSummary, ReportError> {
     let t = &results.table;
     let g = groups(t)?;
     let layout = quarter_sweep_io::Layout::new(&results.dir, None);
@@ -252,6 +256,11 @@ pub fn write_report(results: &Results) -> Result<ReportSummary, ReportError> {
         let _ = writeln!(md, "| {model} | {} |", counts.join(" | "));
     }
     let _ = writeln!(md);
+
+    if let Some((file, claims)) = claims {
+        let verdicts = crate::claims::evaluate(claims, t)?;
+        crate::claims::claims_section(&mut md, &verdicts, file);
+    }
 
     // Step characteristics (seed Section 7).
     let step_roads: Vec<&String> = g.roads.iter().filter(|r| r.as_str() == "step").collect();

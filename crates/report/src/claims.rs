@@ -1,0 +1,517 @@
+//! The seed's claims, checked one by one: a claims file (data: the seed's words, its
+//! value or ordering, the tolerance) evaluated against a results table, as the report's
+//! "Claims" table. The code knows no seed numbers; they are all in the file.
+
+use crate::data::Table;
+use crate::plot::road_label;
+use crate::report::sig;
+use crate::ReportError;
+use quarter_sweep_io::columns as col;
+use serde::Deserialize;
+use serde_saphyr::Spanned;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A claims file: `claims:` a list of [`Claim`]s.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claims {
+    /// The claims, in the order the table lists them.
+    pub claims: Vec<Claim>,
+}
+
+/// One claim of the seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claim {
+    /// A short name for the table.
+    pub claim: String,
+    /// The seed's words (a short quote).
+    pub quote: String,
+    /// The seed's section.
+    pub section: String,
+    /// The metric column it is about.
+    pub metric: String,
+    /// The road labels it is about (`step`, `bump`, `sine`, `iso8608 C`).
+    pub roads: Vec<String>,
+    /// What is claimed.
+    pub kind: ClaimKind,
+    /// Why ours differs, when it does (shown with the verdict `differs` or `does not hold`).
+    pub reason: Option<String>,
+}
+
+/// A word or a list of words.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(String),
+    Many(Vec<String>),
+}
+
+/// The file's shape: every key of every kind, checked per kind after reading.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    claims: Vec<Spanned<RawClaim>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawClaim {
+    claim: String,
+    quote: String,
+    section: String,
+    kind: String,
+    metric: String,
+    road: OneOrMany,
+    reason: Option<String>,
+    model: Option<String>,
+    baseline: Option<String>,
+    seed_value: Option<f64>,
+    seed_unit: Option<String>,
+    to_seed_unit: Option<f64>,
+    tolerance_pct: Option<f64>,
+    tolerance_points: Option<f64>,
+    reading: Option<Reading>,
+    pairs: Option<Vec<[String; 2]>>,
+    models: Option<Vec<String>>,
+}
+
+/// The kinds of claim.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ClaimKind {
+    /// A model's value of the metric (the mean over its ok runs on the road).
+    Value {
+        /// The model.
+        model: String,
+        /// The seed's value.
+        seed_value: f64,
+        /// Its unit as the seed writes it.
+        seed_unit: String,
+        /// Our value is multiplied by this to be in the seed's unit (1 if omitted).
+        to_seed_unit: Option<f64>,
+        /// Relative tolerance that counts as reproduced, %.
+        tolerance_pct: f64,
+        /// Another reading of the seed's number: its value times `factor` in our unit,
+        /// compared and shown in the reason (e.g. times in 10 ms units: 0.01).
+        reading: Option<Reading>,
+    },
+    /// A model's percent reduction of the metric against a baseline model,
+    /// `100 (baseline - model) / baseline` on the means.
+    Reduction {
+        /// The model.
+        model: String,
+        /// The baseline.
+        baseline: String,
+        /// The seed's reduction, %.
+        seed_value: f64,
+        /// Absolute tolerance that counts as reproduced, percentage points.
+        tolerance_points: f64,
+    },
+    /// Each pair `[a, b]`: `a`'s metric is lower than `b`'s on every road.
+    Lower {
+        /// The pairs.
+        pairs: Vec<[String; 2]>,
+    },
+    /// On every road the model with the lowest metric is one of `models`.
+    Best {
+        /// The models.
+        models: Vec<String>,
+    },
+}
+
+/// Another reading of a seed's number.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Reading {
+    /// The seed's number times this is in our unit.
+    pub factor: f64,
+    /// What the reading assumes, in words (`the seed's times in 10 ms units`).
+    pub assumes: String,
+}
+
+/// Why a claims file was refused.
+fn bad(path: &Path, why: String) -> ReportError {
+    ReportError::Claims {
+        file: path.to_path_buf(),
+        why,
+    }
+}
+
+impl Claims {
+    /// Reads and checks a claims file: unknown keys, missing keys and wrong types are
+    /// errors with the line and column.
+    pub fn load(path: &Path) -> Result<Self, ReportError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ReportError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses claims text read from `path`.
+    pub fn parse(path: &Path, text: &str) -> Result<Self, ReportError> {
+        let raw: RawFile = serde_saphyr::from_str(text).map_err(|e| {
+            let at = e
+                .location()
+                .map(|l| format!("{}:{}: ", l.line(), l.column()))
+                .unwrap_or_default();
+            let first = e.to_string();
+            let first = first.lines().next().unwrap_or("").to_string();
+            bad(path, format!("{at}{first}"))
+        })?;
+        let mut claims = Vec::with_capacity(raw.claims.len());
+        for sp in raw.claims {
+            let l = sp.referenced;
+            let c = sp.value;
+            let at = |why: String| {
+                bad(
+                    path,
+                    format!("{}:{}: claim {:?}: {why}", l.line(), l.column(), c.claim),
+                )
+            };
+            // The keys of each kind: those it needs, and the optional ones it takes.
+            let (needs, takes): (&[&str], &[&str]) = match c.kind.as_str() {
+                "value" => (
+                    &["model", "seed_value", "seed_unit", "tolerance_pct"],
+                    &["to_seed_unit", "reading"],
+                ),
+                "reduction" => (
+                    &["model", "baseline", "seed_value", "tolerance_points"],
+                    &[],
+                ),
+                "lower" => (&["pairs"], &[]),
+                "best" => (&["models"], &[]),
+                other => {
+                    return Err(at(format!(
+                        "kind {other:?} is not one of value, reduction, lower, best"
+                    )))
+                }
+            };
+            let given: [(&str, bool); 10] = [
+                ("model", c.model.is_some()),
+                ("baseline", c.baseline.is_some()),
+                ("seed_value", c.seed_value.is_some()),
+                ("seed_unit", c.seed_unit.is_some()),
+                ("to_seed_unit", c.to_seed_unit.is_some()),
+                ("tolerance_pct", c.tolerance_pct.is_some()),
+                ("tolerance_points", c.tolerance_points.is_some()),
+                ("reading", c.reading.is_some()),
+                ("pairs", c.pairs.is_some()),
+                ("models", c.models.is_some()),
+            ];
+            for (key, is) in given {
+                if is && !needs.contains(&key) && !takes.contains(&key) {
+                    return Err(at(format!(
+                        "`{key}` is not a key of a {} claim (it takes {})",
+                        c.kind,
+                        needs
+                            .iter()
+                            .chain(takes)
+                            .copied()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )));
+                }
+                if !is && needs.contains(&key) {
+                    return Err(at(format!("a {} claim needs `{key}`", c.kind)));
+                }
+            }
+            for t in [c.tolerance_pct, c.tolerance_points, c.to_seed_unit]
+                .into_iter()
+                .flatten()
+            {
+                if !(t.is_finite() && t >= 0.0) {
+                    return Err(at(format!("{t} is not a finite number >= 0")));
+                }
+            }
+            let kind = match c.kind.as_str() {
+                "value" => ClaimKind::Value {
+                    model: c.model.clone().unwrap_or_default(),
+                    seed_value: c.seed_value.unwrap_or_default(),
+                    seed_unit: c.seed_unit.clone().unwrap_or_default(),
+                    to_seed_unit: c.to_seed_unit,
+                    tolerance_pct: c.tolerance_pct.unwrap_or_default(),
+                    reading: c.reading.clone(),
+                },
+                "reduction" => ClaimKind::Reduction {
+                    model: c.model.clone().unwrap_or_default(),
+                    baseline: c.baseline.clone().unwrap_or_default(),
+                    seed_value: c.seed_value.unwrap_or_default(),
+                    tolerance_points: c.tolerance_points.unwrap_or_default(),
+                },
+                "lower" => ClaimKind::Lower {
+                    pairs: c.pairs.clone().unwrap_or_default(),
+                },
+                _ => ClaimKind::Best {
+                    models: c.models.clone().unwrap_or_default(),
+                },
+            };
+            let roads = match c.road {
+                OneOrMany::One(r) => vec![r],
+                OneOrMany::Many(v) => v,
+            };
+            if roads.is_empty() {
+                return Err(bad(
+                    path,
+                    format!(
+                        "{}:{}: claim {:?}: `road` is empty",
+                        l.line(),
+                        l.column(),
+                        c.claim
+                    ),
+                ));
+            }
+            claims.push(Claim {
+                claim: c.claim,
+                quote: c.quote,
+                section: c.section,
+                metric: c.metric,
+                roads,
+                kind,
+                reason: c.reason,
+            });
+        }
+        Ok(Claims { claims })
+    }
+}
+
+/// One evaluated row of the table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verdict {
+    /// The claim's name.
+    pub claim: String,
+    /// The seed's section.
+    pub section: String,
+    /// The seed's value (text).
+    pub seed: String,
+    /// Ours (text).
+    pub ours: String,
+    /// `reproduced`, `differs`, `holds`, `does not hold`, or `no data`.
+    pub verdict: &'static str,
+    /// The reason (where it differs), or empty.
+    pub reason: String,
+}
+
+/// The mean of `metric` over the ok runs of `model` on `road`; `None` without any.
+fn mean(t: &Table, road: &str, model: &str, metric: &str) -> Result<Option<f64>, ReportError> {
+    let v = t.num(metric)?;
+    let (models, status) = (t.str(col::MODEL)?, t.str(col::STATUS)?);
+    let mut xs = Vec::new();
+    for r in 0..t.rows {
+        if models[r].as_deref() == Some(model)
+            && status[r].as_deref() == Some(col::STATUS_OK)
+            && road_label(t, r)? == road
+        {
+            if let Some(x) = v[r] {
+                xs.push(x);
+            }
+        }
+    }
+    Ok((!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64))
+}
+
+/// Evaluates every claim on `t`.
+pub fn evaluate(claims: &Claims, t: &Table) -> Result<Vec<Verdict>, ReportError> {
+    let mut out = Vec::new();
+    let models = t.str(col::MODEL)?;
+    for c in &claims.claims {
+        t.num(&c.metric)?;
+        let roads = &c.roads;
+        let mut v = Verdict {
+            claim: c.claim.clone(),
+            section: c.section.clone(),
+            seed: String::new(),
+            ours: String::new(),
+            verdict: "no data",
+            reason: String::new(),
+        };
+        let differs = |v: &mut Verdict, verdict: &'static str, extra: String| {
+            v.verdict = verdict;
+            let mut parts: Vec<String> = Vec::new();
+            if let Some(r) = &c.reason {
+                parts.push(r.clone());
+            }
+            if !extra.is_empty() {
+                parts.push(extra);
+            }
+            v.reason = parts.join("; ");
+        };
+        match &c.kind {
+            ClaimKind::Value {
+                model,
+                seed_value,
+                seed_unit,
+                to_seed_unit,
+                tolerance_pct,
+                reading,
+            } => {
+                v.seed = format!("{} {seed_unit}", sig(*seed_value));
+                if let Some(ours) = mean(t, &roads[0], model, &c.metric)? {
+                    let scaled = ours * to_seed_unit.unwrap_or(1.0);
+                    v.ours = format!("{} {seed_unit}", sig(scaled));
+                    let off = 100.0 * (scaled - seed_value) / seed_value.abs();
+                    if off.abs() <= *tolerance_pct {
+                        v.verdict = "reproduced";
+                    } else {
+                        let extra = match reading {
+                            Some(rd) => {
+                                let theirs = seed_value * rd.factor / to_seed_unit.unwrap_or(1.0);
+                                let off2 = 100.0 * (ours - theirs) / theirs.abs();
+                                format!(
+                                    "x{}: with {} the seed's value is {} and ours is {:+.1} % from it",
+                                    1.0 / rd.factor,
+                                    rd.assumes,
+                                    sig(theirs),
+                                    off2
+                                )
+                            }
+                            None => format!(
+                                "ours is {off:+.1} % from the seed's (tolerance {tolerance_pct} %)"
+                            ),
+                        };
+                        differs(&mut v, "differs", extra);
+                    }
+                }
+            }
+            ClaimKind::Reduction {
+                model,
+                baseline,
+                seed_value,
+                tolerance_points,
+            } => {
+                v.seed = format!("{seed_value:.1} %");
+                let base = mean(t, &roads[0], baseline, &c.metric)?;
+                let ours = mean(t, &roads[0], model, &c.metric)?;
+                if let (Some(b), Some(m)) = (base, ours) {
+                    let red = 100.0 * (b - m) / b;
+                    v.ours = format!("{red:.1} %");
+                    if (red - seed_value).abs() <= *tolerance_points {
+                        v.verdict = "reproduced";
+                    } else {
+                        differs(
+                            &mut v,
+                            "differs",
+                            format!(
+                                "{:+.1} points from the seed's (tolerance {tolerance_points})",
+                                red - seed_value
+                            ),
+                        );
+                    }
+                }
+            }
+            ClaimKind::Lower { pairs } => {
+                v.seed = pairs
+                    .iter()
+                    .map(|[a, b]| format!("{a} < {b}"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                let mut shown = Vec::new();
+                let mut failed = Vec::new();
+                let mut complete = true;
+                for road in roads {
+                    for [a, b] in pairs {
+                        match (mean(t, road, a, &c.metric)?, mean(t, road, b, &c.metric)?) {
+                            (Some(x), Some(y)) => {
+                                let where_ = if roads.len() > 1 {
+                                    format!("{road}: ")
+                                } else {
+                                    String::new()
+                                };
+                                shown.push(format!("{where_}{} vs {}", sig(x), sig(y)));
+                                if x >= y {
+                                    failed.push(format!(
+                                        "{where_}{a} {} >= {b} {}",
+                                        sig(x),
+                                        sig(y)
+                                    ));
+                                }
+                            }
+                            _ => complete = false,
+                        }
+                    }
+                }
+                if complete {
+                    v.ours = shown.join("; ");
+                    if failed.is_empty() {
+                        v.verdict = "holds";
+                    } else {
+                        differs(&mut v, "does not hold", failed.join(", "));
+                    }
+                }
+            }
+            ClaimKind::Best { models: best } => {
+                v.seed = format!("lowest: {}", best.join(" or "));
+                let mut all: Vec<String> = Vec::new();
+                for m in models.iter().flatten() {
+                    if !all.contains(m) {
+                        all.push(m.clone());
+                    }
+                }
+                let mut shown = Vec::new();
+                let mut failed = Vec::new();
+                for road in roads {
+                    let mut lowest: Option<(String, f64)> = None;
+                    for m in &all {
+                        if let Some(x) = mean(t, road, m, &c.metric)? {
+                            if lowest.as_ref().is_none_or(|(_, y)| x < *y) {
+                                lowest = Some((m.clone(), x));
+                            }
+                        }
+                    }
+                    if let Some((m, x)) = lowest {
+                        let where_ = if roads.len() > 1 {
+                            format!("{road}: ")
+                        } else {
+                            String::new()
+                        };
+                        shown.push(format!("{where_}{m} ({})", sig(x)));
+                        if !best.contains(&m) {
+                            failed.push(format!("{where_}{m} is lowest"));
+                        }
+                    }
+                }
+                if !shown.is_empty() {
+                    v.ours = format!("lowest: {}", shown.join("; "));
+                    if failed.is_empty() {
+                        v.verdict = "holds";
+                    } else {
+                        differs(&mut v, "does not hold", failed.join(", "));
+                    }
+                }
+            }
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// The "Claims" section of the report.
+pub(crate) fn claims_section(md: &mut String, verdicts: &[Verdict], file: &Path) {
+    let _ = writeln!(md, "## Claims\n");
+    let count = |v: &str| verdicts.iter().filter(|x| x.verdict == v).count();
+    let _ = writeln!(
+        md,
+        "The seed's claims, one by one, from `{}`: the seed's value, ours (the mean over the \
+         ok runs of the model on the road) and a verdict. {} reproduced, {} differ, {} hold, \
+         {} do not hold.\n",
+        file.display(),
+        count("reproduced"),
+        count("differs"),
+        count("holds"),
+        count("does not hold")
+    );
+    let _ = writeln!(md, "| claim | section | seed | ours | verdict | reason |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    for v in verdicts {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} |",
+            v.claim,
+            v.section,
+            v.seed,
+            if v.ours.is_empty() { "-" } else { &v.ours },
+            v.verdict,
+            v.reason
+        );
+    }
+    let _ = writeln!(md);
+}

@@ -1,0 +1,86 @@
+//! The committed seed reproduction, docs/paper/report.md, is what
+//! `sweep run sweeps/paper.yaml && sweep report DIR --claims docs/paper/claims.yaml`
+//! writes now: every table line (the claims table included) is regenerated and compared.
+
+use crate::util::{report_of, run_ok, sweep, Scratch};
+use std::path::Path;
+
+fn table_lines(text: &str) -> Vec<&str> {
+    text.lines().filter(|l| l.starts_with('|')).collect()
+}
+
+#[test]
+fn the_committed_paper_report_is_what_the_claims_report_writes() {
+    let s = Scratch::new();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = s.path().join("paper");
+    run_ok(&root.join("sweeps/paper.yaml"), &out, &[]);
+    let o = sweep([
+        "report".as_ref(),
+        out.as_os_str(),
+        "--claims".as_ref(),
+        root.join("docs/paper/claims.yaml").as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = std::fs::read_to_string(report_of(&out).join("report.md")).unwrap();
+    let committed = std::fs::read_to_string(root.join("docs/paper/report.md")).unwrap();
+    assert!(got.contains("## Claims"), "no claims section");
+    let (got, want) = (table_lines(&got), table_lines(&committed));
+    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(
+            g, w,
+            "table line {i} differs: regenerate docs/paper (README, Plots)"
+        );
+    }
+    assert_eq!(got.len(), want.len(), "table lines");
+    // Every claim of the file has its row; the seed's numbers are in the file only.
+    assert!(want.iter().filter(|l| l.contains("| differs |")).count() >= 20);
+    assert!(want.iter().any(|l| l.contains("| holds |")));
+}
+
+#[test]
+fn a_bad_claims_file_is_an_error_with_its_line() {
+    let s = Scratch::new();
+    let out = s.path().join("smoke");
+    run_ok(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps/smoke.yaml"),
+        &out,
+        &[],
+    );
+    let claims = s.spec(
+        "claims.yaml",
+        "claims:\n  - {claim: c, quote: q, section: '7', kind: best, metric: rms_acc_m_s2, road: step, model: x}\n",
+    );
+    let o = sweep([
+        "report".as_ref(),
+        out.as_os_str(),
+        "--claims".as_ref(),
+        claims.as_os_str(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("claims.yaml: 2:") && err.contains("`model` is not a key of a best claim"),
+        "{err}"
+    );
+    assert!(
+        !report_of(&out).join("report.md").exists(),
+        "a report was written"
+    );
+    // A metric that is not a column is named.
+    let claims = s.spec(
+        "metric.yaml",
+        "claims:\n  - {claim: c, quote: q, section: '7', kind: best, metric: rms_ac, road: step, models: [x]}\n",
+    );
+    let o = sweep([
+        "report".as_ref(),
+        out.as_os_str(),
+        "--claims".as_ref(),
+        claims.as_os_str(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("rms_ac") && err.contains("rms_acc_m_s2"),
+        "{err}"
+    );
+}
