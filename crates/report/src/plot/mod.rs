@@ -57,6 +57,11 @@ pub fn label(column: &str) -> String {
         ("_m3_per_cycle", "m^3"),
         ("_m2", "m^2"),
     ];
+    // Names whose last word is not a unit (`polytropic_n` is the exponent n, not newtons).
+    const UNITLESS: [&str; 1] = ["polytropic_n"];
+    if UNITLESS.contains(&column) {
+        return column.to_string();
+    }
     for (suffix, unit) in UNITS {
         if let Some(stem) = column.strip_suffix(suffix) {
             return format!("{stem} ({unit})");
