@@ -109,6 +109,15 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
     let csv = std::fs::read_to_string(scratch.path().join("pareto.csv")).unwrap();
     assert!(csv.starts_with("run_id,runs,model,road,p0_pa,zeta_sky,rms_acc_m_s2,rms_tire_force_n"));
     assert!(csv.lines().count() >= 2);
+    // One front per road: a step and a random road are not one front (issue 17).
+    for road in ["step", "bump", "sine", "iso8608 C"] {
+        assert!(
+            csv.lines()
+                .skip(1)
+                .any(|l| l.split(',').nth(3) == Some(road)),
+            "no front row for {road}:\n{csv}"
+        );
+    }
     // Nothing left behind but the figures, their table and the output directory.
     for e in std::fs::read_dir(scratch.path()).unwrap() {
         let name = e.unwrap().file_name().into_string().unwrap();

@@ -265,8 +265,8 @@ enum Figure {
         title: String,
         x_label: String,
         y_label: String,
-        groups: Vec<(String, Vec<(f64, f64)>)>,
-        front: Vec<(f64, f64)>,
+        /// One per road: its points per group and its front.
+        panels: Vec<pareto::Panel>,
         table: String,
     },
     Sensitivity {
@@ -318,10 +318,9 @@ impl Figure {
                 title,
                 x_label,
                 y_label,
-                groups,
-                front,
+                panels,
                 ..
-            } => pareto::draw(root, title, (x_label, y_label), groups, front),
+            } => pareto::draw(root, title, (x_label, y_label), panels),
             Figure::Sensitivity { title, panels } => sensitivity::draw(root, title, panels),
         }
     }

@@ -1,6 +1,7 @@
-//! Comfort against road holding: every ok run (one colour per value of a column, e.g.
-//! one per damper law), the non-dominated ones highlighted and listed in a CSV beside the
-//! figure.
+//! Comfort against road holding: every ok configuration (one colour per value of a
+//! column, e.g. one per model), one panel and one front per road (a front across roads
+//! would compare a step with a random road), the non-dominated ones highlighted and
+//! listed in a CSV beside the figure.
 
 use super::common::DrawResult;
 use super::common::*;
@@ -68,7 +69,16 @@ pub(super) fn build(
             what: format!("Pareto front: no ok run{ftext}"),
         });
     }
-    let front_rows = pareto_front(&pts);
+    // One front per road, in first-seen order.
+    let mut roads: Vec<String> = Vec::new();
+    let mut road_of: Vec<String> = Vec::with_capacity(pts.len());
+    for p in &pts {
+        let road = road_label(t, p.0)?;
+        if !roads.contains(&road) {
+            roads.push(road.clone());
+        }
+        road_of.push(road);
+    }
     let mut table = String::from("run_id,runs,model,road");
     for a in &axes {
         table.push(',');
@@ -76,67 +86,141 @@ pub(super) fn build(
     }
     table.push_str(&format!(",{xc},{yc}\n"));
     let ids = t.num(col::RUN_ID)?;
-    for &(r, x, y) in &front_rows {
-        table.push_str(&format!(
-            "{},{},{},{}",
-            ids[r].map(|v| v as u64).unwrap_or_default(),
-            runs(r),
-            models[r].clone().unwrap_or_default(),
-            road_label(t, r)?
-        ));
-        for a in &axes {
-            table.push(',');
-            table.push_str(&t.columns[a].text(r));
-        }
-        table.push_str(&format!(",{x},{y}\n"));
-    }
-    // The points, grouped by `by` (one group of all ok runs without it).
-    let groups: Vec<(String, Vec<(f64, f64)>)> = match by {
-        None => vec![(
-            "ok runs".to_string(),
-            pts.iter().map(|p| (p.1, p.2)).collect(),
-        )],
-        Some(by) => {
-            let values = t.str(by)?;
-            t.distinct_str(by, &rows)?
-                .into_iter()
-                .map(|name| {
-                    let members = pts
-                        .iter()
-                        .filter(|p| values[p.0].as_deref() == Some(name.as_str()))
-                        .map(|p| (p.1, p.2))
-                        .collect();
-                    (name, members)
-                })
-                .collect()
-        }
+    let values = by.map(|b| t.str(b)).transpose()?;
+    let names: Vec<String> = match by {
+        None => vec!["ok runs".to_string()],
+        Some(b) => t.distinct_str(b, &rows)?,
     };
+    let mut panels: Vec<Panel> = Vec::with_capacity(roads.len());
+    let mut non_dominated = 0;
+    for road in &roads {
+        let in_road: Vec<(usize, f64, f64)> = pts
+            .iter()
+            .zip(&road_of)
+            .filter(|(_, r)| *r == road)
+            .map(|(p, _)| *p)
+            .collect();
+        let front_rows = pareto_front(&in_road);
+        non_dominated += front_rows.len();
+        for &(r, x, y) in &front_rows {
+            table.push_str(&format!(
+                "{},{},{},{}",
+                ids[r].map(|v| v as u64).unwrap_or_default(),
+                runs(r),
+                models[r].clone().unwrap_or_default(),
+                road
+            ));
+            for a in &axes {
+                table.push(',');
+                table.push_str(&t.columns[a].text(r));
+            }
+            table.push_str(&format!(",{x},{y}\n"));
+        }
+        // The points, grouped by `by` (one group of all ok runs without it).
+        let groups: Vec<(String, Vec<(f64, f64)>)> = names
+            .iter()
+            .map(|name| {
+                let members = in_road
+                    .iter()
+                    .filter(|p| values.is_none_or(|v| v[p.0].as_deref() == Some(name.as_str())))
+                    .map(|p| (p.1, p.2))
+                    .collect();
+                (name.clone(), members)
+            })
+            .collect();
+        panels.push((
+            road.clone(),
+            groups,
+            front_rows.iter().map(|p| (p.1, p.2)).collect(),
+        ));
+    }
     Ok(Figure::Pareto {
         title: format!(
-            "Comfort vs road holding: {} configurations, {} non-dominated{ftext}",
+            "Comfort vs road holding: {} configurations, {non_dominated} non-dominated (one front per road){ftext}",
             pts.len(),
-            front_rows.len()
         ),
         x_label: label(xc),
         y_label: label(yc),
-        groups,
-        front: front_rows.iter().map(|p| (p.1, p.2)).collect(),
+        panels,
         table,
     })
 }
 
-/// Draws it.
+/// One road's panel: its label, the points per group, and its front.
+pub(super) type Panel = (String, Vec<(String, Vec<(f64, f64)>)>, Vec<(f64, f64)>);
+
+/// Draws it: one panel per road, in a grid, each on its own scale.
 pub(super) fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
+    title: &str,
+    labels: (&str, &str),
+    panels: &[Panel],
+) -> DrawResult<()> {
+    if panels.len() == 1 {
+        let (road, groups, front) = &panels[0];
+        return draw_panel(
+            root,
+            &format!("{title} -- {road}"),
+            labels,
+            groups,
+            front,
+            true,
+        );
+    }
+    let (top, rest) = root.split_vertically(70);
+    let top = top
+        .titled(
+            title,
+            ("sans-serif", if title.len() > 80 { 15 } else { 18 }),
+        )
+        .map_err(err)?;
+    // One legend for every panel, in a row under the title, so that it hides no point.
+    let font = ("sans-serif", 14).into_font();
+    let names: Vec<&str> = panels[0].1.iter().map(|g| g.0.as_str()).collect();
+    let single = names.len() == 1;
+    let mut x = 20;
+    for (i, name) in names.iter().enumerate() {
+        let c = if single {
+            RGBColor(160, 160, 160)
+        } else {
+            colour(i)
+        };
+        top.draw(&Circle::new((x + 6, 14), 5, c.filled()))
+            .map_err(err)?;
+        top.draw(&Text::new(name.to_string(), (x + 16, 6), font.clone()))
+            .map_err(err)?;
+        x += 36 + 8 * name.len() as i32;
+    }
+    let front_colour = if single { colour(1) } else { BLACK };
+    top.draw(&Circle::new((x + 6, 14), 6, front_colour.stroke_width(2)))
+        .map_err(err)?;
+    top.draw(&Text::new(
+        "non-dominated (the road's front)",
+        (x + 16, 6),
+        font,
+    ))
+    .map_err(err)?;
+    let cols = (panels.len() as f64).sqrt().ceil() as usize;
+    let rows = panels.len().div_ceil(cols);
+    let areas = rest.split_evenly((rows, cols));
+    for (area, (road, groups, front)) in areas.iter().zip(panels) {
+        draw_panel(area, road, labels, groups, front, false)?;
+    }
+    Ok(())
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     title: &str,
     (x_label, y_label): (&str, &str),
     groups: &[(String, Vec<(f64, f64)>)],
     front: &[(f64, f64)],
+    with_legend: bool,
 ) -> DrawResult<()> {
     let all = || groups.iter().flat_map(|g| g.1.iter());
     let (x0, x1) = bounds(all().map(|p| p.0));
     let (y0, y1) = bounds(all().map(|p| p.1));
-    let mut chart = xy_chart(root, title, (x_label, y_label), (x0..x1, y0..y1), true)?;
+    let mut chart = xy_chart(area, title, (x_label, y_label), (x0..x1, y0..y1), true)?;
     let single = groups.len() == 1;
     for (i, (name, points)) in groups.iter().enumerate() {
         // One group: grey, so the front stands out; several: a colour each.
@@ -145,6 +229,9 @@ pub(super) fn draw<DB: DrawingBackend>(
         } else {
             colour(i)
         };
+        if points.is_empty() {
+            continue;
+        }
         chart
             .draw_series(points.iter().map(|&p| Circle::new(p, 3, c.filled())))
             .map_err(err)?
@@ -167,7 +254,10 @@ pub(super) fn draw<DB: DrawingBackend>(
         .map_err(err)?
         .label("non-dominated")
         .legend(move |(x, y)| Circle::new((x + 10, y), 5, front_colour.stroke_width(2)));
-    legend(&mut chart)
+    if with_legend {
+        legend(&mut chart)?;
+    }
+    Ok(())
 }
 
 /// The non-dominated points (lower is better in both), sorted by x.
