@@ -12,7 +12,7 @@ use quarter_sweep::{
 };
 use quarter_sweep_io::columns as col;
 use quarter_sweep_report::{
-    plot, sensitivity, write_report, PlotKind, PlotRequest, Results, SensitivityRequest,
+    plot, sensitivity, write_report, PlotKind, PlotRequest, Results, SensitivityRequest, TimeRange,
 };
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -85,7 +85,7 @@ enum Command {
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
-        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), one colour per --by (default model), one panel and one\n               front per road, non-dominated runs highlighted and written to\n               <figure>.csv\n  sensitivity  Sobol' indices S1 and ST per parameter with 95 % intervals, from\n               DIR.sensitivity.parquet (`sweep sensitivity` writes it; --metric picks one)\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
+        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road), the\n               whole run or --t-range START,END (or `event`), two points per pixel\n               column (each column's min and max)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), one colour per --by (default model), one panel and one\n               front per road, non-dominated runs highlighted and written to\n               <figure>.csv\n  sensitivity  Sobol' indices S1 and ST per parameter with 95 % intervals, from\n               DIR.sensitivity.parquet (`sweep sensitivity` writes it; --metric picks one)\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
     )]
     Plot {
         /// The results directory (what `sweep run --out` wrote).
@@ -110,6 +110,11 @@ enum Command {
         /// Road kind of the time series (timeseries) [default: the first recorded].
         #[arg(long)]
         road: Option<String>,
+        /// Only START..END seconds of the time series (timeseries), e.g. `0.5,3.5`; or
+        /// `event`: from 0.5 s before the road profile leaves zero (a step, a bump) to 3 s
+        /// after it [default: the whole run].
+        #[arg(long, value_name = "START,END")]
+        t_range: Option<String>,
         /// Baseline model (improvement).
         #[arg(long, default_value = "linear_passive")]
         baseline: String,
@@ -235,6 +240,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             y,
             by,
             road,
+            t_range,
             baseline,
             filter,
             out,
@@ -263,7 +269,22 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     x: need(x, "x")?,
                     by,
                 },
-                "timeseries" => PlotKind::Timeseries { road },
+                "timeseries" => PlotKind::Timeseries {
+                    road,
+                    t_range: match t_range.as_deref() {
+                        None => None,
+                        Some("event") => Some(TimeRange::Event),
+                        Some(text) => {
+                            let parsed = text.split_once(',').and_then(|(a, b)| {
+                                Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?))
+                            });
+                            let (a, b) = parsed.with_context(|| {
+                                format!("--t-range {text}: expected START,END in seconds (e.g. 0.5,3.5) or `event`")
+                            })?;
+                            Some(TimeRange::Seconds(a, b))
+                        }
+                    },
+                },
                 "improvement" => PlotKind::Improvement {
                     baseline,
                     metrics: if metric.is_empty() {

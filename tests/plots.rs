@@ -125,6 +125,43 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
     }
 }
 
+/// `--t-range` zooms a time history (the title says the window); a bad range is named.
+#[test]
+fn time_histories_zoom_on_a_window() {
+    let scratch = Scratch::new();
+    let out = smoke(&scratch);
+    let fig = scratch.path().join("zoom.svg");
+    let run = |range: &str| {
+        sweep([
+            "plot",
+            out.to_str().unwrap(),
+            "timeseries",
+            "--t-range",
+            range,
+            "--out",
+            fig.to_str().unwrap(),
+        ])
+    };
+    let o = run("0.5,1.5");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(&fig).unwrap();
+    assert!(svg.contains("t = 0.5..1.5 s"), "the title names the window");
+    let o = run("event");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read_to_string(&fig)
+        .unwrap()
+        .contains("(the event)"));
+    for (bad, says) in [
+        ("2,1", "START < END"),
+        ("a,b", "expected START,END"),
+        ("50,60", "span"),
+    ] {
+        let o = run(bad);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{bad}: {err}");
+    }
+}
+
 #[test]
 fn bad_plot_requests_name_what_is_available() {
     let scratch = Scratch::new();

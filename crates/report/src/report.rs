@@ -421,6 +421,8 @@ pub fn write_report(
                 &mut md,
                 PlotKind::Timeseries {
                     road: Some(k.clone()),
+                    // The step and the bump are events: zoom on them.
+                    t_range: (k == "step" || k == "bump").then_some(crate::TimeRange::Event),
                 },
                 &format!("timeseries_{k}.png"),
                 vec![],

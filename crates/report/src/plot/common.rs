@@ -127,11 +127,15 @@ pub(super) fn draw_lines<'a, DB: DrawingBackend + 'a>(
     >,
     lines: &Lines,
     markers: bool,
+    stroke_px: u32,
 ) -> DrawResult<()> {
     for (i, (name, pts)) in lines.iter().enumerate() {
         let c = colour(i);
         chart
-            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                pts.iter().copied(),
+                c.stroke_width(stroke_px),
+            ))
             .map_err(err)?
             .label(name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
@@ -204,4 +208,49 @@ pub(super) fn edges(v: &[f64]) -> Vec<f64> {
     let n = v.len();
     e.push(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2]));
     e
+}
+
+/// At most two points per pixel column: the smallest and the largest value of the points
+/// whose x falls in each of `columns` equal slices of `[x0, x1]`, in the order they
+/// occur, so that a line through them has every extreme of the original and no more
+/// segments than the figure can show (a 20 s run at 1 ms is 20,000 points a line).
+/// Points outside `[x0, x1]` are dropped; fewer than `2 columns` points are kept as
+/// they are.
+pub fn decimate_min_max(
+    points: &[(f64, f64)],
+    x0: f64,
+    x1: f64,
+    columns: usize,
+) -> Vec<(f64, f64)> {
+    let inside: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|p| p.0 >= x0 && p.0 <= x1)
+        .collect();
+    let columns = columns.max(1);
+    if inside.len() <= 2 * columns || x1 <= x0 {
+        return inside;
+    }
+    let width = (x1 - x0) / columns as f64;
+    let mut out = Vec::with_capacity(2 * columns);
+    let mut i = 0;
+    while i < inside.len() {
+        let col = (((inside[i].0 - x0) / width) as usize).min(columns - 1);
+        let (mut lo, mut hi) = (i, i);
+        while i < inside.len() && (((inside[i].0 - x0) / width) as usize).min(columns - 1) == col {
+            if inside[i].1 < inside[lo].1 {
+                lo = i;
+            }
+            if inside[i].1 > inside[hi].1 {
+                hi = i;
+            }
+            i += 1;
+        }
+        let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(inside[a]);
+        if b != a {
+            out.push(inside[b]);
+        }
+    }
+    out
 }

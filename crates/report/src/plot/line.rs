@@ -66,5 +66,5 @@ pub(super) fn draw<DB: DrawingBackend>(
     let (x0, x1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
     let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
     let mut chart = xy_chart(root, title, (x_label, y_label), (x0..x1, y0..y1), true)?;
-    draw_lines(&mut chart, series, true)
+    draw_lines(&mut chart, series, true, 2)
 }

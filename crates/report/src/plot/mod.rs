@@ -10,7 +10,7 @@ mod pareto;
 mod sensitivity;
 mod timeseries;
 
-pub use common::road_label;
+pub use common::{decimate_min_max, road_label};
 pub use pareto::pareto_front;
 
 use common::{err, DrawResult, ImprovementRoads, Lines};
@@ -96,6 +96,9 @@ pub enum PlotKind {
         /// Road kind to show (`step`, `bump`, `sine`, `iso8608`); the first recorded one
         /// if `None`.
         road: Option<String>,
+        /// Only `[start, end]` seconds (the whole run if `None`); [`TimeRange::Event`]
+        /// zooms on the road's event (where the road profile leaves zero).
+        t_range: Option<TimeRange>,
     },
     /// Percent reduction of each metric relative to `baseline`, grouped by road.
     Improvement {
@@ -132,6 +135,16 @@ impl PlotKind {
             by: None,
         }
     }
+}
+
+/// The time window of a time-history figure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimeRange {
+    /// `[start, end]`, seconds.
+    Seconds(f64, f64),
+    /// From 0.5 s before the road profile first leaves zero (the step, the bump) to 3 s
+    /// after it.
+    Event,
 }
 
 /// A plot request.
@@ -280,7 +293,9 @@ impl Figure {
         match &req.kind {
             PlotKind::Heatmap { metric, x, y } => heatmap::build(results, req, metric, x, y),
             PlotKind::Line { metric, x, by } => line::build(results, req, metric, x, by),
-            PlotKind::Timeseries { road } => timeseries::build(results, req, road),
+            PlotKind::Timeseries { road, t_range } => {
+                timeseries::build(results, req, road, *t_range)
+            }
             PlotKind::Improvement { baseline, metrics } => {
                 improvement::build(results, req, baseline, metrics)
             }

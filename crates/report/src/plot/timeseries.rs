@@ -2,7 +2,7 @@
 
 use super::common::DrawResult;
 use super::common::*;
-use super::{label, Figure, PlotRequest};
+use super::{label, Figure, PlotRequest, TimeRange};
 use crate::data::Results;
 use crate::ReportError;
 use plotters::coord::Shift;
@@ -14,6 +14,7 @@ pub(super) fn build(
     results: &Results,
     req: &PlotRequest,
     road: &Option<String>,
+    t_range: Option<TimeRange>,
 ) -> Result<Figure, ReportError> {
     let t = &results.table;
     let ftext = filters_text(&req.filters);
@@ -83,24 +84,80 @@ pub(super) fn build(
         .filter(|id| run_road.get(id).is_some_and(|x| x.2 == want))
         .collect();
     let t_s = ts.num(col::T_S)?;
+    let rows_of = |id: u64| -> Vec<usize> {
+        (0..ts.rows)
+            .filter(|&i| ts_id[i] == Some(id as f64))
+            .collect()
+    };
+    let run_rows: Vec<Vec<usize>> = runs.iter().map(|id| rows_of(*id)).collect();
+    let times = || run_rows.iter().flatten().filter_map(|&i| t_s[i]);
+    let (t_min, t_max) = (
+        times().fold(f64::INFINITY, f64::min),
+        times().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let (x0, x1, zoom) = match t_range {
+        None => (t_min, t_max, String::new()),
+        Some(TimeRange::Seconds(a, b)) => {
+            if !(a.is_finite() && b.is_finite() && a < b) {
+                return Err(ReportError::NoData {
+                    what: format!(
+                        "time range {a},{b}: give START,END with START < END, in seconds"
+                    ),
+                });
+            }
+            if b < t_min || a > t_max {
+                return Err(ReportError::NoData {
+                    what: format!(
+                        "time range {a},{b} s: the recorded runs span {t_min}..{t_max} s"
+                    ),
+                });
+            }
+            (a.max(t_min), b.min(t_max), format!(", t = {a}..{b} s"))
+        }
+        Some(TimeRange::Event) => {
+            // Where the first run's road profile leaves zero: the step or the bump.
+            let z = ts.num(col::Z_M)?;
+            let first = run_rows.first().and_then(|rows| {
+                rows.iter()
+                    .find(|&&i| z[i].is_some_and(|v| v.abs() > 1e-12))
+                    .and_then(|&i| t_s[i])
+            });
+            match first {
+                Some(t0) => {
+                    let (a, b) = ((t0 - 0.5).max(t_min), (t0 + 3.0).min(t_max));
+                    (
+                        a,
+                        b,
+                        format!(", t = {}..{} s (the event)", tick(&a), tick(&b)),
+                    )
+                }
+                None => (t_min, t_max, String::new()),
+            }
+        }
+    };
+    // Two points per pixel column at most (the figure's width, less its margins).
+    let columns = (req.size.0 as usize).saturating_sub(100).max(50);
     let mut panels = Vec::new();
     let mut road_name = want.clone();
     for col in [col::X_S_M, col::A_S_M_S2, col::TIRE_FORCE_N] {
         let v = ts.num(col)?;
         let mut lines = Vec::new();
-        for id in &runs {
+        for (id, rows) in runs.iter().zip(&run_rows) {
             let (model, rl, _) = &run_road[id];
             road_name = rl.clone();
-            let pts: Vec<(f64, f64)> = (0..ts.rows)
-                .filter(|&i| ts_id[i] == Some(*id as f64))
-                .filter_map(|i| Some((t_s[i]?, v[i]?)))
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter_map(|&i| Some((t_s[i]?, v[i]?)))
                 .collect();
-            lines.push((format!("{model} (run {id})"), pts));
+            lines.push((
+                format!("{model} (run {id})"),
+                decimate_min_max(&pts, x0, x1, columns),
+            ));
         }
         panels.push((label(col), lines));
     }
     Ok(Figure::Timeseries {
-        title: format!("Time histories, {road_name} road{ftext}"),
+        title: format!("Time histories, {road_name} road{zoom}{ftext}"),
         panels,
     })
 }
@@ -132,7 +189,8 @@ pub(super) fn draw<DB: DrawingBackend>(
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(err)?;
-        draw_lines(&mut chart, lines, false)?;
+        // One pixel: a thicker line's mitred joins spike past the extremes of a dense signal.
+        draw_lines(&mut chart, lines, false, 1)?;
     }
     Ok(())
 }
