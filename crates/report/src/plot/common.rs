@@ -24,12 +24,11 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
     (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
     grid: bool,
 ) -> DrawResult<XyChart<'a, DB>> {
+    let (width_px, _) = root.dim_in_pixel();
+    let (title, size) = fit_title(title, width_px);
     let mut chart = ChartBuilder::on(root)
-        // A long title (filters) in a smaller face, so it fits the figure's width.
-        .caption(
-            title,
-            ("sans-serif", if title.len() > 70 { 16 } else { 20 }),
-        )
+        // A long title (filters) in a smaller face, or shortened, so it fits the width.
+        .caption(title, ("sans-serif", size))
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(80)
@@ -48,6 +47,28 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
         .draw()
         .map_err(err)?;
     Ok(chart)
+}
+
+/// Average advance of a DejaVu Sans glyph in this project's titles (lower case, digits,
+/// `_`, `=` and brackets), in units of the font size, with a margin: a 115-character
+/// heat-map title drawn at 11 px measured 0.45 em a character.
+const GLYPH_WIDTH_EM: f64 = 0.5;
+
+/// The title and font size (20 px down to 11) at which it fits `width_px`; a title too
+/// long even at 11 px is shortened, ending in `...`.
+pub fn fit_title(title: &str, width_px: u32) -> (String, u32) {
+    let room = f64::from(width_px) - 30.0;
+    let chars = title.chars().count() as f64;
+    for size in (11..=20).rev() {
+        if chars * GLYPH_WIDTH_EM * f64::from(size) <= room {
+            return (title.to_string(), size);
+        }
+    }
+    let keep = ((room / (GLYPH_WIDTH_EM * 11.0)) as usize)
+        .saturating_sub(3)
+        .max(1);
+    let short: String = title.chars().take(keep).collect();
+    (format!("{}...", short.trim_end()), 11)
 }
 
 pub(super) fn err<E: std::fmt::Debug>(e: E) -> String {

@@ -10,7 +10,7 @@ mod pareto;
 mod sensitivity;
 mod timeseries;
 
-pub use common::{decimate_min_max, road_label};
+pub use common::{decimate_min_max, fit_title, road_label};
 pub use pareto::pareto_front;
 
 use common::{err, DrawResult, ImprovementRoads, Lines};
