@@ -240,7 +240,9 @@ fn report_tables_equal_the_parquet_values() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(crate::util::report_of(&out).join("report.md")).unwrap();
 
-    // Means straight from the Parquet file, per (road label, model), over ok runs.
+    // Means straight from the Parquet file, per (road label, model, configuration), over
+    // ok runs: a configuration is `key=value, ...` of the swept axes (`-` for none), so
+    // no two parameter values are pooled (issue 17).
     let (batches, _) = read_parquet(&out.join("results.parquet"));
     let b = crate::util::concat(&batches);
     let strings = |name: &str| -> Vec<Option<String>> {
@@ -253,7 +255,43 @@ fn report_tables_equal_the_parquet_values() {
         strings("model"),
         strings("status"),
     );
-    let mean = |road_label: &str, m: &str, metric: &str| -> Option<f64> {
+    let floats = |name: &str| -> Vec<Option<f64>> {
+        b.column_by_name(name)
+            .unwrap()
+            .as_primitive::<Float64Type>()
+            .iter()
+            .collect()
+    };
+    let (p0, zeta) = (floats("p0_pa"), floats("zeta_sky"));
+    let config_matches = |r: usize, config: &str| -> bool {
+        let mut want: Vec<(&str, f64)> = Vec::new();
+        if config != "-" {
+            for pair in config.split(", ") {
+                let (k, v) = pair.split_once('=').unwrap();
+                want.push((k, v.parse().unwrap()));
+            }
+        }
+        let has = |k: &str, v: Option<f64>| match want.iter().find(|(n, _)| *n == k) {
+            Some((_, x)) => v == Some(*x),
+            None => v.is_none(),
+        };
+        has("p0_pa", p0[r]) && has("zeta_sky", zeta[r])
+    };
+    let select = |road_label: &str, m: &str, config: &str, ok_only: bool| -> Vec<usize> {
+        (0..b.num_rows())
+            .filter(|&r| {
+                let label = match &class[r] {
+                    Some(c) => format!("{} {c}", road[r].as_deref().unwrap()),
+                    None => road[r].clone().unwrap(),
+                };
+                label == road_label
+                    && model[r].as_deref() == Some(m)
+                    && (!ok_only || status[r].as_deref() == Some("ok"))
+                    && config_matches(r, config)
+            })
+            .collect()
+    };
+    let mean = |road_label: &str, m: &str, config: &str, metric: &str| -> Option<f64> {
         let col = b.column_by_name(metric).unwrap();
         // lift_offs is a u32 column.
         let v: arrow_array::Float64Array = match col.data_type() {
@@ -264,20 +302,19 @@ fn report_tables_equal_the_parquet_values() {
                 .collect(),
             _ => col.as_primitive::<Float64Type>().clone(),
         };
-        let xs: Vec<f64> = (0..b.num_rows())
-            .filter(|&r| {
-                let label = match &class[r] {
-                    Some(c) => format!("{} {c}", road[r].as_deref().unwrap()),
-                    None => road[r].clone().unwrap(),
-                };
-                label == road_label
-                    && model[r].as_deref() == Some(m)
-                    && status[r].as_deref() == Some("ok")
-            })
+        let xs: Vec<f64> = select(road_label, m, config, true)
+            .into_iter()
             .filter(|&r| !v.is_null(r))
             .map(|r| v.value(r))
             .collect();
         (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+    };
+    let count = |road_label: &str, m: &str, config: &str| {
+        format!(
+            "{}/{}",
+            select(road_label, m, config, true).len(),
+            select(road_label, m, config, false).len()
+        )
     };
     let close = |cell: &str, want: Option<f64>, what: &str| match want {
         None => assert_eq!(cell, "-", "{what}"),
@@ -291,33 +328,40 @@ fn report_tables_equal_the_parquet_values() {
         }
     };
 
+    // 4 roads x 9 configurations: linear_passive 1, linear_skyhook 2 (zeta_sky),
+    // air_passive 2 (p0_pa), air_skyhook 4.
     let rms = table(&md, "RMS and comfort per road and model");
-    assert_eq!(rms.len(), 4 * 4, "4 roads x 4 models");
+    assert_eq!(rms.len(), 4 * 9, "4 roads x 9 configurations");
     for row in &rms {
+        assert_eq!(row[3], count(&row[0], &row[1], &row[2]), "{row:?}");
         for (k, metric) in quarter_sweep_report::REPORT_METRICS.iter().enumerate() {
             close(
-                &row[3 + k],
-                mean(&row[0], &row[1], metric),
-                &format!("{} {} {metric}", row[0], row[1]),
+                &row[4 + k],
+                mean(&row[0], &row[1], &row[2], metric),
+                &format!("{} {} {} {metric}", row[0], row[1], row[2]),
             );
         }
     }
+    // The random road's replicates give a spread.
+    assert!(rms
+        .iter()
+        .any(|r| r[0] == "iso8608 C" && r[4 + quarter_sweep_report::REPORT_METRICS.len()] != "-"));
     let holding = table(&md, "Road holding per road and model");
-    assert_eq!(holding.len(), 4 * 4, "4 roads x 4 models");
+    assert_eq!(holding.len(), 4 * 9, "4 roads x 9 configurations");
     for row in &holding {
         for (k, metric) in quarter_sweep_report::ROAD_HOLDING_METRICS
             .iter()
             .enumerate()
         {
             close(
-                &row[3 + k],
-                mean(&row[0], &row[1], metric),
-                &format!("{} {} {metric}", row[0], row[1]),
+                &row[4 + k],
+                mean(&row[0], &row[1], &row[2], metric),
+                &format!("{} {} {} {metric}", row[0], row[1], row[2]),
             );
         }
     }
     let step = table(&md, "Step response");
-    assert_eq!(step.len(), 4);
+    assert_eq!(step.len(), 9);
     let step_metrics = [
         "delay_time_s",
         "rise_time_s",
@@ -329,22 +373,22 @@ fn report_tables_equal_the_parquet_values() {
     for row in &step {
         for (k, metric) in step_metrics.iter().enumerate() {
             close(
-                &row[2 + k],
-                mean("step", &row[0], metric),
-                &format!("step {} {metric}", row[0]),
+                &row[3 + k],
+                mean("step", &row[0], &row[1], metric),
+                &format!("step {} {} {metric}", row[0], row[1]),
             );
         }
     }
     // Improvements: 100 (base - model) / base on the same means, one decimal.
     let imp = table(&md, "Improvement relative to linear_passive");
-    assert_eq!(imp.len(), 4 * 3);
+    assert_eq!(imp.len(), 4 * 8);
     for row in &imp {
         let (b0, v) = (
-            mean(&row[0], "linear_passive", "rms_acc_m_s2").unwrap(),
-            mean(&row[0], &row[1], "rms_acc_m_s2").unwrap(),
+            mean(&row[0], "linear_passive", "-", "rms_acc_m_s2").unwrap(),
+            mean(&row[0], &row[1], &row[2], "rms_acc_m_s2").unwrap(),
         );
         let want = 100.0 * (b0 - v) / b0;
-        let got: f64 = row[2].trim_end_matches(" %").parse().unwrap();
+        let got: f64 = row[3].trim_end_matches(" %").parse().unwrap();
         assert!((got - want).abs() <= 0.051, "{row:?}: {got} vs {want}");
     }
     // Figures it links exist; the spec is included.

@@ -89,15 +89,42 @@ struct Groups {
     models: Vec<String>,
     /// `(road, model)` -> ok rows.
     ok: BTreeMap<(String, String), Vec<usize>>,
+    /// `(road, model)` -> its configurations (one per combination of the swept axes'
+    /// values), in first-seen order: no two speeds or parameter values are pooled.
+    cells: BTreeMap<(String, String), Vec<Cell>>,
 }
 
-fn groups(t: &Table) -> Result<Groups, ReportError> {
+/// The runs of one configuration of a model on a road (its replicates).
+struct Cell {
+    /// `key=value` of every swept axis that the runs have (empty for none), e.g.
+    /// `speed_mps=20, p0_pa=600000`.
+    config: String,
+    /// The ok runs.
+    ok: Vec<usize>,
+    /// Every run, ok or not.
+    all: Vec<usize>,
+}
+
+impl Cell {
+    /// `n_ok/n`.
+    fn count(&self) -> String {
+        format!("{}/{}", self.ok.len(), self.all.len())
+    }
+}
+
+/// The `key=value` pairs of a configuration label.
+fn pairs(config: &str) -> Vec<&str> {
+    config.split(", ").filter(|p| !p.is_empty()).collect()
+}
+
+fn groups(t: &Table, axes: &[String]) -> Result<Groups, ReportError> {
     let models = t.str(col::MODEL)?;
     let status = t.str(col::STATUS)?;
     let mut g = Groups {
         roads: Vec::new(),
         models: Vec::new(),
         ok: BTreeMap::new(),
+        cells: BTreeMap::new(),
     };
     for r in 0..t.rows {
         let road = road_label(t, r)?;
@@ -108,12 +135,59 @@ fn groups(t: &Table) -> Result<Groups, ReportError> {
         if !g.models.contains(&model) {
             g.models.push(model.clone());
         }
-        let entry = g.ok.entry((road, model)).or_default();
-        if status[r].as_deref() == Some(col::STATUS_OK) {
+        let ok = status[r].as_deref() == Some(col::STATUS_OK);
+        let entry = g.ok.entry((road.clone(), model.clone())).or_default();
+        if ok {
             entry.push(r);
+        }
+        let config: Vec<String> = axes
+            .iter()
+            .filter_map(|a| {
+                let text = t.columns.get(a)?.text(r);
+                (!text.is_empty()).then(|| format!("{a}={text}"))
+            })
+            .collect();
+        let config = config.join(", ");
+        let cells = g.cells.entry((road, model)).or_default();
+        let cell = match cells.iter().position(|c| c.config == config) {
+            Some(i) => &mut cells[i],
+            None => {
+                cells.push(Cell {
+                    config,
+                    ok: Vec::new(),
+                    all: Vec::new(),
+                });
+                cells.last_mut().expect("just pushed")
+            }
+        };
+        cell.all.push(r);
+        if ok {
+            cell.ok.push(r);
         }
     }
     Ok(g)
+}
+
+/// A configuration for a table cell (`-` for none).
+fn config_cell(config: &str) -> &str {
+    if config.is_empty() {
+        "-"
+    } else {
+        config
+    }
+}
+
+/// The sample standard deviation of `metric` over `rows` (`None` for fewer than 2).
+fn sd_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
+    let v = t.num(metric)?;
+    let xs: Vec<f64> = rows.iter().filter_map(|&r| v[r]).collect();
+    if xs.len() < 2 {
+        return Ok(None);
+    }
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    Ok(Some(
+        (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt(),
+    ))
 }
 
 fn mean_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
@@ -144,13 +218,13 @@ fn road_holding_table(md: &mut String, t: &Table, g: &Groups) -> Result<(), Repo
     let with_contact = contact.is_some();
     let _ = writeln!(
         md,
-        "| road | model |{} n | {} |",
+        "| road | model | configuration |{} n_ok/n | {} |",
         if with_contact { " contact |" } else { "" },
         heads.join(" | ")
     );
     let _ = writeln!(
         md,
-        "|---|---|{}---|{}",
+        "|---|---|---|{}---|{}",
         if with_contact { "---|" } else { "" },
         "---|".repeat(heads.len())
     );
@@ -168,29 +242,30 @@ fn road_holding_table(md: &mut String, t: &Table, g: &Groups) -> Result<(), Repo
     };
     for road in &g.roads {
         for model in &g.models {
-            let Some(rows) = g.ok.get(&(road.clone(), model.clone())) else {
+            let Some(cells) = g.cells.get(&(road.clone(), model.clone())) else {
                 continue;
             };
-            for law in &laws {
-                let rows: Vec<usize> = rows
-                    .iter()
-                    .copied()
-                    .filter(|&r| contact.is_none_or(|c| c[r] == *law))
-                    .collect();
-                if rows.is_empty() {
-                    continue;
+            for c in cells {
+                for law in &laws {
+                    let of_law = |r: &usize| contact.is_none_or(|c| c[*r] == *law);
+                    let rows: Vec<usize> = c.ok.iter().copied().filter(of_law).collect();
+                    let planned = c.all.iter().filter(|r| of_law(r)).count();
+                    if rows.is_empty() {
+                        continue;
+                    }
+                    let cells: Result<Vec<String>, ReportError> = ROAD_HOLDING_METRICS
+                        .iter()
+                        .map(|m| Ok(cell(mean_of(t, &rows, m)?)))
+                        .collect();
+                    let law = law.as_ref().map(|l| format!(" {l} |")).unwrap_or_default();
+                    let _ = writeln!(
+                        md,
+                        "| {road} | {model} | {} |{law} {}/{planned} | {} |",
+                        config_cell(&c.config),
+                        rows.len(),
+                        cells?.join(" | ")
+                    );
                 }
-                let cells: Result<Vec<String>, ReportError> = ROAD_HOLDING_METRICS
-                    .iter()
-                    .map(|m| Ok(cell(mean_of(t, &rows, m)?)))
-                    .collect();
-                let law = law.as_ref().map(|l| format!(" {l} |")).unwrap_or_default();
-                let _ = writeln!(
-                    md,
-                    "| {road} | {model} |{law} {} | {} |",
-                    rows.len(),
-                    cells?.join(" | ")
-                );
             }
         }
     }
@@ -205,7 +280,8 @@ pub fn write_report(
     claims: Option<(&std::path::Path, &crate::claims::Claims)>,
 ) -> Result<ReportSummary, ReportError> {
     let t = &results.table;
-    let g = groups(t)?;
+    let axes = results.swept_axes();
+    let g = groups(t, &axes)?;
     let layout = quarter_sweep_io::Layout::new(&results.dir, None);
     let fig_dir = layout.figures_dir();
     let mut figures = Vec::new();
@@ -271,62 +347,87 @@ pub fn write_report(
             "Ogata's characteristics of `x_s` on the step road, times from the step.\n"
         );
         let heads: Vec<String> = STEP_METRICS.iter().map(|m| label(m)).collect();
-        let _ = writeln!(md, "| model | n | {} |", heads.join(" | "));
-        let _ = writeln!(md, "|---|---|{}", "---|".repeat(heads.len()));
+        let _ = writeln!(
+            md,
+            "| model | configuration | n_ok/n | {} |",
+            heads.join(" | ")
+        );
+        let _ = writeln!(md, "|---|---|---|{}", "---|".repeat(heads.len()));
         for model in &g.models {
-            let rows = &g.ok[&("step".to_string(), model.clone())];
-            let cells: Result<Vec<String>, ReportError> = STEP_METRICS
-                .iter()
-                .map(|m| Ok(cell(mean_of(t, rows, m)?)))
-                .collect();
-            let _ = writeln!(md, "| {model} | {} | {} |", rows.len(), cells?.join(" | "));
+            for c in &g.cells[&("step".to_string(), model.clone())] {
+                let cells: Result<Vec<String>, ReportError> = STEP_METRICS
+                    .iter()
+                    .map(|m| Ok(cell(mean_of(t, &c.ok, m)?)))
+                    .collect();
+                let _ = writeln!(
+                    md,
+                    "| {model} | {} | {} | {} |",
+                    config_cell(&c.config),
+                    c.count(),
+                    cells?.join(" | ")
+                );
+            }
         }
         let _ = writeln!(md);
     }
 
     // RMS per model and road.
     let _ = writeln!(md, "## RMS and comfort per road and model\n");
+    let _ = writeln!(
+        md,
+        "Means over the ok runs of each configuration (`n_ok/n`: ok runs of those planned); \
+         `sd` is the standard deviation of `rms_acc` across them (random-road replicates).\n"
+    );
     let heads: Vec<String> = REPORT_METRICS.iter().map(|m| label(m)).collect();
     let _ = writeln!(
         md,
-        "| road | model | n | {} | comfort (ISO 2631-1) |",
+        "| road | model | configuration | n_ok/n | {} | rms_acc sd (m/s^2) | comfort (ISO 2631-1) |",
         heads.join(" | ")
     );
-    let _ = writeln!(md, "|---|---|---|{}---|", "---|".repeat(heads.len()));
+    let _ = writeln!(
+        md,
+        "|---|---|---|---|{}---|---|",
+        "---|".repeat(heads.len())
+    );
     let comfort = t.str(col::COMFORT_CLASS).ok();
     for road in &g.roads {
         for model in &g.models {
-            let Some(rows) = g.ok.get(&(road.clone(), model.clone())) else {
+            let Some(configs) = g.cells.get(&(road.clone(), model.clone())) else {
                 continue;
             };
-            let cells: Result<Vec<String>, ReportError> = REPORT_METRICS
-                .iter()
-                .map(|m| Ok(cell(mean_of(t, rows, m)?)))
-                .collect();
-            // The most frequent label among the runs.
-            let label_of = comfort.map(|c| {
-                let mut counts: Vec<(String, usize)> = Vec::new();
-                for &r in rows {
-                    if let Some(l) = &c[r] {
-                        match counts.iter_mut().find(|(k, _)| k == l) {
-                            Some((_, n)) => *n += 1,
-                            None => counts.push((l.clone(), 1)),
+            for c in configs {
+                let rows = &c.ok;
+                let cells: Result<Vec<String>, ReportError> = REPORT_METRICS
+                    .iter()
+                    .map(|m| Ok(cell(mean_of(t, rows, m)?)))
+                    .collect();
+                // The most frequent label among the runs.
+                let label_of = comfort.map(|cl| {
+                    let mut counts: Vec<(String, usize)> = Vec::new();
+                    for &r in rows {
+                        if let Some(l) = &cl[r] {
+                            match counts.iter_mut().find(|(k, _)| k == l) {
+                                Some((_, n)) => *n += 1,
+                                None => counts.push((l.clone(), 1)),
+                            }
                         }
                     }
-                }
-                counts
-                    .into_iter()
-                    .max_by_key(|(_, n)| *n)
-                    .map(|(l, _)| l)
-                    .unwrap_or_else(|| "-".into())
-            });
-            let _ = writeln!(
-                md,
-                "| {road} | {model} | {} | {} | {} |",
-                rows.len(),
-                cells?.join(" | "),
-                label_of.unwrap_or_else(|| "-".into())
-            );
+                    counts
+                        .into_iter()
+                        .max_by_key(|(_, n)| *n)
+                        .map(|(l, _)| l)
+                        .unwrap_or_else(|| "-".into())
+                });
+                let _ = writeln!(
+                    md,
+                    "| {road} | {model} | {} | {} | {} | {} | {} |",
+                    config_cell(&c.config),
+                    c.count(),
+                    cells?.join(" | "),
+                    cell(sd_of(t, rows, col::RMS_ACC_M_S2)?),
+                    label_of.unwrap_or_else(|| "-".into())
+                );
+            }
         }
     }
     let _ = writeln!(md);
@@ -340,31 +441,51 @@ pub fn write_report(
             "`100 (baseline - model) / baseline` on the means above: positive is a reduction.\n"
         );
         let heads: Vec<String> = IMPROVEMENT_METRICS.iter().map(|m| label(m)).collect();
-        let _ = writeln!(md, "| road | model | {} |", heads.join(" | "));
-        let _ = writeln!(md, "|---|---|{}", "---|".repeat(heads.len()));
+        let _ = writeln!(
+            md,
+            "| road | model | configuration | {} |",
+            heads.join(" | ")
+        );
+        let _ = writeln!(md, "|---|---|---|{}", "---|".repeat(heads.len()));
         for road in &g.roads {
-            let base_rows = g.ok.get(&(road.clone(), BASELINE.to_string()));
+            let base_cells = g.cells.get(&(road.clone(), BASELINE.to_string()));
             for model in g.models.iter().filter(|m| m.as_str() != BASELINE) {
-                let Some(rows) = g.ok.get(&(road.clone(), model.clone())) else {
+                let Some(configs) = g.cells.get(&(road.clone(), model.clone())) else {
                     continue;
                 };
-                let cells: Result<Vec<String>, ReportError> = IMPROVEMENT_METRICS
-                    .iter()
-                    .map(|m| {
-                        let base = match base_rows {
-                            Some(b) => mean_of(t, b, m)?,
-                            None => None,
-                        };
-                        let v = mean_of(t, rows, m)?;
-                        Ok(match (base, v) {
-                            (Some(b), Some(v)) if b != 0.0 => {
-                                format!("{:+.1} %", 100.0 * (b - v) / b)
-                            }
-                            _ => "-".into(),
+                for c in configs {
+                    // The baseline's configuration on the same road: its axes' values
+                    // (speed, road keys; not the parameters it does not have) equal.
+                    let mine = pairs(&c.config);
+                    let base: Vec<&Cell> = base_cells
+                        .into_iter()
+                        .flatten()
+                        .filter(|b| pairs(&b.config).iter().all(|p| mine.contains(p)))
+                        .collect();
+                    let base_rows = (base.len() == 1).then(|| &base[0].ok);
+                    let cells: Result<Vec<String>, ReportError> = IMPROVEMENT_METRICS
+                        .iter()
+                        .map(|m| {
+                            let b = match base_rows {
+                                Some(b) => mean_of(t, b, m)?,
+                                None => None,
+                            };
+                            let v = mean_of(t, &c.ok, m)?;
+                            Ok(match (b, v) {
+                                (Some(b), Some(v)) if b != 0.0 => {
+                                    format!("{:+.1} %", 100.0 * (b - v) / b)
+                                }
+                                _ => "-".into(),
+                            })
                         })
-                    })
-                    .collect();
-                let _ = writeln!(md, "| {road} | {model} | {} |", cells?.join(" | "));
+                        .collect();
+                    let _ = writeln!(
+                        md,
+                        "| {road} | {model} | {} | {} |",
+                        config_cell(&c.config),
+                        cells?.join(" | ")
+                    );
+                }
             }
         }
         let _ = writeln!(md);
@@ -446,7 +567,6 @@ pub fn write_report(
             format!("RMS reduction relative to {BASELINE}, per road"),
         )?;
     }
-    let axes = results.swept_axes();
     if axes.len() >= 2 {
         for model in &g.models {
             let f = vec![(col::MODEL.to_string(), model.clone())];
