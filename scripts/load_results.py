@@ -7,8 +7,9 @@
     python scripts/load_results.py out/pressure_vs_zeta
 
 prints the runs per status, a pivot of mean rms_acc_m_s2 over p0_pa x zeta_sky (when both
-were swept), and the improvement of every model relative to linear_passive as the seed
-paper reports it: 100 * (baseline - model) / baseline, positive = better (lower).
+were swept), and the improvement of every configuration relative to linear_passive:
+100 * (baseline - model) / baseline run by run on the same road realisation, then the
+mean, positive = better (lower), the numbers `sweep report` prints.
 
 As a library:
 
@@ -70,11 +71,22 @@ def pivot_rms_acc(df: pl.DataFrame, model: str = "air_skyhook") -> pl.DataFrame:
     return mean.sort("zeta_sky").pivot(on="zeta_sky", index="p0_pa", values="rms_acc_m_s2").sort("p0_pa")
 
 
+def swept_columns(df: pl.DataFrame) -> list[str]:
+    """The swept parameters' columns: those between `replicate` (or `sample_id`) and
+    `status` in the results schema."""
+    cols = df.columns
+    start = cols.index("sample_id") + 1 if "sample_id" in cols else cols.index("replicate") + 1
+    return cols[start:cols.index("status")]
+
+
 def improvement(df: pl.DataFrame, baseline: str = "linear_passive") -> pl.DataFrame:
-    """Percent improvement of each model over `baseline` on the same road realisation,
-    averaged per model and road: 100 * (baseline - model) / baseline for each metric."""
+    """Percent improvement of each configuration over `baseline`, as `sweep report`
+    defines it: 100 * (baseline - model) / baseline for each run against the baseline's
+    run on the same road realisation, then the mean per model, road and configuration
+    (every combination of the swept columns' values)."""
     ok = ok_runs(df).with_columns(pl.col(c).cast(pl.String) for c in ("model", "road", "road_class"))
     keys = [k for k in ROAD_KEYS if k in ok.columns]
+    swept = [c for c in swept_columns(ok) if c not in keys]
     road_params = [c for c in ("amplitude_m", "frequency_hz", "height_m", "length_m", "t0_s") if c in ok.columns]
     join_keys = keys + road_params
     base = ok.filter(pl.col("model") == baseline).select(join_keys + METRICS)
@@ -82,7 +94,8 @@ def improvement(df: pl.DataFrame, baseline: str = "linear_passive") -> pl.DataFr
         raise ValueError(f"no ok runs of the baseline {baseline}")
     joined = ok.join(base, on=join_keys, how="inner", suffix="_base", nulls_equal=True)
     exprs = [(100.0 * (pl.col(f"{m}_base") - pl.col(m)) / pl.col(f"{m}_base")).mean().alias(f"{m}_improvement_pct") for m in METRICS]
-    return joined.group_by(["model", "road"]).agg(exprs).sort(["road", "model"])
+    group = ["model", "road", "road_class"] + [c for c in swept if c not in road_params]
+    return joined.group_by(group).agg(exprs).sort(group, nulls_last=True)
 
 
 def main(argv: list[str]) -> int:

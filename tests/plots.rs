@@ -379,15 +379,31 @@ fn report_tables_equal_the_parquet_values() {
             );
         }
     }
-    // Improvements: 100 (base - model) / base on the same means, one decimal.
+    // Improvements: 100 (base - model) / base run by run against the baseline's run on
+    // the same replicate, then the mean; one decimal.
     let imp = table(&md, "Improvement relative to linear_passive");
     assert_eq!(imp.len(), 4 * 8);
+    let acc = floats("rms_acc_m_s2");
+    let replicate: Vec<Option<u32>> = b
+        .column_by_name("replicate")
+        .unwrap()
+        .as_primitive::<arrow_array::types::UInt32Type>()
+        .iter()
+        .collect();
     for row in &imp {
-        let (b0, v) = (
-            mean(&row[0], "linear_passive", "-", "rms_acc_m_s2").unwrap(),
-            mean(&row[0], &row[1], &row[2], "rms_acc_m_s2").unwrap(),
-        );
-        let want = 100.0 * (b0 - v) / b0;
+        let base = select(&row[0], "linear_passive", "-", true);
+        let pairs: Vec<f64> = select(&row[0], &row[1], &row[2], true)
+            .into_iter()
+            .map(|r| {
+                let b0 = base
+                    .iter()
+                    .find(|&&q| replicate[q] == replicate[r])
+                    .map(|&q| acc[q].unwrap())
+                    .unwrap();
+                100.0 * (b0 - acc[r].unwrap()) / b0
+            })
+            .collect();
+        let want = pairs.iter().sum::<f64>() / pairs.len() as f64;
         let got: f64 = row[3].trim_end_matches(" %").parse().unwrap();
         assert!((got - want).abs() <= 0.051, "{row:?}: {got} vs {want}");
     }

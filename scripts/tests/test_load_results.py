@@ -86,8 +86,44 @@ def test_improvement_of_baseline_is_zero_and_others_are_finite(result_dir):
     assert base.height == 2  # iso8608 and step
     assert all(abs(v) < 1e-9 for v in base["rms_acc_m_s2_improvement_pct"].to_list())
     sky = imp.filter((pl.col("model") == "air_skyhook") & (pl.col("road") == "iso8608"))
+    # One row per configuration (3 pressures x 2 skyhook ratios), none pooled.
+    assert sky.height == 6
     # The seed's central claim, on real output: skyhook lowers RMS body acceleration.
-    assert sky["rms_acc_m_s2_improvement_pct"][0] > 0
+    assert (sky["rms_acc_m_s2_improvement_pct"] > 0).all()
+
+
+def report_table(md: str, heading: str) -> list[list[str]]:
+    lines = md[md.index(f"## {heading}"):].splitlines()
+    end = next((i for i, l in enumerate(lines) if i > 0 and l.startswith("## ")), len(lines))
+    rows = [l for l in lines[:end] if l.startswith("|")][2:]
+    return [[c.strip() for c in r.strip("|").split("|")] for r in rows]
+
+
+def test_improvement_equals_the_reports(result_dir):
+    """One definition: the script's improvement is the report's, configuration by
+    configuration (paired per road realisation, then the mean)."""
+    subprocess.run([sweep_binary(), "report", str(result_dir)], check=True, capture_output=True)
+    md = (result_dir.parent / f"{result_dir.name}.report" / "report.md").read_text()
+    rows = report_table(md, "Improvement relative to linear_passive")
+    imp = load_results.improvement(load_results.load(str(result_dir)))
+    assert len(rows) == imp.filter(pl.col("model") != "linear_passive").height
+    checked = 0
+    for road_label, model, config, acc, *_ in rows:
+        road, _, cls = road_label.partition(" ")
+        sel = imp.filter((pl.col("model") == model) & (pl.col("road") == road))
+        sel = sel.filter(pl.col("road_class") == cls) if cls else sel.filter(pl.col("road_class").is_null())
+        if config != "-":
+            for pair in config.split(", "):
+                k, v = pair.split("=")
+                sel = sel.filter(pl.col(k) == float(v))
+        for col in ("p0_pa", "zeta_sky"):
+            if col not in config:
+                sel = sel.filter(pl.col(col).is_null())
+        assert sel.height == 1, (road_label, model, config, sel)
+        want = sel["rms_acc_m_s2_improvement_pct"][0]
+        assert abs(float(acc.rstrip(" %")) - want) <= 0.051, (road_label, model, config, acc, want)
+        checked += 1
+    assert checked >= 10
 
 
 def test_missing_column_error_lists_available(result_dir):

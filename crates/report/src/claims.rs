@@ -94,8 +94,9 @@ pub enum ClaimKind {
         /// compared and shown in the reason (e.g. times in 10 ms units: 0.01).
         reading: Option<Reading>,
     },
-    /// A model's percent reduction of the metric against a baseline model,
-    /// `100 (baseline - model) / baseline` on the means.
+    /// A model's percent reduction of the metric against a baseline model: the report's
+    /// improvement, `100 (baseline - model) / baseline` run by run against the baseline's
+    /// run on the same road realisation, then the mean.
     Reduction {
         /// The model.
         model: String,
@@ -291,26 +292,43 @@ pub struct Verdict {
     pub reason: String,
 }
 
-/// The mean of `metric` over the ok runs of `model` on `road`; `None` without any.
-fn mean(t: &Table, road: &str, model: &str, metric: &str) -> Result<Option<f64>, ReportError> {
-    let v = t.num(metric)?;
+/// The ok runs of `model` on `road`.
+fn ok_rows(t: &Table, road: &str, model: &str) -> Result<Vec<usize>, ReportError> {
     let (models, status) = (t.str(col::MODEL)?, t.str(col::STATUS)?);
-    let mut xs = Vec::new();
+    let mut rows = Vec::new();
     for r in 0..t.rows {
         if models[r].as_deref() == Some(model)
             && status[r].as_deref() == Some(col::STATUS_OK)
             && road_label(t, r)? == road
         {
-            if let Some(x) = v[r] {
-                xs.push(x);
-            }
+            rows.push(r);
         }
     }
+    Ok(rows)
+}
+
+/// The mean of `metric` over the ok runs of `model` on `road`; `None` without any.
+fn mean(t: &Table, road: &str, model: &str, metric: &str) -> Result<Option<f64>, ReportError> {
+    let v = t.num(metric)?;
+    let xs: Vec<f64> = ok_rows(t, road, model)?
+        .iter()
+        .filter_map(|&r| v[r])
+        .collect();
     Ok((!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64))
 }
 
 /// Evaluates every claim on `t`.
 pub fn evaluate(claims: &Claims, t: &Table) -> Result<Vec<Verdict>, ReportError> {
+    evaluate_with_axes(claims, t, &[])
+}
+
+/// [`evaluate`], pairing the runs of a reduction on the swept `axes` too (the report's
+/// improvement).
+pub(crate) fn evaluate_with_axes(
+    claims: &Claims,
+    t: &Table,
+    axes: &[String],
+) -> Result<Vec<Verdict>, ReportError> {
     let mut out = Vec::new();
     let models = t.str(col::MODEL)?;
     for c in &claims.claims {
@@ -379,10 +397,12 @@ pub fn evaluate(claims: &Claims, t: &Table) -> Result<Vec<Verdict>, ReportError>
                 tolerance_points,
             } => {
                 v.seed = format!("{seed_value:.1} %");
-                let base = mean(t, &roads[0], baseline, &c.metric)?;
-                let ours = mean(t, &roads[0], model, &c.metric)?;
-                if let (Some(b), Some(m)) = (base, ours) {
-                    let red = 100.0 * (b - m) / b;
+                // The report's improvement: run by run against the baseline's run on the
+                // same road realisation, then the mean.
+                let base = ok_rows(t, &roads[0], baseline)?;
+                let ours = ok_rows(t, &roads[0], model)?;
+                let paired = crate::report::paired_improvement(t, &ours, &base, &c.metric, axes)?;
+                if let Some(red) = paired {
                     v.ours = format!("{red:.1} %");
                     if (red - seed_value).abs() <= *tolerance_points {
                         v.verdict = "reproduced";

@@ -177,6 +177,42 @@ fn config_cell(config: &str) -> &str {
     }
 }
 
+/// The paired improvement of `metric`: for each of `rows`, `100 (b - v) / b` against the
+/// run of `base` on the same road realisation (the same replicate, and the same value of
+/// every swept axis, `axes`, that both runs have: speed, road keys, shared car
+/// parameters), then the mean; `None` without a pair.
+pub(crate) fn paired_improvement(
+    t: &Table,
+    rows: &[usize],
+    base: &[usize],
+    metric: &str,
+    axes: &[String],
+) -> Result<Option<f64>, ReportError> {
+    let v = t.num(metric)?;
+    let keys: Vec<&crate::data::Column> = std::iter::once(col::REPLICATE)
+        .chain(axes.iter().map(String::as_str))
+        .filter_map(|k| t.columns.get(k))
+        .collect();
+    let same = |a: usize, b: usize| {
+        keys.iter().all(|c| {
+            let (x, y) = (c.text(a), c.text(b));
+            x == y || x.is_empty() || y.is_empty()
+        })
+    };
+    let mut xs = Vec::new();
+    for &r in rows {
+        let Some(b) = base.iter().find(|&&b| same(b, r)) else {
+            continue;
+        };
+        if let (Some(x), Some(y)) = (v[r], v[*b]) {
+            if y != 0.0 {
+                xs.push(100.0 * (y - x) / y);
+            }
+        }
+    }
+    Ok(mean(&xs))
+}
+
 /// The sample standard deviation of `metric` over `rows` (`None` for fewer than 2).
 fn sd_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
     let v = t.num(metric)?;
@@ -334,7 +370,7 @@ pub fn write_report(
     let _ = writeln!(md);
 
     if let Some((file, claims)) = claims {
-        let verdicts = crate::claims::evaluate(claims, t)?;
+        let verdicts = crate::claims::evaluate_with_axes(claims, t, &axes)?;
         crate::claims::claims_section(&mut md, &verdicts, file);
     }
 
@@ -438,7 +474,10 @@ pub fn write_report(
         let _ = writeln!(md, "## Improvement relative to {BASELINE}\n");
         let _ = writeln!(
             md,
-            "`100 (baseline - model) / baseline` on the means above: positive is a reduction.\n"
+            "`100 (baseline - model) / baseline` for each run against the baseline's run on the \
+             same road realisation (the same replicate of the same road), then the mean over \
+             the configuration's runs: positive is a reduction. `scripts/load_results.py` \
+             computes the same numbers.\n"
         );
         let heads: Vec<String> = IMPROVEMENT_METRICS.iter().map(|m| label(m)).collect();
         let _ = writeln!(
@@ -462,20 +501,15 @@ pub fn write_report(
                         .flatten()
                         .filter(|b| pairs(&b.config).iter().all(|p| mine.contains(p)))
                         .collect();
-                    let base_rows = (base.len() == 1).then(|| &base[0].ok);
+                    let base_cell = (base.len() == 1).then(|| base[0]);
                     let cells: Result<Vec<String>, ReportError> = IMPROVEMENT_METRICS
                         .iter()
                         .map(|m| {
-                            let b = match base_rows {
-                                Some(b) => mean_of(t, b, m)?,
-                                None => None,
-                            };
-                            let v = mean_of(t, &c.ok, m)?;
-                            Ok(match (b, v) {
-                                (Some(b), Some(v)) if b != 0.0 => {
-                                    format!("{:+.1} %", 100.0 * (b - v) / b)
-                                }
-                                _ => "-".into(),
+                            Ok(match base_cell {
+                                Some(b) => paired_improvement(t, &c.ok, &b.ok, m, &axes)?
+                                    .map(|v| format!("{v:+.1} %"))
+                                    .unwrap_or_else(|| "-".into()),
+                                None => "-".into(),
                             })
                         })
                         .collect();

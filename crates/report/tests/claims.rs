@@ -13,15 +13,15 @@ type Row = (
     Option<f64>,
 );
 
-/// Two models on a step and a sine road, with two ok runs of linear_passive and an ok and
-/// a flagged run of air_passive on the step.
+/// Two models on a step and a sine road, with two ok runs (replicates 0 and 1) of
+/// linear_passive and a flagged (0) and an ok (1) run of air_passive on the step.
 fn table() -> Table {
     let rows: [Row; 6] = [
         // model, road, status, rms_acc_m_s2, delay_time_s
         ("linear_passive", "step", "ok", Some(1.0), Some(0.2)),
         ("linear_passive", "step", "ok", Some(3.0), Some(0.2)),
-        ("air_passive", "step", "ok", Some(1.5), Some(0.3)),
         ("air_passive", "step", "stroke_exceeded", None, None),
+        ("air_passive", "step", "ok", Some(1.5), Some(0.3)),
         ("linear_passive", "sine", "ok", Some(4.0), None),
         ("air_passive", "sine", "ok", Some(5.0), None),
     ];
@@ -33,6 +33,9 @@ fn table() -> Table {
     columns.insert("road".to_string(), s(|r| r.1));
     columns.insert("status".to_string(), s(|r| r.2));
     columns.insert("road_class".to_string(), Column::Str(vec![None; 6]));
+    // Pairs for the reductions: a run against the baseline's run of the same replicate.
+    let replicate = [Some(0.0), Some(1.0), Some(0.0), Some(1.0), None, None];
+    columns.insert("replicate".to_string(), Column::Num(replicate.to_vec()));
     columns.insert(
         "rms_acc_m_s2".to_string(),
         Column::Num(rows.iter().map(|r| r.3).collect()),
@@ -46,6 +49,7 @@ fn table() -> Table {
             "model",
             "road",
             "road_class",
+            "replicate",
             "status",
             "rms_acc_m_s2",
             "delay_time_s",
@@ -73,7 +77,7 @@ fn every_verdict_kind_on_known_values() {
      model: air_passive, seed_value: 20.0, seed_unit: s, tolerance_pct: 5,
      reading: {factor: 0.01, assumes: 10 ms units}, reason: units}
   - {claim: red ok, quote: q, section: '8', kind: reduction, metric: rms_acc_m_s2, road: step,
-     model: air_passive, baseline: linear_passive, seed_value: 24.0, tolerance_points: 2}
+     model: air_passive, baseline: linear_passive, seed_value: 49.0, tolerance_points: 2}
   - {claim: red off, quote: q, section: '8', kind: reduction, metric: rms_acc_m_s2, road: sine,
      model: air_passive, baseline: linear_passive, seed_value: 10.0, tolerance_points: 2}
   - {claim: lower step, quote: q, section: '7', kind: lower, metric: rms_acc_m_s2, road: step,
@@ -96,7 +100,7 @@ fn every_verdict_kind_on_known_values() {
         [
             "reproduced",    // 0.2 s x 100 = 20 vs 20.5: -2.4 %
             "differs",       // 0.3 s (the flagged run left out) vs 20 s
-            "reproduced",    // means 2.0 and 1.5: 25 % vs 24 %
+            "reproduced",    // replicate 1: 3.0 against 1.5, 50 % vs 49 %
             "differs",       // 4.0 vs 5.0: -25 % vs 10 %
             "holds",         // 1.5 < 2.0
             "does not hold", // sine: 5.0 >= 4.0
@@ -114,7 +118,7 @@ fn every_verdict_kind_on_known_values() {
         "{}",
         v[1].reason
     );
-    assert_eq!(v[2].ours, "25.0 %");
+    assert_eq!(v[2].ours, "50.0 %");
     assert!(v[3].reason.contains("-35.0 points"), "{}", v[3].reason);
     assert!(
         v[5].reason.contains("not on the sine")

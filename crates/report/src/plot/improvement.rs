@@ -1,4 +1,6 @@
-//! Improvement bars: percent reduction of metrics relative to a baseline model, per road.
+//! Improvement bars: percent reduction of metrics relative to a baseline model, per road
+//! (the report's definition: run by run against the baseline's run on the same road
+//! realisation, then the mean).
 
 use super::common::DrawResult;
 use super::common::*;
@@ -22,6 +24,7 @@ pub(super) fn build(
         t.num(m)?;
     }
     let rows = ok_rows(t, &req.filters)?;
+    let axes = results.swept_axes();
     let models_col = t.str(col::MODEL)?;
     let models = t.distinct_str(col::MODEL, &rows)?;
     if !models.iter().any(|m| m == baseline) {
@@ -47,32 +50,33 @@ pub(super) fn build(
             .copied()
             .filter(|&r| road_label(t, r).is_ok_and(|l| &l == road))
             .collect();
-        let mean_of = |model: &str, metric: &str| -> Option<f64> {
-            let v = t.num(metric).ok()?;
-            let xs: Vec<f64> = in_road
+        let of = |model: &str| -> Vec<usize> {
+            in_road
                 .iter()
-                .filter(|&&r| models_col[r].as_deref() == Some(model))
-                .filter_map(|&r| v[r])
-                .collect();
-            (!xs.is_empty()).then(|| mean(&xs))
+                .copied()
+                .filter(|&r| models_col[r].as_deref() == Some(model))
+                .collect()
         };
-        let values = others
-            .iter()
-            .map(|model| {
-                metrics
-                    .iter()
-                    .map(|metric| {
-                        let base = mean_of(baseline, metric)?;
-                        let v = mean_of(model, metric)?;
-                        (base != 0.0).then(|| 100.0 * (base - v) / base)
-                    })
-                    .collect()
-            })
-            .collect();
+        let base_rows = of(baseline);
+        // The report's improvement: run by run against the baseline's run on the same
+        // road realisation, then the mean over the model's runs on the road.
+        let mut values = Vec::with_capacity(others.len());
+        for model in &others {
+            let rows = of(model);
+            let mut per_metric = Vec::with_capacity(metrics.len());
+            for metric in metrics {
+                per_metric.push(crate::report::paired_improvement(
+                    t, &rows, &base_rows, metric, &axes,
+                )?);
+            }
+            values.push(per_metric);
+        }
         roads.push((road.clone(), values));
     }
     Ok(Figure::Improvement {
-        title: format!("Reduction relative to {baseline} (%), positive is better{ftext}"),
+        title: format!(
+            "Mean reduction relative to {baseline} (%, run by run on the same road), positive is better{ftext}"
+        ),
         metrics: metrics.iter().map(|m| label(m)).collect(),
         models: others,
         roads,
