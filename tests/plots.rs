@@ -407,6 +407,26 @@ fn report_tables_equal_the_parquet_values() {
         let got: f64 = row[3].trim_end_matches(" %").parse().unwrap();
         assert!((got - want).abs() <= 0.051, "{row:?}: {got} vs {want}");
     }
+    // The best configuration per road and model is the RMS table's lowest rms_acc; with
+    // two values per axis no optimum is called "on the edge".
+    let best = table(&md, "Best configuration per road and model");
+    assert_eq!(
+        best.len(),
+        4 * 3,
+        "4 roads x the 3 models with several configurations"
+    );
+    for row in &best {
+        let lowest = rms
+            .iter()
+            .filter(|r| r[0] == row[0] && r[1] == row[1])
+            .min_by(|a, b| {
+                let (x, y): (f64, f64) = (a[4].parse().unwrap(), b[4].parse().unwrap());
+                x.total_cmp(&y)
+            })
+            .unwrap();
+        assert_eq!((&row[2], &row[4]), (&lowest[2], &lowest[4]), "{row:?}");
+        assert_eq!(row[5], "no", "{row:?}");
+    }
     // Figures it links exist; the spec is included.
     for line in md.lines().filter(|l| l.starts_with("![")) {
         let file = line.split("](").nth(1).unwrap().trim_end_matches(')');
@@ -459,4 +479,35 @@ fn report_reads_a_sharded_directory_as_the_whole_sweep() {
     assert!(crate::util::report_of(&sharded)
         .join("figures/timeseries_step.png")
         .exists());
+}
+
+/// An optimum on the grid's edge is said: on a class C road the softest of three
+/// pressures (0.5 MPa) rides best, at the grid's smallest value (whichever wins, the
+/// flag follows the winner's place in the grid).
+#[test]
+fn the_best_configuration_on_the_grid_edge_is_flagged() {
+    let scratch = Scratch::new();
+    let spec = scratch.spec(
+        "edge.yaml",
+        "simulation: {dt_s: 0.001, duration_s: 4.0, warmup_s: 1.0}\nmodels: [air_passive]\nair_spring: {p0_pa: [0.5e6, 0.7e6, 0.9e6]}\nroads: [iso8608: {class: C, speed_mps: 20}]\n",
+    );
+    let out = scratch.path().join("edge");
+    run_ok(&spec, &out, &[]);
+    let o = sweep(["report", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(crate::util::report_of(&out).join("report.md")).unwrap();
+    let rms = table(&md, "RMS and comfort per road and model");
+    let best = table(&md, "Best configuration per road and model");
+    assert_eq!(best.len(), 1);
+    let values: Vec<f64> = rms.iter().map(|r| r[4].parse().unwrap()).collect();
+    let i = (0..3)
+        .min_by(|&a, &b| values[a].total_cmp(&values[b]))
+        .unwrap();
+    assert_eq!(best[0][2], rms[i][2]);
+    let want = match i {
+        0 => "yes: p0_pa at its smallest",
+        2 => "yes: p0_pa at its largest",
+        _ => "no",
+    };
+    assert_eq!(best[0][5], want, "{best:?}");
 }

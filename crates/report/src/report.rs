@@ -177,6 +177,94 @@ fn config_cell(config: &str) -> &str {
     }
 }
 
+/// Per road and model with several configurations: the one with the lowest mean
+/// `rms_acc_m_s2`, and whether it sits on the edge of the grid (an axis of 3 or more
+/// values at its smallest or largest: the optimum may lie beyond the grid).
+fn best_configuration_table(md: &mut String, t: &Table, g: &Groups) -> Result<(), ReportError> {
+    let mut lines = Vec::new();
+    for road in &g.roads {
+        for model in &g.models {
+            let Some(cells) = g.cells.get(&(road.clone(), model.clone())) else {
+                continue;
+            };
+            if cells.len() < 2 {
+                continue;
+            }
+            let mut best: Option<(&Cell, f64)> = None;
+            for c in cells {
+                if let Some(v) = mean_of(t, &c.ok, col::RMS_ACC_M_S2)? {
+                    if best.is_none_or(|(_, b)| v < b) {
+                        best = Some((c, v));
+                    }
+                }
+            }
+            let Some((c, v)) = best else { continue };
+            let mut edges = Vec::new();
+            for pair in pairs(&c.config) {
+                let Some((key, value)) = pair.split_once('=') else {
+                    continue;
+                };
+                let mut values: Vec<f64> = cells
+                    .iter()
+                    .flat_map(|o| {
+                        pairs(&o.config)
+                            .into_iter()
+                            .map(str::to_string)
+                            .collect::<Vec<_>>()
+                    })
+                    .filter_map(|p| {
+                        let (k, v) = p.split_once('=')?;
+                        (k == key).then(|| v.parse::<f64>().ok()).flatten()
+                    })
+                    .collect();
+                values.sort_by(f64::total_cmp);
+                values.dedup();
+                let Ok(x) = value.parse::<f64>() else {
+                    continue;
+                };
+                if values.len() >= 3 {
+                    if x == values[0] {
+                        edges.push(format!("{key} at its smallest"));
+                    } else if x == values[values.len() - 1] {
+                        edges.push(format!("{key} at its largest"));
+                    }
+                }
+            }
+            let edge = if edges.is_empty() {
+                "no".to_string()
+            } else {
+                format!("yes: {}", edges.join(", "))
+            };
+            lines.push(format!(
+                "| {road} | {model} | {} | {} | {} | {edge} |",
+                config_cell(&c.config),
+                c.count(),
+                sig(v)
+            ));
+        }
+    }
+    if lines.is_empty() {
+        return Ok(());
+    }
+    let _ = writeln!(md, "## Best configuration per road and model\n");
+    let _ = writeln!(
+        md,
+        "The configuration with the lowest mean `rms_acc_m_s2`; \"on the edge\" names an axis \
+         of 3 or more values at its smallest or largest value: the optimum may lie outside \
+         the grid, so extend it there.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| road | model | configuration | n_ok/n | rms_acc (m/s^2) | on the edge |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    for l in lines {
+        let _ = writeln!(md, "{l}");
+    }
+    let _ = writeln!(md);
+    Ok(())
+}
+
 /// The paired improvement of `metric`: for each of `rows`, `100 (b - v) / b` against the
 /// run of `base` on the same road realisation (the same replicate, and the same value of
 /// every swept axis, `axes`, that both runs have: speed, road keys, shared car
@@ -524,6 +612,8 @@ pub fn write_report(
         }
         let _ = writeln!(md);
     }
+
+    best_configuration_table(&mut md, t, &g)?;
 
     // Figures.
     let _ = writeln!(md, "## Figures\n");
