@@ -92,6 +92,13 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
         let svg = scratch.path().join(format!("{kind}.svg"));
         plot_ok(&out, kind, args, &svg);
         let text = std::fs::read_to_string(&svg).unwrap();
+        if kind == "line" {
+            // Each point averages two pressures and two replicates: the title says mean.
+            assert!(
+                text.contains("mean rms_tire_force (N) by model (up to"),
+                "{kind}"
+            );
+        }
         let doc = roxmltree::Document::parse(&text)
             .unwrap_or_else(|e| panic!("{kind}: invalid SVG: {e}"));
         let root = doc.root_element();

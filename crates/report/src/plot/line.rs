@@ -26,6 +26,7 @@ pub(super) fn build(
     let names = t.distinct_str(by, &rows)?;
     let xs = t.distinct_num(x, &rows)?;
     let mut series = Vec::new();
+    let mut per_point = 0;
     for name in names {
         let mut pts = Vec::new();
         for &xq in &xs {
@@ -35,6 +36,7 @@ pub(super) fn build(
                 .filter_map(|&r| m[r])
                 .collect();
             if !v.is_empty() {
+                per_point = per_point.max(v.len());
                 pts.push((xq, mean(&v)));
             }
         }
@@ -48,7 +50,15 @@ pub(super) fn build(
         });
     }
     Ok(Figure::Line {
-        title: format!("{} by {by}{ftext}", label(metric)),
+        // An averaged line says so (replicates, or axes left free).
+        title: if per_point > 1 {
+            format!(
+                "mean {} by {by} (up to {per_point} runs per point){ftext}",
+                label(metric)
+            )
+        } else {
+            format!("{} by {by}{ftext}", label(metric))
+        },
         x_label: label(x),
         y_label: label(metric),
         series,
