@@ -401,7 +401,7 @@ pub(crate) fn evaluate_with_axes(
                 // same road realisation, then the mean.
                 let base = ok_rows(t, &roads[0], baseline)?;
                 let ours = ok_rows(t, &roads[0], model)?;
-                let paired = crate::report::paired_improvement(t, &ours, &base, &c.metric, axes)?;
+                let paired = crate::groups::paired_improvement(t, &ours, &base, &c.metric, axes)?;
                 if let Some(red) = paired {
                     v.ours = format!("{red:.1} %");
                     if (red - seed_value).abs() <= *tolerance_points {

@@ -29,6 +29,7 @@
 
 mod claims;
 mod data;
+mod groups;
 mod plot;
 mod report;
 mod sensitivity;

@@ -65,7 +65,7 @@ pub(super) fn build(
             let rows = of(model);
             let mut per_metric = Vec::with_capacity(metrics.len());
             for metric in metrics {
-                per_metric.push(crate::report::paired_improvement(
+                per_metric.push(crate::groups::paired_improvement(
                     t, &rows, &base_rows, metric, &axes,
                 )?);
             }

@@ -2,8 +2,10 @@
 //! design (DESIGN section 4 of the contracts; the README's "Designs" section).
 
 use super::raw::RawDesign;
+use super::validate;
 use super::validate::{Checker, Num, Rule};
-use super::{Axis, MAX_RUNS};
+use super::{Axis, Spec, MAX_RUNS};
+use crate::error::Loc;
 use crate::error::SpecError;
 use quarter_sweep_design::{Bounds, Design, DesignKind, Scale};
 use quarter_sweep_model::{ModelKind, Param, Section};
@@ -302,4 +304,81 @@ pub(super) fn apply(c: &Checker, d: &SampledDesign, axes: &mut [Axis]) -> Result
         axis.designed = true;
     }
     Ok(())
+}
+
+impl Spec {
+    /// This spec as the base of `sweep evaluate`: its runs are the given points (in input
+    /// order, `sample_id` the row) times its roads and models. The base may not have a
+    /// design of its own, nor give a parameter the points set; the checks between
+    /// parameters and of RK4's stability run again over the points' ranges. The spec's
+    /// text (the footer's) gets a comment naming the points and their checksum, so that
+    /// other points are another sweep.
+    pub fn with_points(mut self, points: &crate::Points) -> Result<Self, SpecError> {
+        let c = Checker { file: &points.file };
+        if let Some(d) = &self.design {
+            return Err(SpecError::Invalid {
+                loc: Loc {
+                    file: self.file.clone(),
+                    line: None,
+                    column: None,
+                },
+                key: "design".into(),
+                value: format!("kind {}", d.kind().name()),
+                allowed:
+                    "no design in the base spec of `sweep evaluate`: the points are the design"
+                        .into(),
+            });
+        }
+        for p in &points.params {
+            if !self.models.iter().any(|m| p.applies_to(*m)) {
+                let names: Vec<&str> = self.models.iter().map(|m| m.name()).collect();
+                return Err(c.invalid(
+                    &Location::UNKNOWN,
+                    p.key(),
+                    "a column of the points used by no model of the base spec",
+                    format!("a parameter of one of the models {}", names.join(", ")),
+                ));
+            }
+        }
+        let design = SampledDesign::from_points(points.params.clone(), points.values.clone());
+        let base = Checker { file: &self.file };
+        apply(&base, &design, &mut self.axes)?;
+        let runs: u128 = self
+            .models
+            .iter()
+            .map(|m| {
+                self.axes
+                    .iter()
+                    .filter(|a| a.multiplies(*m))
+                    .map(|a| a.values.len() as u128)
+                    .product::<u128>()
+            })
+            .sum::<u128>()
+            * u128::from(design.points())
+            * self.road_cases.len() as u128;
+        if runs > u128::from(MAX_RUNS) {
+            return Err(SpecError::TooLarge {
+                loc: c.file_loc(),
+                runs,
+                cap: MAX_RUNS,
+                largest: format!(
+                    "points ({}), roads and models of {}",
+                    points.len(),
+                    self.file
+                ),
+            });
+        }
+        validate::relations(&c, &self.axes, &self.models)?;
+        validate::stability(&c, &self.axes, &self.models, &self.simulation, None)?;
+        let keys: Vec<&str> = points.params.iter().map(|p| p.key()).collect();
+        self.text.push_str(&format!(
+            "\n# sweep evaluate: {} points of {} from {} (CRC-32 {})\n",
+            points.len(),
+            keys.join(", "),
+            points.file,
+            points.checksum
+        ));
+        self.design = Some(design);
+        Ok(self)
+    }
 }
