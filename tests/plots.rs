@@ -92,6 +92,13 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
         let svg = scratch.path().join(format!("{kind}.svg"));
         plot_ok(&out, kind, args, &svg);
         let text = std::fs::read_to_string(&svg).unwrap();
+        if kind == "improvement" {
+            // Two metrics' names do not fit under 4 panels of 640 px: numbers and a key.
+            assert!(
+                text.contains("bars: 1 rms_acc (m/s^2), 2 rms_tire_force (N)"),
+                "{kind}"
+            );
+        }
         if kind == "line" {
             // Each point averages two pressures and two replicates: the title says mean.
             assert!(

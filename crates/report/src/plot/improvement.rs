@@ -106,6 +106,32 @@ pub(super) fn draw<DB: DrawingBackend>(
     }
     let areas = rest.split_evenly((1, roads.len().max(1)));
     let n_m = metrics.len();
+    // Metric names under the bars where they fit; where they would overprint their
+    // neighbours, numbers, with the key under the title.
+    let longest = metrics
+        .iter()
+        .map(|m| m.split(' ').next().unwrap_or("").chars().count())
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
+    let panel_px = areas
+        .first()
+        .map_or(300.0, |a| f64::from(a.dim_in_pixel().0) - 80.0);
+    let per_metric_px = panel_px / n_m.max(1) as f64;
+    let numbered = per_metric_px < 0.6 * 13.0 * longest + 6.0;
+    if numbered {
+        let key: Vec<String> = metrics
+            .iter()
+            .enumerate()
+            .map(|(i, m)| format!("{} {m}", i + 1))
+            .collect();
+        top.draw(&Text::new(
+            format!("bars: {}", key.join(", ")),
+            (20, 32),
+            ("sans-serif", 13).into_font(),
+        ))
+        .map_err(err)?;
+    }
     for (area, (road, values)) in areas.iter().zip(roads) {
         // Each road on its own scale: a large change on one road must not
         // flatten the others.
@@ -125,7 +151,11 @@ pub(super) fn draw<DB: DrawingBackend>(
             .x_label_formatter(&move |v| {
                 let i = v.floor() as usize;
                 if (v - i as f64 - 0.5).abs() < 1e-9 && i < names.len() {
-                    names[i].split(' ').next().unwrap_or("").to_string()
+                    if numbered {
+                        (i + 1).to_string()
+                    } else {
+                        names[i].split(' ').next().unwrap_or("").to_string()
+                    }
                 } else {
                     String::new()
                 }
