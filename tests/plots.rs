@@ -92,6 +92,20 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
         let svg = scratch.path().join(format!("{kind}.svg"));
         plot_ok(&out, kind, args, &svg);
         let text = std::fs::read_to_string(&svg).unwrap();
+        if kind == "heatmap" {
+            // Ticks sit on the swept values: p0_pa 6e5 and 8e5, zeta_sky 0.3 and 1.
+            let squeezed: String = text.split_whitespace().collect();
+            for v in [">6e5<", ">8e5<", ">0.3<", ">1<"] {
+                assert!(squeezed.contains(v), "{kind}: no tick {v}");
+            }
+            // ... and nowhere else (a "nice" axis would label 7e5 and 0.8).
+            for v in [">7e5<", ">0.8<"] {
+                assert!(
+                    !squeezed.contains(v),
+                    "{kind}: a tick {v} off the swept values"
+                );
+            }
+        }
         if kind == "improvement" {
             // Two metrics' names do not fit under 4 panels of 640 px: numbers and a key.
             assert!(

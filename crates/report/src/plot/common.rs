@@ -36,7 +36,16 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
         .map_err(err)?;
     let mut mesh = chart.configure_mesh();
     if !grid {
+        // A heat map: no grid, and its own ticks on the swept values (drawn by it).
         mesh.disable_mesh();
+        mesh.x_label_formatter(&|_| String::new());
+        mesh.y_label_formatter(&|_| String::new());
+        mesh.x_desc(x_label)
+            .y_desc(y_label)
+            .label_style(("sans-serif", 15))
+            .draw()
+            .map_err(err)?;
+        return Ok(chart);
     }
     mesh.x_desc(x_label)
         .y_desc(y_label)
@@ -190,8 +199,15 @@ pub(super) fn tick(v: &f64) -> String {
     }
     let a = v.abs();
     if !(1e-3..1e4).contains(&a) {
+        // 4.50e5 -> 4.5e5, 4.00e5 -> 4e5.
         let s = format!("{v:.2e}");
-        return s.replace(".00e", "e");
+        let (mantissa, exp) = s.split_once('e').unwrap_or((&s, "0"));
+        let mantissa = if mantissa.contains('.') {
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            mantissa
+        };
+        return format!("{mantissa}e{exp}");
     }
     let s = format!("{v:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
