@@ -660,6 +660,45 @@ fn defect_05_another_specs_dataset_in_dir_is_refused_unless_forced() {
     run_ok(&second, &out, &[]);
 }
 
+/// `--force` with a spec that records nothing, on the shard whose old time series holds
+/// another spec's recorded runs: that file goes with the rest of the old dataset.
+#[test]
+fn defect_05_force_on_a_shard_that_records_nothing_removes_its_old_time_series() {
+    let s = Scratch::new();
+    let recorded = format!("{TINY}record: [{{road: sine}}]\n");
+    let first = s.spec("first.yaml", &recorded);
+    let second = s.spec("second.yaml", TINY.replace("seed: 3", "seed: 4"));
+    let out = s.path().join("out");
+    for k in 1..=2 {
+        run_ok(&first, &out, &["--shard", &format!("{k}/2")]);
+    }
+    let ts_dir = crate::util::timeseries_of(&out);
+    let ts_dir = ts_dir.parent().unwrap().to_path_buf();
+    let old: Vec<String> = parquet_files(&ts_dir);
+    assert!(!old.is_empty(), "the first spec recorded a time series");
+    for k in 1..=2 {
+        run_ok(&second, &out, &["--shard", &format!("{k}/2"), "--force"]);
+    }
+    let left = if ts_dir.exists() {
+        parquet_files(&ts_dir)
+    } else {
+        Vec::new()
+    };
+    assert!(
+        left.is_empty(),
+        "old time series survived --force: {left:?}"
+    );
+    let mut names = parquet_files(&out);
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "results-shard-1-of-2.parquet",
+            "results-shard-2-of-2.parquet"
+        ]
+    );
+}
+
 #[test]
 fn defect_05_mixed_shard_layouts_are_refused() {
     let s = Scratch::new();
