@@ -539,3 +539,33 @@ fn the_best_configuration_on_the_grid_edge_is_flagged() {
     };
     assert_eq!(best[0][5], want, "{best:?}");
 }
+
+/// A swept word parameter is a configuration too: the two tire laws are two rows, and
+/// the improvement pairs each law with the baseline's run of the same law.
+#[test]
+fn the_report_splits_rows_by_the_tire_law() {
+    let scratch = Scratch::new();
+    let spec = scratch.spec(
+        "contact.yaml",
+        "simulation: {dt_s: 0.001, duration_s: 2.0, warmup_s: 0.5}\nmodels: [linear_passive, linear_skyhook]\ntire: {contact: [unilateral, bilateral]}\nroads: [sine: {amplitude_m: 0.02, frequency_hz: 1.5}]\n",
+    );
+    let out = scratch.path().join("contact");
+    run_ok(&spec, &out, &[]);
+    let o = sweep(["report", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(crate::util::report_of(&out).join("report.md")).unwrap();
+    let rms = table(&md, "RMS and comfort per road and model");
+    let configs: Vec<&str> = rms.iter().map(|r| r[2].as_str()).collect();
+    assert_eq!(
+        configs,
+        [
+            "contact=unilateral",
+            "contact=bilateral",
+            "contact=unilateral",
+            "contact=bilateral"
+        ]
+    );
+    let imp = table(&md, "Improvement relative to linear_passive");
+    assert_eq!(imp.len(), 2);
+    assert!(imp.iter().all(|r| r[3] != "-"), "{imp:?}");
+}

@@ -355,6 +355,29 @@ impl Results {
         })
     }
 
+    /// The swept parameters written as words (`contact`): the string columns between
+    /// `replicate` and `status` that take more than one value.
+    pub fn swept_word_axes(&self) -> Vec<String> {
+        let t = &self.table;
+        let start = t
+            .names
+            .iter()
+            .position(|n| n == col::REPLICATE)
+            .map_or(0, |i| i + 1);
+        let end = t
+            .names
+            .iter()
+            .position(|n| n == col::STATUS)
+            .unwrap_or(t.names.len());
+        let all: Vec<usize> = (0..t.rows).collect();
+        t.names[start..end]
+            .iter()
+            .filter(|n| matches!(t.columns.get(*n), Some(Column::Str(_))))
+            .filter(|n| t.distinct_str(n, &all).is_ok_and(|v| v.len() > 1))
+            .cloned()
+            .collect()
+    }
+
     /// The results columns that hold swept parameters: the numeric columns between
     /// `replicate` and `status`, and `speed_mps`, that take more than one value among the
     /// runs of one road kind (so that the road keys of a study of several roads, say the

@@ -93,7 +93,10 @@ pub fn write_report(
 ) -> Result<ReportSummary, ReportError> {
     let t = &results.table;
     let axes = results.swept_axes();
-    let g = groups(t, &axes)?;
+    // Configurations also split on a swept word parameter (`contact`).
+    let mut config_axes = axes.clone();
+    config_axes.extend(results.swept_word_axes());
+    let g = groups(t, &config_axes)?;
     let layout = quarter_sweep_io::Layout::new(&results.dir, None);
     let fig_dir = layout.figures_dir();
     let mut figures = Vec::new();

@@ -24,7 +24,9 @@ pub(super) fn build(
         t.num(m)?;
     }
     let rows = ok_rows(t, &req.filters)?;
-    let axes = results.swept_axes();
+    // Pairs share every swept value both runs have, the tire's contact law included.
+    let mut axes = results.swept_axes();
+    axes.extend(results.swept_word_axes());
     let models_col = t.str(col::MODEL)?;
     let models = t.distinct_str(col::MODEL, &rows)?;
     if !models.iter().any(|m| m == baseline) {
