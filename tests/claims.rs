@@ -84,3 +84,62 @@ fn a_bad_claims_file_is_an_error_with_its_line() {
         "{err}"
     );
 }
+
+/// docs/paper_where/report.md is the "Where the claims hold" section that
+/// `sweep run sweeps/paper_where.yaml && sweep report DIR --claims docs/paper/claims.yaml`
+/// writes now, line for line; each reduction at the seed's point is the claims table's.
+#[test]
+fn the_committed_where_report_is_what_the_study_gives() {
+    let s = Scratch::new();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = s.path().join("paper_where");
+    run_ok(&root.join("sweeps/paper_where.yaml"), &out, &[]);
+    let o = sweep([
+        "report".as_ref(),
+        out.as_os_str(),
+        "--claims".as_ref(),
+        root.join("docs/paper/claims.yaml").as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let got = std::fs::read_to_string(report_of(&out).join("report.md")).unwrap();
+    let committed = std::fs::read_to_string(root.join("docs/paper_where/report.md")).unwrap();
+    let section = |text: &str| -> Vec<String> {
+        let start = text.find("## Where the claims hold").expect("the section");
+        text[start..]
+            .lines()
+            .skip(1)
+            .take_while(|l| !l.starts_with("## "))
+            .filter(|l| l.starts_with("- **") || l.trim_start().starts_with("Reproduced only"))
+            .map(String::from)
+            .collect()
+    };
+    let (g, w) = (section(&got), section(&committed));
+    assert_eq!(g, w, "regenerate docs/paper_where (its header says how)");
+    assert_eq!(
+        g.iter().filter(|l| l.starts_with("- **")).count(),
+        10,
+        "10 reductions"
+    );
+    // At the seed's point the section and the claims table agree.
+    for line in g.iter().filter(|l| l.starts_with("- **")) {
+        let claim = line.trim_start_matches("- **").split("**").next().unwrap();
+        let at_seed = line.split("ours at the seed's point ").nth(1).unwrap();
+        let at_seed = at_seed.split(')').next().unwrap();
+        let row = got
+            .lines()
+            .find(|l| l.starts_with(&format!("| {claim} |")))
+            .unwrap_or_else(|| panic!("no claims row for {claim}"));
+        assert!(
+            row.contains(&format!("| {at_seed} |")),
+            "{claim}: {at_seed} vs {row}"
+        );
+    }
+    // Its figures ring the seed's point.
+    for f in ["where_21.png", "where_24.png"] {
+        assert!(report_of(&out).join("figures").join(f).exists(), "{f}");
+        assert!(
+            root.join("docs/paper_where/figures").join(f).exists(),
+            "{f}"
+        );
+    }
+}

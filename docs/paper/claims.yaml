@@ -10,6 +10,9 @@
 # and an optional reason, shown where ours differs.
 # Regenerate docs/paper/report.md:
 #   sweep run sweeps/paper.yaml --out out/paper && sweep report out/paper --claims docs/paper/claims.yaml
+# seed_point: the seed's values of the parameters sweeps/paper_where.yaml sweeps; there the
+# claims table judges each claim at this point and "Where the claims hold" scans the rest.
+seed_point: {v0_m3: 0.095, p0_pa: 700000, polytropic_n: 1.381, zeta_sky: 0.4, c_min_n_s_per_m: 0}
 claims:
   - claim: t_d linear_passive
     quote: "The delay time (t_d) for the passive spring was 20.0 s, 21.3 s for the passive skyhook, 28.7 s for the air spring, and 28.9 s for the air spring with skyhook"

@@ -17,6 +17,9 @@ use std::path::Path;
 pub struct Claims {
     /// The claims, in the order the table lists them.
     pub claims: Vec<Claim>,
+    /// The seed's values of swept parameters (`v0_m3: 0.095`): in a sweep over them the
+    /// claims table judges each claim at this point, and the "where" section marks it.
+    pub seed_point: Vec<(String, f64)>,
 }
 
 /// One claim of the seed.
@@ -51,6 +54,7 @@ enum OneOrMany {
 #[serde(deny_unknown_fields)]
 struct RawFile {
     claims: Vec<Spanned<RawClaim>>,
+    seed_point: Option<std::collections::BTreeMap<String, f64>>,
 }
 
 #[derive(Deserialize)]
@@ -160,7 +164,8 @@ impl Claims {
             bad(path, format!("{at}{first}"))
         })?;
         let mut claims = Vec::with_capacity(raw.claims.len());
-        for sp in raw.claims {
+        let raw_claims = raw.claims;
+        for sp in raw_claims {
             let l = sp.referenced;
             let c = sp.value;
             let at = |why: String| {
@@ -271,7 +276,8 @@ impl Claims {
                 reason: c.reason,
             });
         }
-        Ok(Claims { claims })
+        let seed_point = raw.seed_point.unwrap_or_default().into_iter().collect();
+        Ok(Claims { claims, seed_point })
     }
 }
 
@@ -292,14 +298,29 @@ pub struct Verdict {
     pub reason: String,
 }
 
-/// The ok runs of `model` on `road`.
-fn ok_rows(t: &Table, road: &str, model: &str) -> Result<Vec<usize>, ReportError> {
+/// Whether row `r` is at `point` (a column the row lacks, or null there, is no
+/// constraint).
+pub(crate) fn at_point(t: &Table, r: usize, point: &[(String, f64)]) -> bool {
+    point.iter().all(|(k, v)| match t.num(k) {
+        Ok(col) => col[r].is_none_or(|x| x == *v),
+        Err(_) => true,
+    })
+}
+
+/// The ok runs of `model` on `road` at `point`.
+pub(crate) fn ok_rows_at(
+    t: &Table,
+    road: &str,
+    model: &str,
+    point: &[(String, f64)],
+) -> Result<Vec<usize>, ReportError> {
     let (models, status) = (t.str(col::MODEL)?, t.str(col::STATUS)?);
     let mut rows = Vec::new();
     for r in 0..t.rows {
         if models[r].as_deref() == Some(model)
             && status[r].as_deref() == Some(col::STATUS_OK)
             && road_label(t, r)? == road
+            && at_point(t, r, point)
         {
             rows.push(r);
         }
@@ -307,10 +328,17 @@ fn ok_rows(t: &Table, road: &str, model: &str) -> Result<Vec<usize>, ReportError
     Ok(rows)
 }
 
-/// The mean of `metric` over the ok runs of `model` on `road`; `None` without any.
-fn mean(t: &Table, road: &str, model: &str, metric: &str) -> Result<Option<f64>, ReportError> {
+/// The mean of `metric` over the ok runs of `model` on `road` at `point`; `None`
+/// without any.
+fn mean_at(
+    t: &Table,
+    road: &str,
+    model: &str,
+    metric: &str,
+    point: &[(String, f64)],
+) -> Result<Option<f64>, ReportError> {
     let v = t.num(metric)?;
-    let xs: Vec<f64> = ok_rows(t, road, model)?
+    let xs: Vec<f64> = ok_rows_at(t, road, model, point)?
         .iter()
         .filter_map(|&r| v[r])
         .collect();
@@ -331,6 +359,10 @@ pub(crate) fn evaluate_with_axes(
 ) -> Result<Vec<Verdict>, ReportError> {
     let mut out = Vec::new();
     let models = t.str(col::MODEL)?;
+    let point = &claims.seed_point;
+    let mean =
+        |t: &Table, road: &str, model: &str, metric: &str| mean_at(t, road, model, metric, point);
+    let ok_rows = |t: &Table, road: &str, model: &str| ok_rows_at(t, road, model, point);
     for c in &claims.claims {
         t.num(&c.metric)?;
         let roads = &c.roads;

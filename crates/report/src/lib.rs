@@ -28,6 +28,7 @@
 //! ```
 
 mod claims;
+mod claims_where;
 mod data;
 mod groups;
 mod plot;

@@ -151,6 +151,14 @@ pub fn write_report(
     if let Some((file, claims)) = claims {
         let verdicts = crate::claims::evaluate_with_axes(claims, t, &axes)?;
         crate::claims::claims_section(&mut md, &verdicts, file);
+        figures.extend(crate::claims_where::where_section(
+            &mut md,
+            claims,
+            t,
+            &g,
+            &config_axes,
+            &fig_dir,
+        )?);
     }
 
     // Step characteristics (seed Section 7).

@@ -61,19 +61,18 @@ pub(super) fn build(
         xs,
         ys,
         cells,
+        mark: None,
     })
 }
 
-#[allow(clippy::too_many_arguments)]
 pub(super) fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    x_label: &str,
-    y_label: &str,
-    metric_label: &str,
+    (x_label, y_label, metric_label): (&str, &str, &str),
     xs: &[f64],
     ys: &[f64],
     cells: &[Vec<Option<f64>>],
+    mark: Option<(f64, f64)>,
 ) -> DrawResult<()> {
     let (w, _) = root.dim_in_pixel();
     let (main, bar) = root.split_horizontally(w.saturating_sub(130));
@@ -110,6 +109,14 @@ pub(super) fn draw<DB: DrawingBackend>(
         }
     }
     chart.draw_series(rects).map_err(err)?;
+    if let Some(p) = mark {
+        chart
+            .draw_series([
+                Circle::new(p, 11, WHITE.stroke_width(4)),
+                Circle::new(p, 11, BLACK.stroke_width(2)),
+            ])
+            .map_err(err)?;
+    }
     // Ticks on the swept values themselves, under the cells' centres (at most 15 a side).
     let font = ("sans-serif", 15).into_font();
     let (x0, y0) = (xe[0], ye[0]);

@@ -179,8 +179,56 @@ pub fn plot(results: &Results, req: &PlotRequest) -> Result<Vec<PathBuf>, Report
             max: MAX_SIDE_PX,
         });
     }
-    fonts();
     let figure = Figure::build(results, req)?;
+    render(&figure, req)
+}
+
+/// A heat map of values computed elsewhere (the claims' regions), `cells[j][i]` at
+/// `(xs[i], ys[j])`, with a ring at `mark` (the seed's point).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn heatmap_of_cells(
+    out: &Path,
+    title: String,
+    (x_label, y_label, metric_label): (String, String, String),
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    cells: Vec<Vec<Option<f64>>>,
+    mark: Option<(f64, f64)>,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let figure = Figure::Heatmap {
+        title,
+        x_label,
+        y_label,
+        metric_label,
+        xs,
+        ys,
+        cells,
+        mark,
+    };
+    let req = PlotRequest {
+        kind: PlotKind::pareto(),
+        filters: Vec::new(),
+        out: out.to_path_buf(),
+        size: (900, 650),
+    };
+    render(&figure, &req)
+}
+
+/// Draws a built figure to `req.out`.
+fn render(figure: &Figure, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportError> {
+    let (width, height) = req.size;
+    if !(MIN_SIDE_PX..=MAX_SIDE_PX).contains(&width)
+        || !(MIN_SIDE_PX..=MAX_SIDE_PX).contains(&height)
+    {
+        return Err(ReportError::BadSize {
+            file: req.out.clone(),
+            width,
+            height,
+            min: MIN_SIDE_PX,
+            max: MAX_SIDE_PX,
+        });
+    }
+    fonts();
     let ext = req
         .out
         .extension()
@@ -227,7 +275,7 @@ pub fn plot(results: &Results, req: &PlotRequest) -> Result<Vec<PathBuf>, Report
     }
     quarter_sweep_io::publish(&tmp, &req.out)?;
     let mut written = vec![req.out.clone()];
-    if let Figure::Pareto { table, .. } = &figure {
+    if let Figure::Pareto { table, .. } = figure {
         let csv = req.out.with_extension("csv");
         quarter_sweep_io::write_atomic(&csv, table.as_bytes())?;
         written.push(csv);
@@ -255,6 +303,8 @@ enum Figure {
         ys: Vec<f64>,
         /// `cells[j][i]` at `(xs[i], ys[j])`.
         cells: Vec<Vec<Option<f64>>>,
+        /// A point to ring (the seed's).
+        mark: Option<(f64, f64)>,
     },
     Line {
         title: String,
@@ -315,7 +365,16 @@ impl Figure {
                 xs,
                 ys,
                 cells,
-            } => heatmap::draw(root, title, x_label, y_label, metric_label, xs, ys, cells),
+                mark,
+            } => heatmap::draw(
+                root,
+                title,
+                (x_label, y_label, metric_label),
+                xs,
+                ys,
+                cells,
+                *mark,
+            ),
             Figure::Line {
                 title,
                 x_label,

@@ -1,0 +1,259 @@
+//! Where the seed's reductions would hold: in a sweep over the parameters (sweeps/
+//! paper_where.yaml), each reduction claim evaluated on every configuration of its model,
+//! stated as counts, ranges and the parameter values where it is reproduced, with a heat
+//! map of the reduction that rings the seed's point.
+
+use crate::claims::{at_point, ClaimKind, Claims};
+use crate::data::Table;
+use crate::groups::{paired_improvement, pairs, Groups};
+use crate::plot::{heatmap_of_cells, label};
+use crate::report::sig;
+use crate::ReportError;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Parses `key=value` into its parts (value as a number).
+fn kv(pair: &str) -> Option<(&str, f64)> {
+    let (k, v) = pair.split_once('=')?;
+    Some((k, v.parse().ok()?))
+}
+
+/// Writes the section (nothing when no reduction claim's model has several
+/// configurations) and its figures into `fig_dir`; returns the figure files.
+pub(crate) fn where_section(
+    md: &mut String,
+    claims: &Claims,
+    t: &Table,
+    g: &Groups,
+    axes: &[String],
+    fig_dir: &Path,
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut body = String::new();
+    let mut figures = Vec::new();
+    for (n, c) in claims.claims.iter().enumerate() {
+        let ClaimKind::Reduction {
+            model,
+            baseline,
+            seed_value,
+            tolerance_points,
+        } = &c.kind
+        else {
+            continue;
+        };
+        let road = &c.roads[0];
+        let Some(cells) = g.cells.get(&(road.clone(), model.clone())) else {
+            continue;
+        };
+        if cells.len() < 2 {
+            continue;
+        }
+        let base_cells = g.cells.get(&(road.clone(), baseline.clone()));
+        // (configuration, reduction) of every configuration with a paired baseline.
+        let mut found: Vec<(&str, f64, bool)> = Vec::new();
+        for cell in cells {
+            // The baseline's configuration that shares this one's values; a baseline with
+            // parameters of its own (linear_skyhook's zeta_sky against air_passive) is
+            // taken at the seed's point.
+            let mine = pairs(&cell.config);
+            let mut base: Vec<_> = base_cells
+                .into_iter()
+                .flatten()
+                .filter(|b| pairs(&b.config).iter().all(|p| mine.contains(p)))
+                .collect();
+            if base.is_empty() {
+                base = base_cells
+                    .into_iter()
+                    .flatten()
+                    .filter(|b| {
+                        b.ok.first()
+                            .is_some_and(|&r| at_point(t, r, &claims.seed_point))
+                    })
+                    .collect();
+            }
+            if base.len() != 1 {
+                continue;
+            }
+            if let Some(v) = paired_improvement(t, &cell.ok, &base[0].ok, &c.metric, axes)? {
+                let seed = cell
+                    .ok
+                    .first()
+                    .is_some_and(|&r| at_point(t, r, &claims.seed_point));
+                found.push((cell.config.as_str(), v, seed));
+            }
+        }
+        if found.is_empty() {
+            continue;
+        }
+        let total = found.len();
+        let reproduced: Vec<&(&str, f64, bool)> = found
+            .iter()
+            .filter(|f| (f.1 - seed_value).abs() <= *tolerance_points)
+            .collect();
+        let positive = found.iter().filter(|f| f.1 > 0.0).count();
+        let (lo, hi) = found
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
+                (a.min(f.1), b.max(f.1))
+            });
+        let best = found
+            .iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("non-empty");
+        let at_seed = found
+            .iter()
+            .find(|f| f.2)
+            .map_or("not in the sweep".to_string(), |f| format!("{:.1} %", f.1));
+        let _ = writeln!(
+            body,
+            "- **{}** ({}, seed {seed_value:.1} %; ours at the seed's point {at_seed}): \
+             reproduced (within {tolerance_points} points) in {} of {total} configurations of \
+             {model}; the reduction ranges {lo:.1} to {hi:.1} %, is positive in {positive} of \
+             {total}, and is largest ({:.1} %) at {}.",
+            c.claim,
+            label(&c.metric),
+            reproduced.len(),
+            best.1,
+            best.0,
+        );
+        if !reproduced.is_empty() {
+            // The values of each axis at which it is reproduced.
+            let mut keys: Vec<&str> = Vec::new();
+            for f in &found {
+                for p in pairs(f.0) {
+                    if let Some((k, _)) = kv(p) {
+                        if !keys.contains(&k) {
+                            keys.push(k);
+                        }
+                    }
+                }
+            }
+            let mut parts = Vec::new();
+            for k in &keys {
+                let values = |set: &[&(&str, f64, bool)]| {
+                    let mut v: Vec<f64> = set
+                        .iter()
+                        .flat_map(|f| pairs(f.0))
+                        .filter_map(kv)
+                        .filter(|(key, _)| key == k)
+                        .map(|(_, v)| v)
+                        .collect();
+                    v.sort_by(f64::total_cmp);
+                    v.dedup();
+                    v
+                };
+                let all: Vec<&(&str, f64, bool)> = found.iter().collect();
+                let (here, every) = (values(&reproduced), values(&all));
+                if here != every {
+                    let list: Vec<String> = here.iter().map(|v| sig(*v)).collect();
+                    parts.push(format!("{k} in {{{}}}", list.join(", ")));
+                }
+            }
+            if !parts.is_empty() {
+                let _ = writeln!(
+                    body,
+                    "  Reproduced only where {} (of the values swept).",
+                    parts.join("; ")
+                );
+            }
+        }
+        // The heat map over the first two axes, the others at the seed's point.
+        let mut keys: Vec<String> = Vec::new();
+        for f in &found {
+            for p in pairs(f.0) {
+                if let Some((k, _)) = kv(p) {
+                    if !keys.iter().any(|x| x == k) {
+                        keys.push(k.to_string());
+                    }
+                }
+            }
+        }
+        let prefer = ["v0_m3", "p0_pa"];
+        keys.sort_by_key(|k| prefer.iter().position(|p| p == k).unwrap_or(prefer.len()));
+        if keys.len() >= 2 {
+            let (kx, ky) = (&keys[0], &keys[1]);
+            let others: Vec<(String, f64)> = claims
+                .seed_point
+                .iter()
+                .filter(|(k, _)| k != kx && k != ky)
+                .cloned()
+                .collect();
+            let on_plane = |config: &str| {
+                pairs(config).iter().filter_map(|p| kv(p)).all(|(k, v)| {
+                    k == kx || k == ky || others.iter().all(|(o, ov)| o != k || *ov == v)
+                })
+            };
+            let coord = |config: &str, key: &str| {
+                pairs(config)
+                    .iter()
+                    .filter_map(|p| kv(p))
+                    .find(|(k, _)| *k == key)
+                    .map(|(_, v)| v)
+            };
+            let mut xs: Vec<f64> = found.iter().filter_map(|f| coord(f.0, kx)).collect();
+            let mut ys: Vec<f64> = found.iter().filter_map(|f| coord(f.0, ky)).collect();
+            xs.sort_by(f64::total_cmp);
+            xs.dedup();
+            ys.sort_by(f64::total_cmp);
+            ys.dedup();
+            let mut grid = vec![vec![None; xs.len()]; ys.len()];
+            for f in found.iter().filter(|f| on_plane(f.0)) {
+                if let (Some(x), Some(y)) = (coord(f.0, kx), coord(f.0, ky)) {
+                    let i = xs.iter().position(|v| *v == x).expect("listed");
+                    let j = ys.iter().position(|v| *v == y).expect("listed");
+                    grid[j][i] = Some(f.1);
+                }
+            }
+            let point = |k: &str| {
+                claims
+                    .seed_point
+                    .iter()
+                    .find(|(p, _)| p == k)
+                    .map(|(_, v)| *v)
+            };
+            let mark = point(kx).zip(point(ky));
+            let fixed: Vec<String> = others
+                .iter()
+                .map(|(k, v)| format!("{k}={}", sig(*v)))
+                .collect();
+            let file = format!("where_{n}.png");
+            figures.extend(heatmap_of_cells(
+                &fig_dir.join(&file),
+                format!("{}: reduction vs {baseline} (%), {road}", c.claim),
+                (label(kx), label(ky), "reduction (%)".to_string()),
+                xs,
+                ys,
+                grid,
+                mark,
+            )?);
+            let _ = writeln!(
+                body,
+                "\n  ![{}](figures/{file})\n\n  *{}: the reduction over {kx} x {ky} at {}; the ring is the seed's point; blank cells have no ok run.*\n",
+                c.claim,
+                c.claim,
+                if fixed.is_empty() { "every other value".to_string() } else { fixed.join(", ") }
+            );
+        }
+    }
+    if !body.is_empty() {
+        let _ = writeln!(md, "## Where the claims hold\n");
+        let point: Vec<String> = claims
+            .seed_point
+            .iter()
+            .map(|(k, v)| format!("{k}={}", sig(*v)))
+            .collect();
+        let _ = writeln!(
+            md,
+            "Each reduction claim on every configuration of its model swept here (the \
+             report's paired improvement against the baseline's matching configuration); the \
+             seed's point is {}.\n",
+            if point.is_empty() {
+                "not given".to_string()
+            } else {
+                point.join(", ")
+            }
+        );
+        md.push_str(&body);
+        let _ = writeln!(md);
+    }
+    Ok(figures)
+}
