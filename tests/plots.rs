@@ -135,14 +135,22 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
     }
     // The Pareto plot writes its non-dominated set beside the figure.
     let csv = std::fs::read_to_string(scratch.path().join("pareto.csv")).unwrap();
-    assert!(csv.starts_with("run_id,runs,model,road,p0_pa,zeta_sky,rms_acc_m_s2,rms_tire_force_n"));
+    assert!(csv.starts_with(
+        "run_id,runs,replicates,model,road,p0_pa,zeta_sky,rms_acc_m_s2,rms_tire_force_n"
+    ));
+    // A random road's point is the mean of its replicates, and says which.
+    assert!(
+        csv.lines()
+            .any(|l| l.contains(",2,0;1,") && l.contains("iso8608 C")),
+        "{csv}"
+    );
     assert!(csv.lines().count() >= 2);
     // One front per road: a step and a random road are not one front (issue 17).
     for road in ["step", "bump", "sine", "iso8608 C"] {
         assert!(
             csv.lines()
                 .skip(1)
-                .any(|l| l.split(',').nth(3) == Some(road)),
+                .any(|l| l.split(',').nth(4) == Some(road)),
             "no front row for {road}:\n{csv}"
         );
     }

@@ -31,6 +31,8 @@ pub(super) fn build(
     let mut index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     // (first row, sum x, sum y, runs) per configuration, in first-seen order.
     let mut sums: Vec<(usize, f64, f64, usize)> = Vec::new();
+    // The replicates each configuration's point averages, for the CSV.
+    let mut replicates: Vec<Vec<String>> = Vec::new();
     for &r in &rows {
         let (Some(x), Some(y)) = (xv[r], yv[r]) else {
             continue;
@@ -45,15 +47,22 @@ pub(super) fn build(
             key.push('|');
             key.push_str(&t.columns[a].text(r));
         }
+        let rep = t
+            .columns
+            .get(col::REPLICATE)
+            .map(|c| c.text(r))
+            .unwrap_or_default();
         match index.get(&key) {
             Some(&i) => {
                 sums[i].1 += x;
                 sums[i].2 += y;
                 sums[i].3 += 1;
+                replicates[i].push(rep);
             }
             None => {
                 index.insert(key, sums.len());
                 sums.push((r, x, y, 1));
+                replicates.push(vec![rep]);
             }
         }
     }
@@ -63,6 +72,18 @@ pub(super) fn build(
         .collect();
     let runs_of: std::collections::HashMap<usize, usize> =
         sums.iter().map(|s| (s.0, s.3)).collect();
+    let replicates_of: std::collections::HashMap<usize, String> = sums
+        .iter()
+        .zip(&replicates)
+        .map(|(s, reps)| {
+            let reps: Vec<&str> = reps
+                .iter()
+                .map(String::as_str)
+                .filter(|r| !r.is_empty())
+                .collect();
+            (s.0, reps.join(";"))
+        })
+        .collect();
     let runs = |r: usize| runs_of.get(&r).copied().unwrap_or(0);
     if pts.is_empty() {
         return Err(ReportError::NoData {
@@ -79,7 +100,7 @@ pub(super) fn build(
         }
         road_of.push(road);
     }
-    let mut table = String::from("run_id,runs,model,road");
+    let mut table = String::from("run_id,runs,replicates,model,road");
     for a in &axes {
         table.push(',');
         table.push_str(a);
@@ -104,9 +125,10 @@ pub(super) fn build(
         non_dominated += front_rows.len();
         for &(r, x, y) in &front_rows {
             table.push_str(&format!(
-                "{},{},{},{}",
+                "{},{},{},{},{}",
                 ids[r].map(|v| v as u64).unwrap_or_default(),
                 runs(r),
+                replicates_of.get(&r).map_or("", String::as_str),
                 models[r].clone().unwrap_or_default(),
                 road
             ));
