@@ -116,7 +116,9 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
         if kind == "line" {
             // Each point averages two pressures and two replicates: the title says mean.
             assert!(
-                text.contains("mean rms_tire_force (N) by model (up to"),
+                text.contains(
+                    "mean rms_tire_force (N) by model (n_ok/n 5/5 to 10/10 runs per point)"
+                ),
                 "{kind}"
             );
         }

@@ -113,6 +113,18 @@ pub(super) fn ok_rows(t: &Table, filters: &[(String, String)]) -> Result<Vec<usi
         .collect())
 }
 
+/// `n_ok/n` of a figure's cells: `8/8`, or the range `6/8 to 8/8` when they differ.
+pub(super) fn counts_text(counts: &[(usize, usize)]) -> String {
+    let show = |c: &(usize, usize)| format!("{}/{}", c.0, c.1);
+    let lo = counts.iter().min_by_key(|c| (c.0 * 1000 / c.1.max(1), c.1));
+    let hi = counts.iter().max_by_key(|c| (c.0 * 1000 / c.1.max(1), c.1));
+    match (lo, hi) {
+        (Some(a), Some(b)) if a == b => show(a),
+        (Some(a), Some(b)) => format!("{} to {}", show(a), show(b)),
+        _ => "0/0".into(),
+    }
+}
+
 /// Road label of a row: `iso8608 C` for classes, else the road kind.
 pub fn road_label(t: &Table, row: usize) -> Result<String, ReportError> {
     let road = t.str(col::ROAD)?[row].clone().unwrap_or_default();

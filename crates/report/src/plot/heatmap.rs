@@ -34,6 +34,25 @@ pub(super) fn build(
             acc[j][i].push(v);
         }
     }
+    // Runs planned per cell (every status), for `n_ok/n`.
+    let mut planned = vec![vec![0usize; xs.len()]; ys.len()];
+    for r in t.select(&req.filters)? {
+        if let (Some(a), Some(b)) = (xv[r], yv[r]) {
+            if let (Some(i), Some(j)) = (
+                xs.iter().position(|&q| q == a),
+                ys.iter().position(|&q| q == b),
+            ) {
+                planned[j][i] += 1;
+            }
+        }
+    }
+    let counts: Vec<(usize, usize)> = acc
+        .iter()
+        .flatten()
+        .zip(planned.iter().flatten())
+        .filter(|(_, n)| **n > 0)
+        .map(|(v, n)| (v.len(), *n))
+        .collect();
     let per_cell = acc.iter().flatten().map(Vec::len).max().unwrap_or(0);
     if per_cell == 0 {
         return Err(ReportError::NoData {
@@ -48,10 +67,11 @@ pub(super) fn build(
                 .collect()
         })
         .collect();
+    let n = counts_text(&counts);
     let note = if per_cell > 1 {
-        format!(", mean of up to {per_cell} runs per cell")
+        format!(", mean of the ok runs per cell (n_ok/n {n})")
     } else {
-        String::new()
+        format!(" (n_ok/n {n} per cell)")
     };
     Ok(Figure::Heatmap {
         title: format!("{}{ftext}{note}", label(metric)),

@@ -25,16 +25,23 @@ pub(super) fn build(
     let rows = ok_rows(t, &req.filters)?;
     let names = t.distinct_str(by, &rows)?;
     let xs = t.distinct_num(x, &rows)?;
+    let all = t.select(&req.filters)?;
     let mut series = Vec::new();
     let mut per_point = 0;
+    let mut counts = Vec::new();
     for name in names {
         let mut pts = Vec::new();
         for &xq in &xs {
+            let at = |r: &usize| groups[*r].as_deref() == Some(name.as_str()) && xv[*r] == Some(xq);
             let v: Vec<f64> = rows
                 .iter()
-                .filter(|&&r| groups[r].as_deref() == Some(name.as_str()) && xv[r] == Some(xq))
+                .filter(|r| at(r))
                 .filter_map(|&r| m[r])
                 .collect();
+            let planned = all.iter().filter(|r| at(r)).count();
+            if planned > 0 {
+                counts.push((v.len(), planned));
+            }
             if !v.is_empty() {
                 per_point = per_point.max(v.len());
                 pts.push((xq, mean(&v)));
@@ -53,11 +60,16 @@ pub(super) fn build(
         // An averaged line says so (replicates, or axes left free).
         title: if per_point > 1 {
             format!(
-                "mean {} by {by} (up to {per_point} runs per point){ftext}",
-                label(metric)
+                "mean {} by {by} (n_ok/n {} runs per point){ftext}",
+                label(metric),
+                counts_text(&counts)
             )
         } else {
-            format!("{} by {by}{ftext}", label(metric))
+            format!(
+                "{} by {by} (n_ok/n {} per point){ftext}",
+                label(metric),
+                counts_text(&counts)
+            )
         },
         x_label: label(x),
         y_label: label(metric),
