@@ -109,7 +109,11 @@ fn the_committed_where_report_is_what_the_study_gives() {
             .lines()
             .skip(1)
             .take_while(|l| !l.starts_with("## "))
-            .filter(|l| l.starts_with("- **") || l.trim_start().starts_with("Reproduced only"))
+            .filter(|l| {
+                l.starts_with("- **")
+                    || l.trim_start().starts_with("Reproduced only")
+                    || l.contains(" and the seed's other values.")
+            })
             .map(String::from)
             .collect()
     };

@@ -211,6 +211,48 @@ pub(crate) fn where_section(
                     .map(|(_, v)| *v)
             };
             let mark = point(kx).zip(point(ky));
+            // In words: along the first axis, at the seed's value of the second (and of the
+            // others), where the reduction has the claim's sign.
+            if let Some(y_seed) = point(ky) {
+                if let Some(j) = ys.iter().position(|v| *v == y_seed) {
+                    let line: Vec<(f64, f64)> = xs
+                        .iter()
+                        .zip(&grid[j])
+                        .filter_map(|(x, v)| v.map(|v| (*x, v)))
+                        .collect();
+                    let sign_ok = |v: f64| (v > 0.0) == (*seed_value > 0.0);
+                    let good: Vec<f64> =
+                        line.iter().filter(|p| sign_ok(p.1)).map(|p| p.0).collect();
+                    let text = if line.is_empty() {
+                        None
+                    } else if good.is_empty() {
+                        Some(format!("at no {kx} swept"))
+                    } else if good.len() == line.len() {
+                        Some(format!("at every {kx} swept"))
+                    } else if line
+                        .iter()
+                        .skip_while(|p| !sign_ok(p.1))
+                        .all(|p| sign_ok(p.1))
+                    {
+                        Some(format!("for {kx} >= {}", sig(good[0])))
+                    } else if line.iter().take_while(|p| sign_ok(p.1)).count() == good.len() {
+                        Some(format!("for {kx} <= {}", sig(good[good.len() - 1])))
+                    } else {
+                        let list: Vec<String> = good.iter().map(|v| sig(*v)).collect();
+                        Some(format!("for {kx} in {{{}}}", list.join(", ")))
+                    };
+                    if let Some(text) = text {
+                        let _ = writeln!(
+                            body,
+                            "  {model} {} {baseline} on {} (a reduction {} 0) {text}, at {ky} = {} and the seed's other values.",
+                            if *seed_value > 0.0 { "beats" } else { "trails" },
+                            label(&c.metric),
+                            if *seed_value > 0.0 { ">" } else { "<" },
+                            sig(y_seed)
+                        );
+                    }
+                }
+            }
             let fixed: Vec<String> = others
                 .iter()
                 .map(|(k, v)| format!("{k}={}", sig(*v)))
