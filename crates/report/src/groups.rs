@@ -208,6 +208,17 @@ pub(crate) fn paired_improvement(
     metric: &str,
     axes: &[String],
 ) -> Result<Option<f64>, ReportError> {
+    Ok(mean(&paired_values(t, rows, base, metric, axes)?))
+}
+
+/// The run-by-run values behind [`paired_improvement`].
+pub(crate) fn paired_values(
+    t: &Table,
+    rows: &[usize],
+    base: &[usize],
+    metric: &str,
+    axes: &[String],
+) -> Result<Vec<f64>, ReportError> {
     let v = t.num(metric)?;
     let keys: Vec<&crate::data::Column> = std::iter::once(col::REPLICATE)
         .chain(axes.iter().map(String::as_str))
@@ -230,20 +241,23 @@ pub(crate) fn paired_improvement(
             }
         }
     }
-    Ok(mean(&xs))
+    Ok(xs)
+}
+
+/// The sample standard deviation of `xs` (`None` for fewer than 2).
+pub(crate) fn sd(xs: &[f64]) -> Option<f64> {
+    if xs.len() < 2 {
+        return None;
+    }
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    Some((xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt())
 }
 
 /// The sample standard deviation of `metric` over `rows` (`None` for fewer than 2).
 pub(crate) fn sd_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
     let v = t.num(metric)?;
     let xs: Vec<f64> = rows.iter().filter_map(|&r| v[r]).collect();
-    if xs.len() < 2 {
-        return Ok(None);
-    }
-    let m = xs.iter().sum::<f64>() / xs.len() as f64;
-    Ok(Some(
-        (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt(),
-    ))
+    Ok(sd(&xs))
 }
 
 pub(crate) fn mean_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
@@ -272,19 +286,20 @@ pub(crate) fn road_holding_table(
         md,
         "Means over the ok runs: `dlc` = RMS dynamic tire force / static load W; the \
          smallest contact force `W - F_t` (0: the wheel left the road; negative: a bilateral \
-         tire pulled it down); the share of the window in the air; lift-offs per run.\n"
+         tire pulled it down); the share of the window in the air; lift-offs per run; \
+         `dlc sd`: the standard deviation of `dlc` across the replicates.\n"
     );
     let heads: Vec<String> = ROAD_HOLDING_METRICS.iter().map(|m| label(m)).collect();
     let with_contact = contact.is_some();
     let _ = writeln!(
         md,
-        "| road | model | configuration |{} n_ok/n | {} |",
+        "| road | model | configuration |{} n_ok/n | {} | dlc sd |",
         if with_contact { " contact |" } else { "" },
         heads.join(" | ")
     );
     let _ = writeln!(
         md,
-        "|---|---|---|{}---|{}",
+        "|---|---|---|{}---|{}---|",
         if with_contact { "---|" } else { "" },
         "---|".repeat(heads.len())
     );
@@ -320,10 +335,11 @@ pub(crate) fn road_holding_table(
                     let law = law.as_ref().map(|l| format!(" {l} |")).unwrap_or_default();
                     let _ = writeln!(
                         md,
-                        "| {road} | {model} | {} |{law} {}/{planned} | {} |",
+                        "| {road} | {model} | {} |{law} {}/{planned} | {} | {} |",
                         config_cell(&c.config),
                         rows.len(),
-                        cells?.join(" | ")
+                        cells?.join(" | "),
+                        cell(sd_of(t, &rows, "dlc")?)
                     );
                 }
             }

@@ -263,16 +263,17 @@ pub fn write_report(
             md,
             "`100 (baseline - model) / baseline` for each run against the baseline's run on the \
              same road realisation (the same replicate of the same road), then the mean over \
-             the configuration's runs: positive is a reduction. `scripts/load_results.py` \
-             computes the same numbers.\n"
+             the configuration's runs: positive is a reduction; `rms_acc sd` is the standard \
+             deviation of the run-by-run rms_acc improvement across the replicates. \
+             `scripts/load_results.py` computes the same numbers.\n"
         );
         let heads: Vec<String> = IMPROVEMENT_METRICS.iter().map(|m| label(m)).collect();
         let _ = writeln!(
             md,
-            "| road | model | configuration | {} |",
+            "| road | model | configuration | {} | rms_acc sd (points) |",
             heads.join(" | ")
         );
-        let _ = writeln!(md, "|---|---|---|{}", "---|".repeat(heads.len()));
+        let _ = writeln!(md, "|---|---|---|{}---|", "---|".repeat(heads.len()));
         for road in &g.roads {
             let base_cells = g.cells.get(&(road.clone(), BASELINE.to_string()));
             for model in g.models.iter().filter(|m| m.as_str() != BASELINE) {
@@ -300,9 +301,22 @@ pub fn write_report(
                             })
                         })
                         .collect();
+                    // The spread of the run-by-run improvement across replicates.
+                    let spread = match base_cell {
+                        Some(b) => crate::groups::sd(&crate::groups::paired_values(
+                            t,
+                            &c.ok,
+                            &b.ok,
+                            col::RMS_ACC_M_S2,
+                            &axes,
+                        )?)
+                        .map(|v| format!("{v:.1}"))
+                        .unwrap_or_else(|| "-".into()),
+                        None => "-".into(),
+                    };
                     let _ = writeln!(
                         md,
-                        "| {road} | {model} | {} | {} |",
+                        "| {road} | {model} | {} | {} | {spread} |",
                         config_cell(&c.config),
                         cells?.join(" | ")
                     );

@@ -23,6 +23,7 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
     (x_label, y_label): (&str, &str),
     (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
     grid: bool,
+    blank_x: bool,
 ) -> DrawResult<XyChart<'a, DB>> {
     let (width_px, _) = root.dim_in_pixel();
     let (title, size) = fit_title(title, width_px);
@@ -47,10 +48,12 @@ pub(super) fn xy_chart<'a, DB: DrawingBackend>(
             .map_err(err)?;
         return Ok(chart);
     }
+    // `blank_x`: the caller draws ticks on its own values (`value_ticks`).
+    let blank = |_: &f64| String::new();
     mesh.x_desc(x_label)
         .y_desc(y_label)
         .x_labels(8)
-        .x_label_formatter(&tick)
+        .x_label_formatter(if blank_x { &blank } else { &tick })
         .y_label_formatter(&tick)
         .label_style(("sans-serif", 15))
         .draw()
@@ -111,6 +114,43 @@ pub(super) fn ok_rows(t: &Table, filters: &[(String, String)]) -> Result<Vec<usi
         .into_iter()
         .filter(|&r| status[r].as_deref() == Some(col::STATUS_OK))
         .collect())
+}
+
+/// Tick marks and labels on the given values under the x axis (`xs`) and left of the y
+/// axis (`ys`) of `chart`, drawn on `area` (the chart's own area): at most 15 a side.
+pub(super) fn value_ticks<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    chart: &XyChart<'_, DB>,
+    xs: &[f64],
+    ys: &[f64],
+) -> DrawResult<()> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let font = ("sans-serif", 15).into_font();
+    let every = |n: usize| n.div_ceil(15).max(1);
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    for &x in xs.iter().step_by(every(xs.len())) {
+        let (px, py) = chart.backend_coord(&(x, yr.start));
+        area.draw(&PathElement::new(vec![(px, py), (px, py + 5)], BLACK))
+            .map_err(err)?;
+        area.draw(&Text::new(
+            tick(&x),
+            (px, py + 8),
+            TextStyle::from(font.clone()).pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(err)?;
+    }
+    for &y in ys.iter().step_by(every(ys.len())) {
+        let (px, py) = chart.backend_coord(&(xr.start, y));
+        area.draw(&PathElement::new(vec![(px - 5, py), (px, py)], BLACK))
+            .map_err(err)?;
+        area.draw(&Text::new(
+            tick(&y),
+            (px - 8, py),
+            TextStyle::from(font.clone()).pos(Pos::new(HPos::Right, VPos::Center)),
+        ))
+        .map_err(err)?;
+    }
+    Ok(())
 }
 
 /// `n_ok/n` of a figure's cells: `8/8`, or the range `6/8 to 8/8` when they differ.

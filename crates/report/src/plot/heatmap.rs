@@ -7,7 +7,6 @@ use crate::data::Results;
 use crate::ReportError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The heat map's data.
 pub(super) fn build(
@@ -116,6 +115,7 @@ pub(super) fn draw<DB: DrawingBackend>(
         (x_label, y_label),
         (xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1]),
         false,
+        true,
     )?;
     let mut rects = Vec::new();
     for (j, row) in cells.iter().enumerate() {
@@ -137,32 +137,8 @@ pub(super) fn draw<DB: DrawingBackend>(
             ])
             .map_err(err)?;
     }
-    // Ticks on the swept values themselves, under the cells' centres (at most 15 a side).
-    let font = ("sans-serif", 15).into_font();
-    let (x0, y0) = (xe[0], ye[0]);
-    let every = |n: usize| n.div_ceil(15).max(1);
-    for &x in xs.iter().step_by(every(xs.len())) {
-        let (px, py) = chart.backend_coord(&(x, y0));
-        main.draw(&PathElement::new(vec![(px, py), (px, py + 5)], BLACK))
-            .map_err(err)?;
-        main.draw(&Text::new(
-            tick(&x),
-            (px, py + 8),
-            TextStyle::from(font.clone()).pos(Pos::new(HPos::Center, VPos::Top)),
-        ))
-        .map_err(err)?;
-    }
-    for &y in ys.iter().step_by(every(ys.len())) {
-        let (px, py) = chart.backend_coord(&(x0, y));
-        main.draw(&PathElement::new(vec![(px - 5, py), (px, py)], BLACK))
-            .map_err(err)?;
-        main.draw(&Text::new(
-            tick(&y),
-            (px - 8, py),
-            TextStyle::from(font.clone()).pos(Pos::new(HPos::Right, VPos::Center)),
-        ))
-        .map_err(err)?;
-    }
+    // Ticks on the swept values themselves, under the cells' centres.
+    value_ticks(&main, &chart, xs, ys)?;
     // Colour bar with the metric's unit.
     let mut cb = ChartBuilder::on(&bar)
         .margin_top(50)

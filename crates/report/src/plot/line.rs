@@ -87,6 +87,17 @@ pub(super) fn draw<DB: DrawingBackend>(
 ) -> DrawResult<()> {
     let (x0, x1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
     let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
-    let mut chart = xy_chart(root, title, (x_label, y_label), (x0..x1, y0..y1), true)?;
+    // Ticks on the swept values when there are few enough to read.
+    let mut xs: Vec<f64> = series
+        .iter()
+        .flat_map(|s| s.1.iter().map(|p| p.0))
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let own = xs.len() <= 15;
+    let mut chart = xy_chart(root, title, (x_label, y_label), (x0..x1, y0..y1), true, own)?;
+    if own {
+        value_ticks(root, &chart, &xs, &[])?;
+    }
     draw_lines(&mut chart, series, true, 2)
 }

@@ -33,10 +33,9 @@ pub(super) fn build(
     let mut sums: Vec<(usize, f64, f64, usize)> = Vec::new();
     // The replicates each configuration's point averages, for the CSV.
     let mut replicates: Vec<Vec<String>> = Vec::new();
-    for &r in &rows {
-        let (Some(x), Some(y)) = (xv[r], yv[r]) else {
-            continue;
-        };
+    // Planned runs of each configuration, in the same order.
+    let mut counts: Vec<usize> = Vec::new();
+    let key_of = |r: usize| -> Result<String, ReportError> {
         let mut key = format!(
             "{}|{}|{}",
             models[r].clone().unwrap_or_default(),
@@ -47,6 +46,18 @@ pub(super) fn build(
             key.push('|');
             key.push_str(&t.columns[a].text(r));
         }
+        Ok(key)
+    };
+    // Runs planned per configuration (every status), for n_ok/n.
+    let mut planned: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    for r in t.select(&req.filters)? {
+        *planned.entry(key_of(r)?).or_default() += 1;
+    }
+    for &r in &rows {
+        let (Some(x), Some(y)) = (xv[r], yv[r]) else {
+            continue;
+        };
+        let key = key_of(r)?;
         let rep = t
             .columns
             .get(col::REPLICATE)
@@ -60,6 +71,7 @@ pub(super) fn build(
                 replicates[i].push(rep);
             }
             None => {
+                counts.push(planned.get(&key).copied().unwrap_or(1));
                 index.insert(key, sums.len());
                 sums.push((r, x, y, 1));
                 replicates.push(vec![rep]);
@@ -158,8 +170,15 @@ pub(super) fn build(
     }
     Ok(Figure::Pareto {
         title: format!(
-            "Comfort vs road holding: {} configurations, {non_dominated} non-dominated (one front per road){ftext}",
+            "Comfort vs road holding: {} configurations (n_ok/n {} runs each), {non_dominated} non-dominated (one front per road){ftext}",
             pts.len(),
+            counts_text(
+                &sums
+                    .iter()
+                    .zip(&counts)
+                    .map(|(s, n)| (s.3, *n))
+                    .collect::<Vec<_>>()
+            ),
         ),
         x_label: label(xc),
         y_label: label(yc),
@@ -242,7 +261,14 @@ fn draw_panel<DB: DrawingBackend>(
     let all = || groups.iter().flat_map(|g| g.1.iter());
     let (x0, x1) = bounds(all().map(|p| p.0));
     let (y0, y1) = bounds(all().map(|p| p.1));
-    let mut chart = xy_chart(area, title, (x_label, y_label), (x0..x1, y0..y1), true)?;
+    let mut chart = xy_chart(
+        area,
+        title,
+        (x_label, y_label),
+        (x0..x1, y0..y1),
+        true,
+        false,
+    )?;
     let single = groups.len() == 1;
     for (i, (name, points)) in groups.iter().enumerate() {
         // One group: grey, so the front stands out; several: a colour each.
