@@ -112,6 +112,8 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
                 text.contains("bars: 1 rms_acc (m/s^2), 2 rms_tire_force (N)"),
                 "{kind}"
             );
+            // The bars say how many runs they hold (smoke: 2/2 to 8/8).
+            assert!(text.contains("n_ok/n 2/2 to 8/8 runs a bar"), "{kind}");
         }
         if kind == "line" {
             // Each point averages two pressures and two replicates: the title says mean.

@@ -24,6 +24,9 @@ pub(super) fn build(
         t.num(m)?;
     }
     let rows = ok_rows(t, &req.filters)?;
+    // Every run of the filters (any status), for the bars' n_ok/n.
+    let all = t.select(&req.filters)?;
+    let mut counts: Vec<(usize, usize)> = Vec::new();
     // Pairs share every swept value both runs have, the tire's contact law included.
     let mut axes = results.swept_axes();
     axes.extend(results.swept_word_axes());
@@ -65,6 +68,14 @@ pub(super) fn build(
         let mut values = Vec::with_capacity(others.len());
         for model in &others {
             let rows = of(model);
+            let planned = all
+                .iter()
+                .filter(|&&r| {
+                    models_col[r].as_deref() == Some(model.as_str())
+                        && road_label(t, r).is_ok_and(|l| &l == road)
+                })
+                .count();
+            counts.push((rows.len(), planned));
             let mut per_metric = Vec::with_capacity(metrics.len());
             for metric in metrics {
                 per_metric.push(crate::groups::paired_improvement(
@@ -77,7 +88,8 @@ pub(super) fn build(
     }
     Ok(Figure::Improvement {
         title: format!(
-            "Mean reduction relative to {baseline} (%, run by run on the same road), positive is better{ftext}"
+            "Mean reduction relative to {baseline} (%, run by run on the same road; n_ok/n {} runs a bar), positive is better{ftext}",
+            counts_text(&counts)
         ),
         metrics: metrics.iter().map(|m| label(m)).collect(),
         models: others,
@@ -94,7 +106,8 @@ pub(super) fn draw<DB: DrawingBackend>(
     roads: &ImprovementRoads,
 ) -> DrawResult<()> {
     let (top, rest) = root.split_vertically(70);
-    let top = top.titled(title, ("sans-serif", 20)).map_err(err)?;
+    let (title, size) = fit_title(title, top.dim_in_pixel().0);
+    let top = top.titled(&title, ("sans-serif", size)).map_err(err)?;
     // One legend for all panels, in a row under the title.
     let font = ("sans-serif", 15).into_font();
     let mut x = 20;

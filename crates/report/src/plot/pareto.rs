@@ -209,11 +209,9 @@ pub(super) fn draw<DB: DrawingBackend>(
         );
     }
     let (top, rest) = root.split_vertically(70);
+    let (title, size) = fit_title(title, top.dim_in_pixel().0);
     let top = top
-        .titled(
-            title,
-            ("sans-serif", if title.len() > 80 { 15 } else { 18 }),
-        )
+        .titled(&title, ("sans-serif", size.min(18)))
         .map_err(err)?;
     // One legend for every panel, in a row under the title, so that it hides no point.
     let font = ("sans-serif", 14).into_font();

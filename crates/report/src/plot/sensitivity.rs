@@ -1,7 +1,7 @@
 //! Sobol' index bars: first-order and total index of each parameter with their 95 %
 //! intervals, one panel per group and metric of `DIR.sensitivity.parquet`.
 
-use super::common::{colour, err, DrawResult};
+use super::common::{colour, err, fit_title, DrawResult};
 use super::Figure;
 use crate::data::Results;
 use crate::sensitivity::Sensitivity;
@@ -80,7 +80,10 @@ pub(super) fn draw<DB: DrawingBackend>(
     panels: &[Panel],
 ) -> DrawResult<()> {
     let (top, rest) = root.split_vertically(60);
-    let top = top.titled(title, ("sans-serif", 18)).map_err(err)?;
+    let (title, size) = fit_title(title, top.dim_in_pixel().0);
+    let top = top
+        .titled(&title, ("sans-serif", size.min(18)))
+        .map_err(err)?;
     let font = ("sans-serif", 15).into_font();
     for (k, name) in ["S1 (first order)", "ST (total)"].iter().enumerate() {
         let x = 20 + 200 * k as i32;

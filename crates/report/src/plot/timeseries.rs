@@ -169,7 +169,8 @@ pub(super) fn draw<DB: DrawingBackend>(
     panels: &[(String, Lines)],
 ) -> DrawResult<()> {
     let (top, rest) = root.split_vertically(40);
-    top.titled(title, ("sans-serif", 22)).map_err(err)?;
+    let (title, size) = fit_title(title, top.dim_in_pixel().0);
+    top.titled(&title, ("sans-serif", size)).map_err(err)?;
     let areas = rest.split_evenly((panels.len(), 1));
     for (area, (y_label, lines)) in areas.iter().zip(panels) {
         let (x0, x1) = bounds(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
