@@ -292,10 +292,34 @@ pub struct Verdict {
     pub seed: String,
     /// Ours (text).
     pub ours: String,
+    /// `n_ok/n`: the ok runs of the claim's models on its roads (at the seed's point) of
+    /// those planned.
+    pub runs: String,
     /// `reproduced`, `differs`, `holds`, `does not hold`, or `no data`.
     pub verdict: &'static str,
     /// The reason (where it differs), or empty.
     pub reason: String,
+}
+
+/// `n_ok/n` of the runs of `models` on `roads` at `point`.
+fn runs_text(
+    t: &Table,
+    roads: &[String],
+    models: &[String],
+    point: &[(String, f64)],
+) -> Result<String, ReportError> {
+    let (m, status) = (t.str(col::MODEL)?, t.str(col::STATUS)?);
+    let (mut ok, mut all) = (0, 0);
+    for r in 0..t.rows {
+        let model_in = m[r].as_ref().is_some_and(|x| models.contains(x));
+        if model_in && at_point(t, r, point) && roads.contains(&road_label(t, r)?) {
+            all += 1;
+            if status[r].as_deref() == Some(col::STATUS_OK) {
+                ok += 1;
+            }
+        }
+    }
+    Ok(format!("{ok}/{all}"))
 }
 
 /// Whether row `r` is at `point` (a column the row lacks, or null there, is no
@@ -366,11 +390,20 @@ pub(crate) fn evaluate_with_axes(
     for c in &claims.claims {
         t.num(&c.metric)?;
         let roads = &c.roads;
+        let involved: Vec<String> = match &c.kind {
+            ClaimKind::Value { model, .. } => vec![model.clone()],
+            ClaimKind::Reduction {
+                model, baseline, ..
+            } => vec![model.clone(), baseline.clone()],
+            ClaimKind::Lower { pairs } => pairs.iter().flatten().cloned().collect(),
+            ClaimKind::Best { .. } => models.iter().flatten().cloned().collect(),
+        };
         let mut v = Verdict {
             claim: c.claim.clone(),
             section: c.section.clone(),
             seed: String::new(),
             ours: String::new(),
+            runs: runs_text(t, roads, &involved, point)?,
             verdict: "no data",
             reason: String::new(),
         };
@@ -543,7 +576,8 @@ pub(crate) fn claims_section(md: &mut String, verdicts: &[Verdict], file: &Path)
     let _ = writeln!(
         md,
         "The seed's claims, one by one, from `{}`: the seed's value, ours (the mean over the \
-         ok runs of the model on the road) and a verdict. {} reproduced, {} differ, {} hold, \
+         ok runs of the model on the road; `n_ok/n` counts the runs of the claim's models) \
+         and a verdict. {} reproduced, {} differ, {} hold, \
          {} do not hold.\n",
         file.display(),
         count("reproduced"),
@@ -551,16 +585,20 @@ pub(crate) fn claims_section(md: &mut String, verdicts: &[Verdict], file: &Path)
         count("holds"),
         count("does not hold")
     );
-    let _ = writeln!(md, "| claim | section | seed | ours | verdict | reason |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| claim | section | seed | ours | n_ok/n | verdict | reason |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     for v in verdicts {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} |",
             v.claim,
             v.section,
             v.seed,
             if v.ours.is_empty() { "-" } else { &v.ours },
+            v.runs,
             v.verdict,
             v.reason
         );

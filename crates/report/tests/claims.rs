@@ -176,3 +176,24 @@ fn the_schema_refuses_unknown_missing_and_misplaced_keys() {
     let claims = Claims::load(&file).unwrap();
     assert!(claims.claims.len() >= 30);
 }
+
+#[test]
+fn each_verdict_counts_the_runs_it_read() {
+    // linear_passive's two ok step runs, air_passive's ok and flagged ones: 3/4 on the
+    // step for a reduction of air_passive against linear_passive; 2/2 for a value of
+    // linear_passive; nothing on the bump.
+    let claims = parse(
+        "claims:
+  - {claim: r, quote: q, section: '8', kind: reduction, metric: rms_acc_m_s2, road: step,
+     model: air_passive, baseline: linear_passive, seed_value: 49.0, tolerance_points: 2}
+  - {claim: v, quote: q, section: '7', kind: value, metric: delay_time_s, road: step,
+     model: linear_passive, seed_value: 0.2, seed_unit: s, tolerance_pct: 5}
+  - {claim: b, quote: q, section: '7', kind: best, metric: rms_acc_m_s2, road: bump,
+     models: [air_passive]}
+",
+    )
+    .unwrap();
+    let v = evaluate(&claims, &table()).unwrap();
+    let runs: Vec<&str> = v.iter().map(|v| v.runs.as_str()).collect();
+    assert_eq!(runs, ["3/4", "2/2", "0/0"]);
+}
