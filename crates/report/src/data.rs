@@ -355,22 +355,27 @@ impl Results {
         })
     }
 
+    /// The columns between `replicate` and `status`: the swept parameters' place in the
+    /// results schema (with `sample_id` first in a designed sweep).
+    fn parameter_columns(&self) -> &[String] {
+        let names = &self.table.names;
+        let start = names
+            .iter()
+            .position(|n| n == col::REPLICATE)
+            .map_or(0, |i| i + 1);
+        let end = names
+            .iter()
+            .position(|n| n == col::STATUS)
+            .unwrap_or(names.len());
+        &names[start..end]
+    }
+
     /// The swept parameters written as words (`contact`): the string columns between
     /// `replicate` and `status` that take more than one value.
     pub fn swept_word_axes(&self) -> Vec<String> {
         let t = &self.table;
-        let start = t
-            .names
-            .iter()
-            .position(|n| n == col::REPLICATE)
-            .map_or(0, |i| i + 1);
-        let end = t
-            .names
-            .iter()
-            .position(|n| n == col::STATUS)
-            .unwrap_or(t.names.len());
         let all: Vec<usize> = (0..t.rows).collect();
-        t.names[start..end]
+        self.parameter_columns()
             .iter()
             .filter(|n| matches!(t.columns.get(*n), Some(Column::Str(_))))
             .filter(|n| t.distinct_str(n, &all).is_ok_and(|v| v.len() > 1))
@@ -384,16 +389,6 @@ impl Results {
     /// step's and the sine's `amplitude_m`, do not count).
     pub fn swept_axes(&self) -> Vec<String> {
         let t = &self.table;
-        let start = t
-            .names
-            .iter()
-            .position(|n| n == col::REPLICATE)
-            .map_or(0, |i| i + 1);
-        let end = t
-            .names
-            .iter()
-            .position(|n| n == col::STATUS)
-            .unwrap_or(t.names.len());
         let roads = t.str(col::ROAD).ok();
         let mut by_road: BTreeMap<String, Vec<usize>> = BTreeMap::new();
         for r in 0..t.rows {
@@ -402,7 +397,7 @@ impl Results {
         }
         let mut axes: Vec<String> = Vec::new();
         let candidates = std::iter::once(col::SPEED_MPS).chain(
-            t.names[start..end]
+            self.parameter_columns()
                 .iter()
                 .map(String::as_str)
                 .filter(|n| *n != col::SAMPLE_ID),

@@ -214,20 +214,8 @@ pub(crate) fn heatmap_of_cells(
     render(&figure, &req)
 }
 
-/// Draws a built figure to `req.out`.
+/// Draws a built figure to `req.out` (whose size [`plot`] checked, or a fixed one).
 fn render(figure: &Figure, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportError> {
-    let (width, height) = req.size;
-    if !(MIN_SIDE_PX..=MAX_SIDE_PX).contains(&width)
-        || !(MIN_SIDE_PX..=MAX_SIDE_PX).contains(&height)
-    {
-        return Err(ReportError::BadSize {
-            file: req.out.clone(),
-            width,
-            height,
-            min: MIN_SIDE_PX,
-            max: MAX_SIDE_PX,
-        });
-    }
     fonts();
     let ext = req
         .out
