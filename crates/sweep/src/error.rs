@@ -111,6 +111,43 @@ pub enum SpecError {
     },
 }
 
+impl SpecError {
+    /// Where the error is: the file, and the line and column where known.
+    pub fn loc(&self) -> Loc {
+        let file = |f: &String| Loc {
+            file: f.clone(),
+            line: None,
+            column: None,
+        };
+        match self {
+            Self::Read { file: f, .. }
+            | Self::NotAFile { file: f, .. }
+            | Self::TooBig { file: f, .. }
+            | Self::Empty { file: f } => file(f),
+            Self::NotUtf8 { loc }
+            | Self::NotText { loc }
+            | Self::Yaml { loc, .. }
+            | Self::Invalid { loc, .. }
+            | Self::TooLarge { loc, .. } => loc.clone(),
+        }
+    }
+
+    /// The key the error is about (`section.key` for a value out of range, the key on
+    /// the line for a parse error), when there is one.
+    pub fn key(&self) -> Option<String> {
+        match self {
+            Self::Invalid { key, .. } => Some(key.clone()),
+            // Written as "key `name`: " (see the variant).
+            Self::Yaml { key, .. } => key
+                .split('`')
+                .nth(1)
+                .filter(|k| !k.is_empty())
+                .map(str::to_string),
+            _ => None,
+        }
+    }
+}
+
 /// Errors while running a sweep.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -221,6 +258,14 @@ pub enum RunError {
     Busy {
         /// The checkpoint directory.
         checkpoint: PathBuf,
+    },
+    /// An in-memory run ([`crate::run_tables`]) was cancelled: nothing is kept.
+    #[error("interrupted after {done} of {total} runs; an in-memory run keeps nothing of an unfinished sweep")]
+    Cancelled {
+        /// Runs finished when it stopped.
+        done: u64,
+        /// Runs in this part of the plan.
+        total: u64,
     },
     /// Stopped by a signal (Ctrl-C); the saved runs are kept.
     #[error("interrupted: {done} of {total} runs are saved in {checkpoint}")]

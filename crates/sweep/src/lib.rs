@@ -40,17 +40,18 @@ mod points;
 mod spec;
 
 pub use check::{
-    check_report, estimate_car_steps_per_s, printable, printable_lines, RECORD_WARN_BYTES,
+    check_figures, check_report, estimate_car_steps_per_s, printable, printable_lines,
+    CheckFigures, RECORD_WARN_BYTES,
 };
 pub use error::{Loc, RunError, SpecError};
 pub use exec::{
-    check_output_dir, resume_checkpoint, run, worker_threads, RunOptions, RunSummary, Shard,
-    DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS, MAX_THREADS, OVERSUBSCRIBE_FACTOR,
-    RECORD_WAVE_POINTS, TOOL_VERSION, WAVE_CAR_STEPS,
+    check_output_dir, plan_table, resume_checkpoint, run, run_tables, worker_threads, RunOptions,
+    RunSummary, Shard, TableOptions, Tables, DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS,
+    MAX_THREADS, OVERSUBSCRIBE_FACTOR, RECORD_WAVE_POINTS, TOOL_VERSION, WAVE_CAR_STEPS,
 };
 pub use param::Values;
 pub use plan::{Batch, Group, Plan, RECORD_BATCH_POINTS};
-pub use points::{load_points, Points, PointsError, MAX_POINTS};
+pub use points::{load_points, parse_points_csv, Points, PointsError, MAX_POINTS};
 pub use quarter_sweep_design::{Bounds, DesignKind, Scale};
 pub use spec::{
     road_seed, Axis, RecordFilter, RoadCase, SampledDesign, Simulation, Spec, MAX_RUNS,

@@ -162,6 +162,28 @@ pub fn load_points(path: &Path) -> Result<Points, PointsError> {
             })
         }
     };
+    let checksum = quarter_sweep_io::file_checksum(path).unwrap_or_default();
+    points_of(file, names, rows, ext.as_deref() == Some("csv"), checksum)
+}
+
+/// Reads a points table held in memory as CSV text (a header of spec keys, one point per
+/// line), named `label` in messages: what [`load_points`] does with a `.csv` file.
+pub fn parse_points_csv(label: &str, bytes: &[u8]) -> Result<Points, PointsError> {
+    let (names, rows) = read_csv(label, bytes)?;
+    let mut w = quarter_sweep_io::Crc32Writer::new(std::io::sink());
+    // Writing into a sink cannot fail.
+    let _ = std::io::Write::write_all(&mut w, bytes);
+    points_of(label.to_string(), names, rows, true, w.checksum())
+}
+
+/// The points of a table's column names and cells (row-major), each checked.
+fn points_of(
+    file: String,
+    names: Vec<String>,
+    rows: Vec<Cell>,
+    csv: bool,
+    checksum: String,
+) -> Result<Points, PointsError> {
     let mut params: Vec<Param> = Vec::with_capacity(names.len());
     for name in &names {
         let p = column_param(&file, name)?;
@@ -196,7 +218,7 @@ pub fn load_points(path: &Path) -> Result<Points, PointsError> {
     for (k, cell) in rows.into_iter().enumerate() {
         let (row, j) = (k / d, k % d);
         let at = || {
-            if ext.as_deref() == Some("csv") {
+            if csv {
                 format!("row {} (line {})", row + 1, row + 2)
             } else {
                 format!("row {}", row + 1)
@@ -233,7 +255,7 @@ pub fn load_points(path: &Path) -> Result<Points, PointsError> {
         file,
         params,
         values,
-        checksum: quarter_sweep_io::file_checksum(path).unwrap_or_default(),
+        checksum,
     })
 }
 

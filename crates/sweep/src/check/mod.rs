@@ -76,6 +76,73 @@ pub fn printable_lines(text: &str) -> String {
         .join("\n")
 }
 
+/// Runs of each model of the spec on each road kind, in [`RoadKind::ALL`] order.
+fn runs_per_model_and_road(plan: &Plan) -> Vec<(ModelKind, [u64; 4])> {
+    plan.spec
+        .models
+        .iter()
+        .map(|&model| {
+            let mut row = [0u64; 4];
+            for g in plan.groups.iter().filter(|g| g.model == model) {
+                let k = RoadKind::ALL
+                    .iter()
+                    .position(|k| *k == plan.case(g).kind)
+                    .unwrap_or(0);
+                row[k] += g.runs;
+            }
+            (model, row)
+        })
+        .collect()
+}
+
+/// The figures of [`check_report`] as values (for callers that want data, not text).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckFigures {
+    /// Runs of each model on each road kind (`step`, `bump`, `sine`, `iso8608`).
+    pub runs: Vec<(ModelKind, [u64; 4])>,
+    /// Runs in the sweep.
+    pub total_runs: u64,
+    /// Road realisations generated.
+    pub road_realisations: usize,
+    /// Car-steps simulated.
+    pub car_steps: u128,
+    /// Runs that get a time series.
+    pub recorded_runs: u64,
+    /// Estimated bytes of the results file.
+    pub results_bytes: f64,
+    /// Estimated bytes of the time-series file.
+    pub timeseries_bytes: f64,
+    /// Estimated bytes on the output's file system at the peak.
+    pub peak_disk_bytes: f64,
+    /// Estimated resident memory at the peak.
+    pub peak_memory_bytes: f64,
+    /// Estimated wall time on the given threads, s.
+    pub estimated_s: f64,
+}
+
+/// The figures `sweep check` prints, on `threads` threads (the time estimate simulates
+/// a sample batch of each model, as the report does).
+pub fn check_figures(plan: &Plan, threads: usize) -> CheckFigures {
+    let needs = budget::needs(plan, threads);
+    CheckFigures {
+        runs: runs_per_model_and_road(plan),
+        total_runs: plan.total_runs(),
+        road_realisations: plan.spec.road_cases.len(),
+        car_steps: plan.total_car_steps(),
+        recorded_runs: plan
+            .groups
+            .iter()
+            .filter(|g| g.record)
+            .map(|g| g.runs)
+            .sum(),
+        results_bytes: needs.results_bytes,
+        timeseries_bytes: needs.timeseries_bytes,
+        peak_disk_bytes: needs.peak_disk_bytes,
+        peak_memory_bytes: needs.peak_memory_bytes,
+        estimated_s: budget::seconds(plan, threads, &needs),
+    }
+}
+
 /// The text `sweep check` prints.
 pub fn check_report(plan: &Plan, threads: usize) -> String {
     let spec = &plan.spec;
@@ -105,15 +172,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         "  {:<22}{:>10}{:>10}{:>10}{:>10}{:>12}",
         "model", kinds[0], kinds[1], kinds[2], kinds[3], "total"
     );
-    for &model in &spec.models {
-        let mut row = [0u64; 4];
-        for g in plan.groups.iter().filter(|g| g.model == model) {
-            let k = kinds
-                .iter()
-                .position(|k| *k == plan.case(g).kind.name())
-                .unwrap_or(0);
-            row[k] += g.runs;
-        }
+    for (model, row) in runs_per_model_and_road(plan) {
         let total: u64 = row.iter().sum();
         let _ = writeln!(
             s,

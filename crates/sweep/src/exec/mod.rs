@@ -1,7 +1,10 @@
 //! Running a plan: batches over a rayon pool, rows streamed to Parquet in run order
 //! ([`publish`] writes them).
 
+mod memory;
 pub(crate) mod publish;
+
+pub use memory::{plan_table, run_tables, TableOptions, Tables};
 
 use publish::{part_counts, run_batch, test_pause, BatchOutput, Output};
 
@@ -432,13 +435,12 @@ pub fn resume_checkpoint(
     Ok(parts)
 }
 
-/// Runs the plan (or its shard) and publishes `results.parquet` (and
-/// `DIR.timeseries/results.parquet`) for `opts.out_dir`; files appear only when complete.
-/// Finished waves are sealed in a checkpoint beside the directory as the sweep goes
-/// ([`crate::checkpoint`]); `opts.resume` continues from it.
-pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
-    let started = Instant::now();
-    let threads = worker_threads(opts.threads, opts.oversubscribe)?;
+/// The rayon pool of a run and its size ([`worker_threads`] of `threads`).
+pub(crate) fn build_pool(
+    threads: usize,
+    oversubscribe: bool,
+) -> Result<(rayon::ThreadPool, usize), RunError> {
+    let threads = worker_threads(threads, oversubscribe)?;
     // With one worker per allowed core, pin worker i to core i: otherwise the scheduler
     // may start both workers on one core and move one only after milliseconds.
     let cores = core_affinity::get_core_ids().unwrap_or_default();
@@ -455,6 +457,53 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             threads,
             message: e.to_string(),
         })?;
+    Ok((pool, threads))
+}
+
+/// Simulates one wave's `batches` on `pool`: the road realisations `cases` are generated
+/// once and shared. A batch started after `cancelled` turns true gives `None`; `done` is
+/// told the runs of each finished batch.
+pub(crate) fn simulate_wave(
+    pool: &rayon::ThreadPool,
+    plan: &Plan,
+    schema: &ResultsSchema,
+    batches: &[Batch],
+    cases: &[usize],
+    cancelled: &(dyn Fn() -> bool + Sync),
+    done: &(dyn Fn(u64) + Sync),
+) -> Vec<Option<BatchOutput>> {
+    let sim = &plan.spec.simulation;
+    pool.install(|| {
+        let profiles: Vec<RoadProfile> = cases
+            .par_iter()
+            .map(|&c| plan.spec.road_cases[c].road.profile(sim.dt_s, sim.n_steps))
+            .collect();
+        batches
+            .par_iter()
+            .map(|b| {
+                if cancelled() {
+                    return None;
+                }
+                let case = plan.groups[b.group].case;
+                let slot = cases
+                    .iter()
+                    .position(|&c| c == case)
+                    .expect("case of the wave");
+                let out = run_batch(plan, schema, b, &profiles[slot]);
+                done(b.len);
+                Some(out)
+            })
+            .collect()
+    })
+}
+
+/// Runs the plan (or its shard) and publishes `results.parquet` (and
+/// `DIR.timeseries/results.parquet`) for `opts.out_dir`; files appear only when complete.
+/// Finished waves are sealed in a checkpoint beside the directory as the sweep goes
+/// ([`crate::checkpoint`]); `opts.resume` continues from it.
+pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    let started = Instant::now();
+    let (pool, threads) = build_pool(opts.threads, opts.oversubscribe)?;
     std::fs::create_dir_all(&opts.out_dir).map_err(|source| RunError::OutDir {
         path: opts.out_dir.clone(),
         source,
@@ -630,28 +679,15 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             cases,
             ..
         } = next_wave(plan, &batches, wave_start, wave_runs);
-        let outputs: Vec<Option<BatchOutput>> = pool.install(|| {
-            let profiles: Vec<RoadProfile> = cases
-                .par_iter()
-                .map(|&c| plan.spec.road_cases[c].road.profile(sim.dt_s, sim.n_steps))
-                .collect();
-            batches[wave_start..wave_end]
-                .par_iter()
-                .map(|b| {
-                    if cancelled() {
-                        return None;
-                    }
-                    let case = plan.groups[b.group].case;
-                    let slot = cases
-                        .iter()
-                        .position(|&c| c == case)
-                        .expect("case of the wave");
-                    let out = run_batch(plan, &output.schema, b, &profiles[slot]);
-                    bar.inc(b.len);
-                    Some(out)
-                })
-                .collect()
-        });
+        let outputs = simulate_wave(
+            &pool,
+            plan,
+            &output.schema,
+            &batches[wave_start..wave_end],
+            &cases,
+            &cancelled,
+            &|runs| bar.inc(runs),
+        );
         // The finished prefix of the wave (all of it unless cancelled).
         let finished: Vec<BatchOutput> = outputs.into_iter().map_while(|o| o).collect();
         let interrupted = finished.len() < wave_end - wave_start;
