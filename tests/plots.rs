@@ -109,11 +109,44 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
         if kind == "improvement" {
             // Two metrics' names do not fit under 4 panels of 640 px: numbers and a key.
             assert!(
-                text.contains("bars: 1 rms_acc (m/s^2), 2 rms_tire_force (N)"),
+                text.contains(
+                    "bars: 1 rms_acc (m/s^2), 2 rms_tire_force (N); whiskers: ±1 sd over the bar"
+                ),
                 "{kind}"
             );
             // The bars say how many runs they hold (smoke: 2/2 to 8/8).
             assert!(text.contains("n_ok/n 2/2 to 8/8 runs a bar"), "{kind}");
+            // ... and their spread: every bar of smoke holds 2 or more runs, so each of
+            // the 3 models x 2 metrics x 4 roads has a whisker, a vertical black stem
+            // (not 5 px long like the y ticks, nor spanning the panel like an axis).
+            let stems = text
+                .split("<polyline")
+                .skip(1)
+                .filter_map(|p| {
+                    let tag = p.split('>').next()?;
+                    if !tag.contains("stroke=\"#000000\"") {
+                        return None;
+                    }
+                    let points = tag.split("points=\"").nth(1)?.split('"').next()?;
+                    let xy: Vec<(i64, i64)> = points
+                        .split_whitespace()
+                        .filter_map(|q| {
+                            let (x, y) = q.split_once(',')?;
+                            Some((x.parse().ok()?, y.parse().ok()?))
+                        })
+                        .collect();
+                    match xy[..] {
+                        [(x0, y0), (x1, y1)] if x0 == x1 && (y1 - y0).abs() != 5 => {
+                            Some((y1 - y0).abs())
+                        }
+                        _ => None,
+                    }
+                })
+                .filter(|dy| *dy < 250)
+                .count();
+            // The x axes' 5 tick marks a panel make 20 of them (what a figure without
+            // whiskers has); the stems add 24, less any shorter than a pixel.
+            assert!(stems >= 20 + 20, "{kind}: {stems} vertical lines");
         }
         if kind == "line" {
             // Each point averages two pressures and two replicates: the title says mean.

@@ -103,8 +103,9 @@ pub(super) fn colour(i: usize) -> RGBColor {
 }
 /// Named polylines: a legend entry and its points.
 pub(super) type Lines = Vec<(String, Vec<(f64, f64)>)>;
-/// Per road: its name and `values[model][metric]` of the improvement figure.
-pub(super) type ImprovementRoads = Vec<(String, Vec<Vec<Option<f64>>>)>;
+/// Per road: its name and `values[model][metric]` of the improvement figure: the mean
+/// run-by-run reduction and its standard deviation over the bar's runs.
+pub(super) type ImprovementRoads = Vec<(String, Vec<Vec<Option<(f64, Option<f64>)>>>)>;
 
 /// Rows that pass the filters and have status `ok`.
 pub(super) fn ok_rows(t: &Table, filters: &[(String, String)]) -> Result<Vec<usize>, ReportError> {

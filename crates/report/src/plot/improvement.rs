@@ -78,9 +78,8 @@ pub(super) fn build(
             counts.push((rows.len(), planned));
             let mut per_metric = Vec::with_capacity(metrics.len());
             for metric in metrics {
-                per_metric.push(crate::groups::paired_improvement(
-                    t, &rows, &base_rows, metric, &axes,
-                )?);
+                let runs = crate::groups::paired_values(t, &rows, &base_rows, metric, &axes)?;
+                per_metric.push(crate::report::mean(&runs).map(|m| (m, crate::groups::sd(&runs))));
             }
             values.push(per_metric);
         }
@@ -134,23 +133,38 @@ pub(super) fn draw<DB: DrawingBackend>(
         .map_or(300.0, |a| f64::from(a.dim_in_pixel().0) - 80.0);
     let per_metric_px = panel_px / n_m.max(1) as f64;
     let numbered = per_metric_px < 0.6 * 13.0 * longest + 6.0;
-    if numbered {
+    // The key line: the bars' numbers (when numbered) and what the whiskers are.
+    let whiskers = "whiskers: ±1 sd over the bar's runs";
+    let key_line = if numbered {
         let key: Vec<String> = metrics
             .iter()
             .enumerate()
             .map(|(i, m)| format!("{} {m}", i + 1))
             .collect();
-        top.draw(&Text::new(
-            format!("bars: {}", key.join(", ")),
-            (20, 32),
-            ("sans-serif", 13).into_font(),
-        ))
-        .map_err(err)?;
-    }
+        format!("bars: {}; {whiskers}", key.join(", "))
+    } else {
+        whiskers.to_string()
+    };
+    top.draw(&Text::new(
+        key_line,
+        (20, 32),
+        ("sans-serif", 13).into_font(),
+    ))
+    .map_err(err)?;
     for (area, (road, values)) in areas.iter().zip(roads) {
         // Each road on its own scale: a large change on one road must not
         // flatten the others.
-        let (lo, hi) = bounds(values.iter().flatten().flatten().copied().chain([0.0]));
+        let (lo, hi) = bounds(
+            values
+                .iter()
+                .flatten()
+                .flatten()
+                .flat_map(|(m, sd)| {
+                    let sd = sd.unwrap_or(0.0);
+                    [m - sd, m + sd]
+                })
+                .chain([0.0]),
+        );
         let mut chart = ChartBuilder::on(area)
             .caption(road, ("sans-serif", 18))
             .margin(10)
@@ -184,12 +198,27 @@ pub(super) fn draw<DB: DrawingBackend>(
         for (k, (model, vals)) in models.iter().zip(values).enumerate() {
             let c = colour(k + 1);
             let bars = vals.iter().enumerate().filter_map(|(i, v)| {
-                let v = (*v)?;
+                let (v, _) = (*v)?;
                 let x0 = i as f64 + 0.1 + k as f64 * width;
                 Some(Rectangle::new([(x0, 0.0), (x0 + width, v)], c.filled()))
             });
             let _ = model;
             chart.draw_series(bars).map_err(err)?;
+            // The spread: a whisker of ±1 sd at the bar's centre, with caps.
+            for (i, v) in vals.iter().enumerate() {
+                let Some((m, Some(sd))) = *v else { continue };
+                let xc = i as f64 + 0.1 + (k as f64 + 0.5) * width;
+                let cap = 0.25 * width;
+                for seg in [
+                    [(xc, m - sd), (xc, m + sd)],
+                    [(xc - cap, m - sd), (xc + cap, m - sd)],
+                    [(xc - cap, m + sd), (xc + cap, m + sd)],
+                ] {
+                    chart
+                        .draw_series(LineSeries::new(seg, BLACK.stroke_width(1)))
+                        .map_err(err)?;
+                }
+            }
         }
         chart
             .draw_series(LineSeries::new(
