@@ -380,6 +380,11 @@ fn model_names() -> Vec<&'static str> {
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // The engine's linear algebra (Lyapunov and Riccati equations of 4 x 4 systems, in
+    // `sweep check`'s estimates and the LQR gains) is too small to gain from threads; left
+    // at faer's default it starts rayon's global pool, two idle threads that would stay in
+    // the user's process for good.
+    faer::set_global_parallelism(faer::Par::Seq);
     m.add("__version__", quarter_sweep::TOOL_VERSION)?;
     m.add("SpecError", py.get_type::<exc::SpecError>())?;
     m.add("EngineError", py.get_type::<EngineError>())?;

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import _thread
 import os
+import signal
 import subprocess
 import sys
 import textwrap
@@ -284,6 +285,16 @@ def engine_threads() -> int:
 
 class TestInterrupt:
     def test_keyboard_interrupt_within_a_second_and_no_thread_left(self):
+        # Python's own Ctrl-C handler, as in a terminal or a notebook: a process started
+        # in the background (as CI may start it) inherits SIGINT ignored, and then
+        # interrupt_main() does nothing.
+        saved = signal.signal(signal.SIGINT, signal.default_int_handler)
+        try:
+            self.interrupt_a_long_run()
+        finally:
+            signal.signal(signal.SIGINT, saved)
+
+    def interrupt_a_long_run(self):
         before = engine_threads()
         fired = {}
 
