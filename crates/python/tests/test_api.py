@@ -260,6 +260,15 @@ class TestErrors:
         with pytest.raises(TypeError):
             qs.run(42)  # type: ignore[arg-type]
 
+    def test_a_panic_in_the_engine_is_an_exception(self, monkeypatch):
+        # The engine's test hook panics on a worker thread after its first batch.
+        monkeypatch.setenv("QUARTER_SWEEP_TEST_PANIC", "1")
+        with pytest.raises(qs.InternalError, match="panicked.*QUARTER_SWEEP_TEST_PANIC") as info:
+            qs.run(SMOKE)
+        assert isinstance(info.value, RuntimeError)
+        monkeypatch.delenv("QUARTER_SWEEP_TEST_PANIC")
+        assert qs.run(SMOKE).height == 45
+
     def test_engine_errors_are_runtime_errors(self):
         with pytest.raises(qs.EngineError, match="oversubscribe") as info:
             qs.run(SMOKE, threads=100_000)

@@ -112,7 +112,11 @@ pub fn run_tables(plan: &Plan, opts: &TableOptions) -> Result<Tables, RunError> 
             .as_ref()
             .is_some_and(|c| c.load(Ordering::SeqCst))
     };
+    // Test hook: a panic on a worker, as a bug in the engine would raise (the Python
+    // package must turn it into an exception, not abort the interpreter).
+    let panic_for_test = std::env::var_os("QUARTER_SWEEP_TEST_PANIC").is_some();
     let progress = |runs: u64| {
+        assert!(!panic_for_test, "QUARTER_SWEEP_TEST_PANIC is set");
         if let Some(p) = &opts.progress {
             p.fetch_add(runs, Ordering::Relaxed);
         }
