@@ -148,6 +148,38 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
             // whiskers has); the stems add 24, less any shorter than a pixel.
             assert!(stems >= 20 + 20, "{kind}: {stems} vertical lines");
         }
+        if kind == "pareto" {
+            // The front points of the random road (2 replicates each) carry whiskers of
+            // +-1 sd in x and y: black 1-px segments that are neither the 5 px tick
+            // marks nor one of the 8 axis lines of the 4 panels.
+            assert!(
+                text.contains("whiskers ±1 sd over its runs"),
+                "{kind}: the legend says what the whiskers are"
+            );
+            let long_segments = text
+                .split("<polyline")
+                .skip(1)
+                .filter(|p| {
+                    let tag = p.split('>').next().unwrap_or("");
+                    if !tag.contains("stroke=\"#000000\"") || !tag.contains("stroke-width=\"1\"") {
+                        return false;
+                    }
+                    let points = tag.split("points=\"").nth(1).unwrap_or("");
+                    let xy: Vec<(i64, i64)> = points
+                        .split('"')
+                        .next()
+                        .unwrap_or("")
+                        .split_whitespace()
+                        .filter_map(|q| {
+                            let (x, y) = q.split_once(',')?;
+                            Some((x.parse().ok()?, y.parse().ok()?))
+                        })
+                        .collect();
+                    matches!(xy[..], [(x0, y0), (x1, y1)] if (x1 - x0).abs() + (y1 - y0).abs() != 5)
+                })
+                .count();
+            assert!(long_segments >= 8 + 4, "{kind}: {long_segments} segments");
+        }
         if kind == "line" {
             // Each point averages two pressures and two replicates: the title says mean.
             assert!(

@@ -33,6 +33,8 @@ pub(super) fn build(
     let mut sums: Vec<(usize, f64, f64, usize)> = Vec::new();
     // The replicates each configuration's point averages, for the CSV.
     let mut replicates: Vec<Vec<String>> = Vec::new();
+    // Each configuration's (x, y) per run, for the spread of its point.
+    let mut samples: Vec<Vec<(f64, f64)>> = Vec::new();
     // Planned runs of each configuration, in the same order.
     let mut counts: Vec<usize> = Vec::new();
     let key_of = |r: usize| -> Result<String, ReportError> {
@@ -69,12 +71,14 @@ pub(super) fn build(
                 sums[i].2 += y;
                 sums[i].3 += 1;
                 replicates[i].push(rep);
+                samples[i].push((x, y));
             }
             None => {
                 counts.push(planned.get(&key).copied().unwrap_or(1));
                 index.insert(key, sums.len());
                 sums.push((r, x, y, 1));
                 replicates.push(vec![rep]);
+                samples.push(vec![(x, y)]);
             }
         }
     }
@@ -97,6 +101,16 @@ pub(super) fn build(
         })
         .collect();
     let runs = |r: usize| runs_of.get(&r).copied().unwrap_or(0);
+    // The standard deviations of x and y over a configuration's runs (two or more).
+    let spread_of: std::collections::HashMap<usize, (f64, f64)> = sums
+        .iter()
+        .zip(&samples)
+        .filter_map(|(s, xy)| {
+            let xs: Vec<f64> = xy.iter().map(|p| p.0).collect();
+            let ys: Vec<f64> = xy.iter().map(|p| p.1).collect();
+            Some((s.0, (crate::groups::sd(&xs)?, crate::groups::sd(&ys)?)))
+        })
+        .collect();
     if pts.is_empty() {
         return Err(ReportError::NoData {
             what: format!("Pareto front: no ok run{ftext}"),
@@ -166,6 +180,10 @@ pub(super) fn build(
             road.clone(),
             groups,
             front_rows.iter().map(|p| (p.1, p.2)).collect(),
+            front_rows
+                .iter()
+                .map(|p| spread_of.get(&p.0).copied())
+                .collect(),
         ));
     }
     Ok(Figure::Pareto {
@@ -187,8 +205,14 @@ pub(super) fn build(
     })
 }
 
-/// One road's panel: its label, the points per group, and its front.
-pub(super) type Panel = (String, Vec<(String, Vec<(f64, f64)>)>, Vec<(f64, f64)>);
+/// One road's panel: its label, the points per group, its front, and the front points'
+/// spread (the sd of x and y over each point's runs, where it has two or more).
+pub(super) type Panel = (
+    String,
+    Vec<(String, Vec<(f64, f64)>)>,
+    Vec<(f64, f64)>,
+    Vec<Option<(f64, f64)>>,
+);
 
 /// Draws it: one panel per road, in a grid, each on its own scale.
 pub(super) fn draw<DB: DrawingBackend>(
@@ -198,13 +222,13 @@ pub(super) fn draw<DB: DrawingBackend>(
     panels: &[Panel],
 ) -> DrawResult<()> {
     if panels.len() == 1 {
-        let (road, groups, front) = &panels[0];
+        let (road, groups, front, spread) = &panels[0];
         return draw_panel(
             root,
             &format!("{title} -- {road}"),
             labels,
             groups,
-            front,
+            (front, spread),
             true,
         );
     }
@@ -233,32 +257,38 @@ pub(super) fn draw<DB: DrawingBackend>(
     let front_colour = if single { colour(1) } else { BLACK };
     top.draw(&Circle::new((x + 6, 14), 6, front_colour.stroke_width(2)))
         .map_err(err)?;
-    top.draw(&Text::new(
-        "non-dominated (the road's front)",
-        (x + 16, 6),
-        font,
-    ))
-    .map_err(err)?;
+    top.draw(&Text::new(FRONT_LABEL, (x + 16, 6), font))
+        .map_err(err)?;
     let cols = (panels.len() as f64).sqrt().ceil() as usize;
     let rows = panels.len().div_ceil(cols);
     let areas = rest.split_evenly((rows, cols));
-    for (area, (road, groups, front)) in areas.iter().zip(panels) {
-        draw_panel(area, road, labels, groups, front, false)?;
+    for (area, (road, groups, front, spread)) in areas.iter().zip(panels) {
+        draw_panel(area, road, labels, groups, (front, spread), false)?;
     }
     Ok(())
 }
+
+/// A panel's front points and their spread (see [`Panel`]).
+type Front<'a> = (&'a [(f64, f64)], &'a [Option<(f64, f64)>]);
 
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     (x_label, y_label): (&str, &str),
     groups: &[(String, Vec<(f64, f64)>)],
-    front: &[(f64, f64)],
+    (front, spread): Front<'_>,
     with_legend: bool,
 ) -> DrawResult<()> {
     let all = || groups.iter().flat_map(|g| g.1.iter());
-    let (x0, x1) = bounds(all().map(|p| p.0));
-    let (y0, y1) = bounds(all().map(|p| p.1));
+    // The whiskers' ends stay inside the axes.
+    let ends = || {
+        front.iter().zip(spread).flat_map(|(p, s)| {
+            let (sx, sy) = s.unwrap_or((0.0, 0.0));
+            [(p.0 - sx, p.1 - sy), (p.0 + sx, p.1 + sy)]
+        })
+    };
+    let (x0, x1) = bounds(all().map(|p| p.0).chain(ends().map(|p| p.0)));
+    let (y0, y1) = bounds(all().map(|p| p.1).chain(ends().map(|p| p.1)));
     let mut chart = xy_chart(
         area,
         title,
@@ -298,13 +328,26 @@ fn draw_panel<DB: DrawingBackend>(
                 .map(|&p| Circle::new(p, 5, front_colour.stroke_width(2))),
         )
         .map_err(err)?
-        .label("non-dominated")
+        .label("non-dominated, ±1 sd over its runs")
         .legend(move |(x, y)| Circle::new((x + 10, y), 5, front_colour.stroke_width(2)));
+    // The front points' spread over their runs (random-road replicates): +-1 sd in x
+    // and in y.
+    for (&(x, y), s) in front.iter().zip(spread) {
+        let Some((sx, sy)) = *s else { continue };
+        for seg in [[(x - sx, y), (x + sx, y)], [(x, y - sy), (x, y + sy)]] {
+            chart
+                .draw_series(LineSeries::new(seg, front_colour.stroke_width(1)))
+                .map_err(err)?;
+        }
+    }
     if with_legend {
         legend(&mut chart)?;
     }
     Ok(())
 }
+
+/// The legend entry of the front.
+const FRONT_LABEL: &str = "non-dominated (the road's front; whiskers ±1 sd over its runs)";
 
 /// The non-dominated points (lower is better in both), sorted by x.
 pub fn pareto_front(points: &[(usize, f64, f64)]) -> Vec<(usize, f64, f64)> {
