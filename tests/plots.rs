@@ -184,10 +184,32 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
             // Each point averages two pressures and two replicates: the title says mean.
             assert!(
                 text.contains(
-                    "mean rms_tire_force (N) by model (n_ok/n 5/5 to 10/10 runs per point)"
+                    "mean rms_tire_force (N) by model (±1 sd; n_ok/n 5/5 to 10/10 runs per point)"
                 ),
                 "{kind}"
             );
+            // Each of the 2 models x 2 zeta_sky points has a whisker: a vertical 1-px
+            // segment in its line's colour (the tick marks are black).
+            let whiskers = text
+                .split("<polyline")
+                .skip(1)
+                .filter(|p| {
+                    let tag = p.split('>').next().unwrap_or("");
+                    if tag.contains("stroke=\"#000000\"") || !tag.contains("stroke-width=\"1\"") {
+                        return false;
+                    }
+                    let points = tag.split("points=\"").nth(1).unwrap_or("");
+                    let xs: Vec<&str> = points
+                        .split('"')
+                        .next()
+                        .unwrap_or("")
+                        .split_whitespace()
+                        .filter_map(|q| q.split_once(',').map(|(x, _)| x))
+                        .collect();
+                    xs.len() == 2 && xs[0] == xs[1]
+                })
+                .count();
+            assert_eq!(whiskers, 4, "{kind}: whiskers");
         }
         let doc = roxmltree::Document::parse(&text)
             .unwrap_or_else(|e| panic!("{kind}: invalid SVG: {e}"));

@@ -27,10 +27,13 @@ pub(super) fn build(
     let xs = t.distinct_num(x, &rows)?;
     let all = t.select(&req.filters)?;
     let mut series = Vec::new();
+    // Per line, per point: the sd of the metric over the point's runs (two or more).
+    let mut spread: Vec<Vec<Option<f64>>> = Vec::new();
     let mut per_point = 0;
     let mut counts = Vec::new();
     for name in names {
         let mut pts = Vec::new();
+        let mut sds = Vec::new();
         for &xq in &xs {
             let at = |r: &usize| groups[*r].as_deref() == Some(name.as_str()) && xv[*r] == Some(xq);
             let v: Vec<f64> = rows
@@ -45,10 +48,12 @@ pub(super) fn build(
             if !v.is_empty() {
                 per_point = per_point.max(v.len());
                 pts.push((xq, mean(&v)));
+                sds.push(crate::groups::sd(&v));
             }
         }
         if !pts.is_empty() {
             series.push((name, pts));
+            spread.push(sds);
         }
     }
     if series.is_empty() {
@@ -60,7 +65,7 @@ pub(super) fn build(
         // An averaged line says so (replicates, or axes left free).
         title: if per_point > 1 {
             format!(
-                "mean {} by {by} (n_ok/n {} runs per point){ftext}",
+                "mean {} by {by} (±1 sd; n_ok/n {} runs per point){ftext}",
                 label(metric),
                 counts_text(&counts)
             )
@@ -74,6 +79,7 @@ pub(super) fn build(
         x_label: label(x),
         y_label: label(metric),
         series,
+        spread,
     })
 }
 
@@ -84,9 +90,19 @@ pub(super) fn draw<DB: DrawingBackend>(
     x_label: &str,
     y_label: &str,
     series: &Lines,
+    spread: &[Vec<Option<f64>>],
 ) -> DrawResult<()> {
-    let (x0, x1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
-    let (y0, y1) = bounds(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+    // Each point with its whisker's ends (+-1 sd over its runs).
+    let ends = || {
+        series.iter().zip(spread).flat_map(|(s, sds)| {
+            s.1.iter().zip(sds).flat_map(|(p, sd)| {
+                let sd = sd.unwrap_or(0.0);
+                [(p.0, p.1 - sd), (p.0, p.1 + sd)]
+            })
+        })
+    };
+    let (x0, x1) = bounds(ends().map(|p| p.0));
+    let (y0, y1) = bounds(ends().map(|p| p.1));
     // Ticks on the swept values when there are few enough to read.
     let mut xs: Vec<f64> = series
         .iter()
@@ -98,6 +114,19 @@ pub(super) fn draw<DB: DrawingBackend>(
     let mut chart = xy_chart(root, title, (x_label, y_label), (x0..x1, y0..y1), true, own)?;
     if own {
         value_ticks(root, &chart, &xs, &[])?;
+    }
+    // The whiskers, in each line's colour (the colours of `draw_lines`).
+    for (i, (s, sds)) in series.iter().zip(spread).enumerate() {
+        let c = colour(i);
+        for (&(x, y), sd) in s.1.iter().zip(sds) {
+            let Some(sd) = *sd else { continue };
+            chart
+                .draw_series(LineSeries::new(
+                    [(x, y - sd), (x, y + sd)],
+                    c.stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
     }
     draw_lines(&mut chart, series, true, 2)
 }

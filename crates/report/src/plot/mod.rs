@@ -299,6 +299,8 @@ enum Figure {
         x_label: String,
         y_label: String,
         series: Lines,
+        /// Per line, per point: the sd over the point's runs.
+        spread: Vec<Vec<Option<f64>>>,
     },
     Timeseries {
         title: String,
@@ -368,7 +370,8 @@ impl Figure {
                 x_label,
                 y_label,
                 series,
-            } => line::draw(root, title, x_label, y_label, series),
+                spread,
+            } => line::draw(root, title, x_label, y_label, series, spread),
             Figure::Timeseries { title, panels } => timeseries::draw(root, title, panels),
             Figure::Improvement {
                 title,
