@@ -3,16 +3,17 @@
 //! by the same waves and workers as [`super::run`], so the rows are the bits of
 //! `results.parquet`; nothing is written and nothing is checkpointed.
 
-use super::{build_pool, next_wave, simulate_wave, wave_runs, Shard, Wave, TOOL_VERSION};
+use super::publish::{arrow_err, count_statuses};
+use super::{build_pool, footer_pairs, next_wave, simulate_wave, wave_runs, Shard, Wave};
 use crate::error::RunError;
 use crate::plan::Plan;
 use arrow_array::RecordBatch;
 use arrow_schema::{Schema, SchemaRef};
 use arrow_select::concat::concat_batches;
-use quarter_sweep_analysis::{timeseries_schema, OutputError, ResultRow, ResultsSchema};
+use quarter_sweep_analysis::{timeseries_schema, ResultRow, ResultsSchema};
 use quarter_sweep_model::LaneStatus;
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -63,25 +64,8 @@ impl Tables {
 
 /// The results' schema of `plan` with `results.parquet`'s footer metadata.
 fn schema_with_metadata(plan: &Plan, schema: &ResultsSchema) -> SchemaRef {
-    let metadata: HashMap<String, String> = [
-        (quarter_sweep_io::SPEC_KEY, plan.spec.text.clone()),
-        (quarter_sweep_io::SPEC_FILE_KEY, plan.spec.file.clone()),
-        (quarter_sweep_io::VERSION_KEY, TOOL_VERSION.to_string()),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect();
+    let metadata: HashMap<String, String> = footer_pairs(plan).into_iter().collect();
     Arc::new(Schema::clone(&schema.arrow_schema()).with_metadata(metadata))
-}
-
-fn arrow_err(what: &str) -> impl FnOnce(arrow_schema::ArrowError) -> RunError + '_ {
-    move |source| {
-        OutputError::Arrow {
-            path: PathBuf::from(what),
-            source,
-        }
-        .into()
-    }
 }
 
 /// Runs the plan (or its shard) and returns its rows, with the same values as the
@@ -158,35 +142,28 @@ pub fn run_tables(plan: &Plan, opts: &TableOptions) -> Result<Tables, RunError> 
         let mut tables = Vec::with_capacity(outputs.len());
         let mut series = Vec::new();
         for o in outputs {
-            count(&mut out.status_counts, &o.rows);
+            count_statuses(&mut out.status_counts, &o.rows);
             done += o.rows.len() as u64;
-            tables.push(o.table.map_err(arrow_err("the results table"))?);
+            tables.push(o.table.map_err(arrow_err(Path::new("the results table")))?);
             for s in o.series {
-                series.push(s.map_err(arrow_err("the time series"))?);
+                series.push(s.map_err(arrow_err(Path::new("the time series")))?);
             }
         }
         // One batch per wave: a few large chunks (a wave holds up to 16,384 runs)
         // rather than one per 64 cars, and the per-batch buffers are freed wave by wave.
-        let wave = concat_batches(&schema, &tables).map_err(arrow_err("the results table"))?;
+        let wave =
+            concat_batches(&schema, &tables).map_err(arrow_err(Path::new("the results table")))?;
         out.results.push(wave);
         if !series.is_empty() {
-            out.timeseries
-                .push(concat_batches(&ts_schema, &series).map_err(arrow_err("the time series"))?);
+            out.timeseries.push(
+                concat_batches(&ts_schema, &series)
+                    .map_err(arrow_err(Path::new("the time series")))?,
+            );
         }
         wave_start = wave_end;
     }
     out.wall_s = started.elapsed().as_secs_f64();
     Ok(out)
-}
-
-fn count(counts: &mut [u64; 3], rows: &[ResultRow]) {
-    for r in rows {
-        counts[match r.status {
-            LaneStatus::Ok => 0,
-            LaneStatus::StrokeExceeded => 1,
-            LaneStatus::Diverged => 2,
-        }] += 1;
-    }
 }
 
 /// The plan's runs (or a shard's) as the leading columns of the results table, from
@@ -222,20 +199,20 @@ pub fn plan_table(plan: &Plan, shard: Option<Shard>) -> Result<RecordBatch, RunE
     }
     let full = results_schema
         .record_batch(&rows)
-        .map_err(arrow_err("the plan table"))?;
+        .map_err(arrow_err(Path::new("the plan table")))?;
     let status = full
         .schema()
         .index_of(quarter_sweep_io::columns::STATUS)
-        .map_err(arrow_err("the plan table"))?;
+        .map_err(arrow_err(Path::new("the plan table")))?;
     let leading: Vec<usize> = (0..status).collect();
     let table = full
         .project(&leading)
-        .map_err(arrow_err("the plan table"))?;
+        .map_err(arrow_err(Path::new("the plan table")))?;
     let schema = schema_with_metadata(plan, &results_schema);
     let fields: Vec<_> = leading.iter().map(|&i| schema.field(i).clone()).collect();
     RecordBatch::try_new(
         Arc::new(Schema::new_with_metadata(fields, schema.metadata().clone())),
         table.columns().to_vec(),
     )
-    .map_err(arrow_err("the plan table"))
+    .map_err(arrow_err(Path::new("the plan table")))
 }

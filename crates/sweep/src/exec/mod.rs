@@ -256,6 +256,26 @@ pub fn resume_checkpoint(
     Ok(parts)
 }
 
+/// The key-value metadata every results file of `plan` carries in its footer: the spec
+/// text, the spec file (relative to the working directory when below it) and the tool
+/// version.
+pub(crate) fn footer_pairs(plan: &Plan) -> Vec<(String, String)> {
+    vec![
+        (
+            quarter_sweep_io::SPEC_KEY.to_string(),
+            plan.spec.text.clone(),
+        ),
+        (
+            quarter_sweep_io::SPEC_FILE_KEY.to_string(),
+            relative_to_cwd(&plan.spec.file),
+        ),
+        (
+            quarter_sweep_io::VERSION_KEY.to_string(),
+            TOOL_VERSION.to_string(),
+        ),
+    ]
+}
+
 /// The rayon pool of a run and its size ([`worker_threads`] of `threads`).
 pub(crate) fn build_pool(
     threads: usize,
@@ -446,20 +466,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
 
     let output = Output {
         schema,
-        metadata: vec![
-            (
-                quarter_sweep_io::SPEC_KEY.to_string(),
-                plan.spec.text.clone(),
-            ),
-            (
-                quarter_sweep_io::SPEC_FILE_KEY.to_string(),
-                relative_to_cwd(&plan.spec.file),
-            ),
-            (
-                quarter_sweep_io::VERSION_KEY.to_string(),
-                TOOL_VERSION.to_string(),
-            ),
-        ],
+        metadata: footer_pairs(plan),
         results_path: results_path.clone(),
         ts_path: ts_path.clone(),
         checkpoint: &checkpoint,

@@ -128,6 +128,24 @@ const PART_STATUS_KEY: &str = "quarter_sweep.part_status";
 /// Footer key of a part's run range (`START..END`), checked against its name and rows.
 const PART_RUNS_KEY: &str = "quarter_sweep.part_runs";
 
+/// The error of building an Arrow batch for `path`.
+pub(super) fn arrow_err(path: &Path) -> impl FnOnce(arrow_schema::ArrowError) -> RunError + '_ {
+    move |source| {
+        quarter_sweep_analysis::OutputError::Arrow {
+            path: path.to_path_buf(),
+            source,
+        }
+        .into()
+    }
+}
+
+/// Runs per status (ok, stroke_exceeded, diverged) among `rows`, added to `counts`.
+pub(super) fn count_statuses(counts: &mut [u64; 3], rows: &[ResultRow]) {
+    for row in rows {
+        counts[status_index(row.status)] += 1;
+    }
+}
+
 fn status_index(status: LaneStatus) -> usize {
     match status {
         LaneStatus::Ok => 0,
@@ -166,16 +184,6 @@ impl Output<'_> {
         Ok(())
     }
 
-    fn arrow_err(path: &Path) -> impl FnOnce(arrow_schema::ArrowError) -> RunError + '_ {
-        move |source| {
-            quarter_sweep_analysis::OutputError::Arrow {
-                path: path.to_path_buf(),
-                source,
-            }
-            .into()
-        }
-    }
-
     /// Creates `DIR/_timeseries/` for the time series about to be published.
     fn make_timeseries_dir(&self) -> Result<(), RunError> {
         let dir = self
@@ -198,8 +206,8 @@ impl Output<'_> {
         summary: Option<&dyn Fn([u64; 3]) -> RunSummary>,
     ) -> Result<(Part, [u64; 3]), RunError> {
         let mut counts = [0u64; 3];
-        for row in outputs.iter().flat_map(|o| &o.rows) {
-            counts[status_index(row.status)] += 1;
+        for o in outputs {
+            count_statuses(&mut counts, &o.rows);
         }
         let mut metadata = self.metadata.clone();
         if summary.is_none() {
@@ -243,7 +251,7 @@ impl Output<'_> {
                 let b = b
                     .as_ref()
                     .map_err(|e| arrow_schema::ArrowError::ComputeError(e.to_string()))
-                    .map_err(Self::arrow_err(&self.ts_path))?;
+                    .map_err(arrow_err(&self.ts_path))?;
                 w.write(b)?;
             }
             if let Some(json) = &summary {
@@ -271,7 +279,7 @@ impl Output<'_> {
             })
             .collect::<Result<Vec<_>, _>>()
             .and_then(|t| concat_batches(&self.schema.arrow_schema(), t))
-            .map_err(Self::arrow_err(&self.results_path))?;
+            .map_err(arrow_err(&self.results_path))?;
         w.write(&tables)?;
         if let Some(json) = summary {
             w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json);
