@@ -29,14 +29,16 @@ pub(super) fn build(
     let axes = results.swept_axes();
     let models = t.str(col::MODEL)?;
     let mut index: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
-    // (first row, sum x, sum y, runs) per configuration, in first-seen order.
-    let mut sums: Vec<(usize, f64, f64, usize)> = Vec::new();
-    // The replicates each configuration's point averages, for the CSV.
-    let mut replicates: Vec<Vec<String>> = Vec::new();
-    // Each configuration's (x, y) per run, for the spread of its point.
-    let mut samples: Vec<Vec<(f64, f64)>> = Vec::new();
-    // Planned runs of each configuration, in the same order.
-    let mut counts: Vec<usize> = Vec::new();
+    // Per configuration, in first-seen order: its first row, its runs' (x, y) (the
+    // point is their mean, the whiskers their sd), their replicates (for the CSV) and the
+    // runs planned (for n_ok/n).
+    struct Config {
+        first: usize,
+        xy: Vec<(f64, f64)>,
+        replicates: Vec<String>,
+        planned: usize,
+    }
+    let mut configs: Vec<Config> = Vec::new();
     let key_of = |r: usize| -> Result<String, ReportError> {
         let mut key = format!(
             "{}|{}|{}",
@@ -67,50 +69,53 @@ pub(super) fn build(
             .unwrap_or_default();
         match index.get(&key) {
             Some(&i) => {
-                sums[i].1 += x;
-                sums[i].2 += y;
-                sums[i].3 += 1;
-                replicates[i].push(rep);
-                samples[i].push((x, y));
+                configs[i].xy.push((x, y));
+                configs[i].replicates.push(rep);
             }
             None => {
-                counts.push(planned.get(&key).copied().unwrap_or(1));
-                index.insert(key, sums.len());
-                sums.push((r, x, y, 1));
-                replicates.push(vec![rep]);
-                samples.push(vec![(x, y)]);
+                let planned = planned.get(&key).copied().unwrap_or(1);
+                index.insert(key, configs.len());
+                configs.push(Config {
+                    first: r,
+                    xy: vec![(x, y)],
+                    replicates: vec![rep],
+                    planned,
+                });
             }
         }
     }
-    let pts: Vec<(usize, f64, f64)> = sums
+    // The mean: the runs summed in their order from the first.
+    let pts: Vec<(usize, f64, f64)> = configs
         .iter()
-        .map(|&(r, x, y, n)| (r, x / n as f64, y / n as f64))
+        .map(|c| {
+            let (sx, sy) = c.xy[1..]
+                .iter()
+                .fold(c.xy[0], |(a, b), &(x, y)| (a + x, b + y));
+            let n = c.xy.len() as f64;
+            (c.first, sx / n, sy / n)
+        })
         .collect();
-    let runs_of: std::collections::HashMap<usize, usize> =
-        sums.iter().map(|s| (s.0, s.3)).collect();
-    let replicates_of: std::collections::HashMap<usize, String> = sums
-        .iter()
-        .zip(&replicates)
-        .map(|(s, reps)| {
-            let reps: Vec<&str> = reps
+    let by_first: std::collections::HashMap<usize, &Config> =
+        configs.iter().map(|c| (c.first, c)).collect();
+    let runs = |r: usize| by_first.get(&r).map_or(0, |c| c.xy.len());
+    let replicates_of = |r: usize| -> String {
+        by_first.get(&r).map_or_else(String::new, |c| {
+            let reps: Vec<&str> = c
+                .replicates
                 .iter()
                 .map(String::as_str)
                 .filter(|r| !r.is_empty())
                 .collect();
-            (s.0, reps.join(";"))
+            reps.join(";")
         })
-        .collect();
-    let runs = |r: usize| runs_of.get(&r).copied().unwrap_or(0);
+    };
     // The standard deviations of x and y over a configuration's runs (two or more).
-    let spread_of: std::collections::HashMap<usize, (f64, f64)> = sums
-        .iter()
-        .zip(&samples)
-        .filter_map(|(s, xy)| {
-            let xs: Vec<f64> = xy.iter().map(|p| p.0).collect();
-            let ys: Vec<f64> = xy.iter().map(|p| p.1).collect();
-            Some((s.0, (crate::groups::sd(&xs)?, crate::groups::sd(&ys)?)))
-        })
-        .collect();
+    let spread_of = |r: usize| -> Option<(f64, f64)> {
+        let c = by_first.get(&r)?;
+        let xs: Vec<f64> = c.xy.iter().map(|p| p.0).collect();
+        let ys: Vec<f64> = c.xy.iter().map(|p| p.1).collect();
+        Some((crate::groups::sd(&xs)?, crate::groups::sd(&ys)?))
+    };
     if pts.is_empty() {
         return Err(ReportError::NoData {
             what: format!("Pareto front: no ok run{ftext}"),
@@ -154,7 +159,7 @@ pub(super) fn build(
                 "{},{},{},{},{}",
                 ids[r].map(|v| v as u64).unwrap_or_default(),
                 runs(r),
-                replicates_of.get(&r).map_or("", String::as_str),
+                replicates_of(r),
                 models[r].clone().unwrap_or_default(),
                 road
             ));
@@ -180,10 +185,7 @@ pub(super) fn build(
             road.clone(),
             groups,
             front_rows.iter().map(|p| (p.1, p.2)).collect(),
-            front_rows
-                .iter()
-                .map(|p| spread_of.get(&p.0).copied())
-                .collect(),
+            front_rows.iter().map(|p| spread_of(p.0)).collect(),
         ));
     }
     Ok(Figure::Pareto {
@@ -191,10 +193,9 @@ pub(super) fn build(
             "Comfort vs road holding: {} configurations (n_ok/n {} runs each), {non_dominated} non-dominated (one front per road){ftext}",
             pts.len(),
             counts_text(
-                &sums
+                &configs
                     .iter()
-                    .zip(&counts)
-                    .map(|(s, n)| (s.3, *n))
+                    .map(|c| (c.xy.len(), c.planned))
                     .collect::<Vec<_>>()
             ),
         ),
