@@ -3,18 +3,30 @@
 //! writes now: every table line (the claims table included) is regenerated and compared.
 
 use crate::util::{report_of, run_ok, sweep, Scratch};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn table_lines(text: &str) -> Vec<&str> {
     text.lines().filter(|l| l.starts_with('|')).collect()
 }
 
-#[test]
-fn the_committed_paper_report_is_what_the_claims_report_writes() {
-    let s = Scratch::new();
+/// What `sweep run sweeps/NAME.yaml` and `sweep report --claims docs/paper/claims.yaml`
+/// write now, beside the committed docs/NAME/report.md.
+struct ClaimsReport {
+    /// Holds the output directory for the test's life.
+    _scratch: Scratch,
+    /// The results directory.
+    out: PathBuf,
+    /// The report written now.
+    got: String,
+    /// The committed report.
+    committed: String,
+}
+
+fn claims_report(name: &str) -> ClaimsReport {
+    let scratch = Scratch::new();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = s.path().join("paper");
-    run_ok(&root.join("sweeps/paper.yaml"), &out, &[]);
+    let out = scratch.path().join(name);
+    run_ok(&root.join(format!("sweeps/{name}.yaml")), &out, &[]);
     let o = sweep([
         "report".as_ref(),
         out.as_os_str(),
@@ -23,7 +35,18 @@ fn the_committed_paper_report_is_what_the_claims_report_writes() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let got = std::fs::read_to_string(report_of(&out).join("report.md")).unwrap();
-    let committed = std::fs::read_to_string(root.join("docs/paper/report.md")).unwrap();
+    let committed = std::fs::read_to_string(root.join(format!("docs/{name}/report.md"))).unwrap();
+    ClaimsReport {
+        _scratch: scratch,
+        out,
+        got,
+        committed,
+    }
+}
+
+#[test]
+fn the_committed_paper_report_is_what_the_claims_report_writes() {
+    let ClaimsReport { got, committed, .. } = claims_report("paper");
     assert!(got.contains("## Claims"), "no claims section");
     let (got, want) = (table_lines(&got), table_lines(&committed));
     for (i, (g, w)) in got.iter().zip(&want).enumerate() {
@@ -90,19 +113,13 @@ fn a_bad_claims_file_is_an_error_with_its_line() {
 /// writes now, line for line; each reduction at the seed's point is the claims table's.
 #[test]
 fn the_committed_where_report_is_what_the_study_gives() {
-    let s = Scratch::new();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let out = s.path().join("paper_where");
-    run_ok(&root.join("sweeps/paper_where.yaml"), &out, &[]);
-    let o = sweep([
-        "report".as_ref(),
-        out.as_os_str(),
-        "--claims".as_ref(),
-        root.join("docs/paper/claims.yaml").as_os_str(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let got = std::fs::read_to_string(report_of(&out).join("report.md")).unwrap();
-    let committed = std::fs::read_to_string(root.join("docs/paper_where/report.md")).unwrap();
+    let ClaimsReport {
+        _scratch,
+        out,
+        got,
+        committed,
+    } = claims_report("paper_where");
     let section = |text: &str| -> Vec<String> {
         let start = text.find("## Where the claims hold").expect("the section");
         text[start..]

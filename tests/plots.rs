@@ -77,6 +77,39 @@ const KINDS: [(&str, &[&str]); 5] = [
     ("pareto", &[]),
 ];
 
+/// A straight segment of an SVG figure: a `<polyline>` of two points (whole pixels).
+struct Line2 {
+    stroke: String,
+    width: String,
+    a: (i64, i64),
+    b: (i64, i64),
+}
+
+/// Every two-point `<polyline>` of `svg`: tick marks, axis lines, whiskers.
+fn two_point_lines(svg: &str) -> Vec<Line2> {
+    let doc = roxmltree::Document::parse(svg).expect("valid SVG");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter_map(|n| {
+            let xy: Vec<(i64, i64)> = n
+                .attribute("points")?
+                .split_whitespace()
+                .filter_map(|q| {
+                    let (x, y) = q.split_once(',')?;
+                    Some((x.parse().ok()?, y.parse().ok()?))
+                })
+                .collect();
+            let [a, b] = xy[..] else { return None };
+            Some(Line2 {
+                stroke: n.attribute("stroke").unwrap_or("").to_string(),
+                width: n.attribute("stroke-width").unwrap_or("").to_string(),
+                a,
+                b,
+            })
+        })
+        .collect()
+}
+
 #[test]
 fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
     let scratch = Scratch::new();
@@ -119,30 +152,11 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
             // ... and their spread: every bar of smoke holds 2 or more runs, so each of
             // the 3 models x 2 metrics x 4 roads has a whisker, a vertical black stem
             // (not 5 px long like the y ticks, nor spanning the panel like an axis).
-            let stems = text
-                .split("<polyline")
-                .skip(1)
-                .filter_map(|p| {
-                    let tag = p.split('>').next()?;
-                    if !tag.contains("stroke=\"#000000\"") {
-                        return None;
-                    }
-                    let points = tag.split("points=\"").nth(1)?.split('"').next()?;
-                    let xy: Vec<(i64, i64)> = points
-                        .split_whitespace()
-                        .filter_map(|q| {
-                            let (x, y) = q.split_once(',')?;
-                            Some((x.parse().ok()?, y.parse().ok()?))
-                        })
-                        .collect();
-                    match xy[..] {
-                        [(x0, y0), (x1, y1)] if x0 == x1 && (y1 - y0).abs() != 5 => {
-                            Some((y1 - y0).abs())
-                        }
-                        _ => None,
-                    }
-                })
-                .filter(|dy| *dy < 250)
+            let stems = two_point_lines(&text)
+                .iter()
+                .filter(|l| l.stroke == "#000000" && l.a.0 == l.b.0)
+                .map(|l| (l.b.1 - l.a.1).abs())
+                .filter(|dy| *dy != 5 && *dy < 250)
                 .count();
             // The x axes' 5 tick marks a panel make 20 of them (what a figure without
             // whiskers has); the stems add 24, less any shorter than a pixel.
@@ -156,27 +170,10 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
                 text.contains("whiskers ±1 sd over its runs"),
                 "{kind}: the legend says what the whiskers are"
             );
-            let long_segments = text
-                .split("<polyline")
-                .skip(1)
-                .filter(|p| {
-                    let tag = p.split('>').next().unwrap_or("");
-                    if !tag.contains("stroke=\"#000000\"") || !tag.contains("stroke-width=\"1\"") {
-                        return false;
-                    }
-                    let points = tag.split("points=\"").nth(1).unwrap_or("");
-                    let xy: Vec<(i64, i64)> = points
-                        .split('"')
-                        .next()
-                        .unwrap_or("")
-                        .split_whitespace()
-                        .filter_map(|q| {
-                            let (x, y) = q.split_once(',')?;
-                            Some((x.parse().ok()?, y.parse().ok()?))
-                        })
-                        .collect();
-                    matches!(xy[..], [(x0, y0), (x1, y1)] if (x1 - x0).abs() + (y1 - y0).abs() != 5)
-                })
+            let long_segments = two_point_lines(&text)
+                .iter()
+                .filter(|l| l.stroke == "#000000" && l.width == "1")
+                .filter(|l| (l.b.0 - l.a.0).abs() + (l.b.1 - l.a.1).abs() != 5)
                 .count();
             assert!(long_segments >= 8 + 4, "{kind}: {long_segments} segments");
         }
@@ -190,24 +187,9 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
             );
             // Each of the 2 models x 2 zeta_sky points has a whisker: a vertical 1-px
             // segment in its line's colour (the tick marks are black).
-            let whiskers = text
-                .split("<polyline")
-                .skip(1)
-                .filter(|p| {
-                    let tag = p.split('>').next().unwrap_or("");
-                    if tag.contains("stroke=\"#000000\"") || !tag.contains("stroke-width=\"1\"") {
-                        return false;
-                    }
-                    let points = tag.split("points=\"").nth(1).unwrap_or("");
-                    let xs: Vec<&str> = points
-                        .split('"')
-                        .next()
-                        .unwrap_or("")
-                        .split_whitespace()
-                        .filter_map(|q| q.split_once(',').map(|(x, _)| x))
-                        .collect();
-                    xs.len() == 2 && xs[0] == xs[1]
-                })
+            let whiskers = two_point_lines(&text)
+                .iter()
+                .filter(|l| l.stroke != "#000000" && l.width == "1" && l.a.0 == l.b.0)
                 .count();
             assert_eq!(whiskers, 4, "{kind}: whiskers");
         }
