@@ -94,12 +94,7 @@ fn mean_at(
     metric: &str,
     point: &[(String, f64)],
 ) -> Result<Option<f64>, ReportError> {
-    let v = t.num(metric)?;
-    let xs: Vec<f64> = ok_rows_at(t, road, model, point)?
-        .iter()
-        .filter_map(|&r| v[r])
-        .collect();
-    Ok((!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64))
+    crate::groups::mean_of(t, &ok_rows_at(t, road, model, point)?, metric)
 }
 
 /// Evaluates every claim on `t`.
