@@ -32,14 +32,25 @@ import polars as pl
 ROOT = Path(__file__).resolve().parents[1]
 SEED_MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook"]
 DAMPERS = ["passive", "skyhook", "skyhook_onoff", "groundhook", "hybrid", "add", "sh_add", "lqr"]
-MODELS = [f"{s}_{d}" for s in ("linear", "air") for d in DAMPERS]
+MODELS = [f"{s}_{d}" for s in ("linear", "air", "air2") for d in DAMPERS]
 DEFAULTS = dict(
     sprung_mass_kg=800.0, unsprung_mass_kg=50.0, spring_stiffness_n_per_m=23390.0,
     tire_stiffness_n_per_m=100000.0, damping_n_s_per_m=1200.0, p0_pa=0.7e6, pa_pa=0.1e6,
     v0_m3=0.095, polytropic_n=1.381, h0_m=0.252, zeta_sky=0.4, c_min_n_s_per_m=0.0,
     c_max_n_s_per_m=10000.0, zeta_gnd=0.4, hybrid_alpha=0.5, sh_add_crossover_hz=2.0,
     lqr_q_acc=1.0, lqr_q_travel=1.0e3, lqr_q_tire=1.0e4, lqr_r=0.0,
+    orifice_diameter_m=0.01, discharge_coefficient=0.8, temperature_k=293.15,
 )
+GAMMA = 1.4
+
+
+def phi(r):
+    """The ISO 6358 flow function sqrt(r^(2/gamma) - r^((gamma+1)/gamma))."""
+    with np.errstate(invalid="ignore"):
+        return np.sqrt(r ** (2 / GAMMA) - r ** ((GAMMA + 1) / GAMMA))
+
+
+R_STAR = (2 / (GAMMA + 1)) ** (GAMMA / (GAMMA - 1))
 AE = [-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451]  # seed eq. 5, highest power first
 
 
@@ -100,15 +111,34 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
         design_k = g["spring_stiffness_n_per_m"] if spring == "linear" else air_rest_stiffness(g)
         gain = lqr_gain(g, design_k).T
 
-    def f_spring(travel):
+    # air2 (docs/design.md "air2"): bag and reservoir, each polytropic about rest, joined
+    # by an ISO 6358 orifice, linear in the pressure difference above the ratio 0.995.
+    rho0 = g["p0_pa"] / (287.05 * g["temperature_k"])
+    total_mass = rho0 * g["v0_m3"]
+    bag_mass0 = rho0 * ae0 * g["h0_m"]
+    kflow = g["discharge_coefficient"] * math.pi / 4 * g["orifice_diameter_m"] ** 2 * math.sqrt(2 * GAMMA / (GAMMA - 1))
+    phi_lin, phi_star = float(phi(0.995)), float(phi(R_STAR))
+
+    def f_spring(travel, m):
+        """The spring force, tension-positive, and d(m_b)/dt (0 without an orifice)."""
         if spring == "linear":
-            return g["spring_stiffness_n_per_m"] * travel
+            return g["spring_stiffness_n_per_m"] * travel, 0.0
         dh = -travel
         a = area(dh)
-        vol = reservoir + a * (g["h0_m"] - dh)
-        return static - (g["p0_pa"] * (g["v0_m3"] / vol) ** g["polytropic_n"] - g["pa_pa"]) * a
+        if spring == "air":
+            vol = reservoir + a * (g["h0_m"] - dh)
+            return static - (g["p0_pa"] * (g["v0_m3"] / vol) ** g["polytropic_n"] - g["pa_pa"]) * a, 0.0
+        rho_b, rho_r = m / (a * (g["h0_m"] - dh)), (total_mass - m) / reservoir
+        p_b = g["p0_pa"] * (rho_b / rho0) ** g["polytropic_n"]
+        p_r = g["p0_pa"] * (rho_r / rho0) ** g["polytropic_n"]
+        up = p_b >= p_r
+        p_u, p_d, rho_u = np.where(up, p_b, p_r), np.where(up, p_r, p_b), np.where(up, rho_b, rho_r)
+        r = p_d / p_u
+        psi = np.where(r > 0.995, phi_lin * (1 - r) / 0.005, np.where(r >= R_STAR, phi(r), phi_star))
+        mdot = kflow * np.sqrt(p_u * rho_u) * psi
+        return static - (p_b - g["pa_pa"]) * a, np.where(up, -mdot, mdot)
 
-    def coeff(xs, vs, xu, vu, z, c_prev):
+    def coeff(xs, vs, xu, vu, m, z, c_prev):
         """The damper law (docs/design.md, "Damper laws"); `c_prev` is the coefficient in
         force since the last update, for the accelerometer of add and sh_add; `z` the road
         under the wheel, for lqr's tire deflection."""
@@ -116,7 +146,7 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
             return g["damping_n_s_per_m"]
         rel = vs - vu
         if damper in ("add", "sh_add"):
-            a_s = -(f_spring(xs - xu) + c_prev * rel) * inv_ms
+            a_s = -(f_spring(xs - xu, m)[0] + c_prev * rel) * inv_ms
         sky, gnd = vs * rel > 0, -vu * rel > 0
         with np.errstate(divide="ignore", invalid="ignore"):
             if damper == "skyhook":
@@ -141,21 +171,22 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
                 raise ValueError(f"unknown damper {damper!r}")
         return np.where(on, cmd, c_min)
 
-    def acc(xs, vs, xu, vu, z, c):
-        fsp = f_spring(xs - xu)
+    def acc(xs, vs, xu, vu, m, z, c):
+        fsp, dm = f_spring(xs - xu, m)
         fd = c * (vs - vu)
         ft = ku * (xu - z)
-        return (-fsp - fd) * inv_ms, (fsp + fd - ft) * inv_mu, ft
+        return (-fsp - fd) * inv_ms, (fsp + fd - ft) * inv_mu, ft, dm
 
     zh = amp * np.sin(2 * math.pi * freq * np.arange(2 * n_steps + 1) * (dt / 2))
     xs, vs, xu, vu = (np.zeros(n_cars) for _ in range(4))
+    m = bag_mass0.copy()
     s_acc = np.zeros(n_cars); s_disp = np.zeros(n_cars); s_tire = np.zeros(n_cars); peak = np.zeros(n_cars)
     count = 0
     h = dt / 2
     c = c_min
     for k in range(n_steps + 1):
-        c = coeff(xs, vs, xu, vu, zh[2 * k], c)
-        a1, u1, ft = acc(xs, vs, xu, vu, zh[2 * k], c)
+        c = coeff(xs, vs, xu, vu, m, zh[2 * k], c)
+        a1, u1, ft, m1 = acc(xs, vs, xu, vu, m, zh[2 * k], c)
         if k >= warmup_steps:
             count += 1
             s_acc += a1 * a1; s_disp += xs * xs; s_tire += ft * ft
@@ -163,12 +194,13 @@ def simulate(model: str, p: dict, n_steps: int, dt: float, warmup_steps: int, am
         if k == n_steps:
             break
         x2, v2, y2, w2 = xs + h * vs, vs + h * a1, xu + h * vu, vu + h * u1
-        a2, u2, _ = acc(x2, v2, y2, w2, zh[2 * k + 1], c)
+        a2, u2, _, m2 = acc(x2, v2, y2, w2, m + h * m1, zh[2 * k + 1], c)
         x3, v3, y3, w3 = xs + h * v2, vs + h * a2, xu + h * w2, vu + h * u2
-        a3, u3, _ = acc(x3, v3, y3, w3, zh[2 * k + 1], c)
+        a3, u3, _, m3 = acc(x3, v3, y3, w3, m + h * m2, zh[2 * k + 1], c)
         x4, v4, y4, w4 = xs + dt * v3, vs + dt * a3, xu + dt * w3, vu + dt * u3
-        a4, u4, _ = acc(x4, v4, y4, w4, zh[2 * k + 2], c)
+        a4, u4, _, m4 = acc(x4, v4, y4, w4, m + dt * m3, zh[2 * k + 2], c)
         s = dt / 6
+        m = m + s * (m1 + 2 * m2 + 2 * m3 + m4)
         xs, vs, xu, vu = (xs + s * (vs + 2 * v2 + 2 * v3 + v4), vs + s * (a1 + 2 * a2 + 2 * a3 + a4),
                           xu + s * (vu + 2 * w2 + 2 * w3 + w4), vu + s * (u1 + 2 * u2 + 2 * u3 + u4))
     return dict(rms_acc_m_s2=np.sqrt(s_acc / count), rms_disp_m=np.sqrt(s_disp / count),

@@ -15,7 +15,8 @@ control:
   lqr_q_tire: [0, 1.0e4, 1.0e5]
   c_min_n_s_per_m: 300
   c_max_n_s_per_m: [2500, 5000]
-models: all
+# The two seed springs with every damper law (`models: all` would add air2's eight).
+models: [linear_passive, linear_skyhook, linear_skyhook_onoff, linear_groundhook, linear_hybrid, linear_add, linear_sh_add, linear_lqr, air_passive, air_skyhook, air_skyhook_onoff, air_groundhook, air_hybrid, air_add, air_sh_add, air_lqr]
 roads:
   - iso8608: {class: C, speed_mps: 20, replicates: 8}
   - bump: {height_m: 0.05, length_m: 1.0, speed_mps: 10}

@@ -43,6 +43,9 @@ fn catalogue() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>)> {
         ("words and numbers mixed", with_roads("tire:\n  contact: [unilateral, 1]\n"), vec![":2:", "contact", "not both"]),
         ("a word for a number", with_roads("air_spring:\n  p0_pa: [high, low]\n"), vec![":2:", "air_spring.p0_pa", "high", "[1000, 1e8]"]),
         ("unknown tire key", with_roads("tire:\n  grip: 1.0\n"), vec![":2:", "tire.grip", "contact"]),
+        ("air2 orifice too wide for dt", with_roads("models: [air2_passive]\nair_spring:\n  orifice_diameter_m: [0.01, 0.3]\n"), vec![":3:", "air_spring.orifice_diameter_m", "0.3", "orifice", "dt_s <= 0.0000553", "orifice_diameter_m <= 0.0705"]),
+        ("negative orifice diameter", with_roads("models: [air2_skyhook]\nair_spring:\n  orifice_diameter_m: -0.01\n"), vec![":3:", "air_spring.orifice_diameter_m", "[0, 1]"]),
+        ("discharge coefficient above 1", with_roads("models: [air2_passive]\nair_spring:\n  discharge_coefficient: 1.2\n"), vec![":3:", "air_spring.discharge_coefficient", "ideal flow"]),
         ("a window key on a bump", b"roads:\n  - bump: {height_m: 0.05, warmup_s: 1.0}\n".to_vec(), vec![":2:", "warmup_s"]),
         ("a window key on a step", b"roads:\n  - step:\n      amplitude_m: 0.05\n      window_s: [0, 1]\n".to_vec(), vec![":4:", "window_s"]),
     ]

@@ -31,11 +31,13 @@
 //! assert!(overshoot > 60.0 && overshoot < 90.0);
 //! ```
 
+mod air2_linear;
 mod comfort;
 mod linear;
 mod metrics;
 mod output;
 
+pub use air2_linear::{air2_dynamic_stiffness, LinearAir2QuarterCar};
 pub use comfort::{comfort_class, wk_magnitude, Biquad, WkFilter, COMFORT_CLASSES};
 pub use linear::{
     active_lqr_random_road, active_lqr_random_road_with_gain, ActiveLqr, FrequencyResponse,

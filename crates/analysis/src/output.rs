@@ -324,14 +324,7 @@ fn categories() -> &'static [(Vec<&'static str>, ArrayRef); 7] {
             DamperKind::ALL.iter().map(|k| k.name()).collect(),
             RoadKind::ALL.iter().map(|k| k.name()).collect(),
             RoadClass::ALL.iter().map(|c| c.letter()).collect(),
-            [
-                LaneStatus::Ok,
-                LaneStatus::StrokeExceeded,
-                LaneStatus::Diverged,
-            ]
-            .iter()
-            .map(|s| s.name())
-            .collect(),
+            LaneStatus::ALL.iter().map(|s| s.name()).collect(),
             crate::COMFORT_CLASSES.to_vec(),
         ];
         lists.map(|l| {

@@ -141,8 +141,18 @@ fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
                         // initial acceleration spike (tens of m/s^2, 0.4 Hz high-pass
                         // memory) into a window where the signal itself is mm/s^2; their
                         // absolute error is that of the spike's. Measured: 1.5e-12
-                        // (air_skyhook, 5 cm step); held to 1e-11.
-                        let tol = if idx == 6 || idx == 7 { 1e-11 } else { 1e-12 };
+                        // (air_skyhook, 5 cm step); up to 2.5e-11 for air2 (air2_hybrid
+                        // per stage: its bag is stiffer at the step's frequencies, so the
+                        // spike is larger). Held to 1e-10.
+                        // air2's three powers and two divisions per stage against
+                        // `powf`: up to 1.33e-12 (air2_lqr per stage, the step's peak
+                        // acceleration), held to 2e-12.
+                        let plain = if model.spring == quarter_sweep_model::SpringKind::Air2 {
+                            2e-12
+                        } else {
+                            1e-12
+                        };
+                        let tol = if idx == 6 || idx == 7 { 1e-10 } else { plain };
                         // (Equal values pass, zeros included.)
                         let rel = if x == y { 0.0 } else { ((x - y) / y).abs() };
                         assert!(

@@ -6,7 +6,7 @@
 //! clipped 0.67, passive 1.34 on the linear seed car).
 
 use quarter_sweep_analysis::{active_lqr_random_road, MetricAccumulator, MetricConfig};
-use quarter_sweep_model::laws::{Air, Linear, LqrDesign};
+use quarter_sweep_model::laws::{Air, Air2, Linear, LqrDesign};
 use quarter_sweep_model::{
     simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
     SpringKind, SpringLaw,
@@ -25,6 +25,7 @@ fn design(spring: SpringKind, car: &CarParams) -> LqrDesign {
     match spring {
         SpringKind::Linear => LqrDesign::of::<Linear>(car),
         SpringKind::Air => LqrDesign::of::<Air>(car),
+        SpringKind::Air2 => LqrDesign::of::<Air2>(car),
     }
 }
 

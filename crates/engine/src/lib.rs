@@ -161,7 +161,7 @@ macro_rules! entry_points {
 }
 
 use quarter_sweep_model::laws::{
-    Add, Air, Groundhook, Hybrid, Linear, Lqr, Passive, ShAdd, Skyhook, SkyhookOnOff,
+    Add, Air, Air2, Groundhook, Hybrid, Linear, Lqr, Passive, ShAdd, Skyhook, SkyhookOnOff,
 };
 
 entry_points! {
@@ -181,6 +181,14 @@ entry_points! {
     air_add: Air, Add;
     air_sh_add: Air, ShAdd;
     air_lqr: Air, Lqr;
+    air2_passive: Air2, Passive;
+    air2_skyhook: Air2, Skyhook;
+    air2_skyhook_onoff: Air2, SkyhookOnOff;
+    air2_groundhook: Air2, Groundhook;
+    air2_hybrid: Air2, Hybrid;
+    air2_add: Air2, Add;
+    air2_sh_add: Air2, ShAdd;
+    air2_lqr: Air2, Lqr;
 }
 
 /// The metrics of every car of `job`, on the fastest back end this CPU runs.

@@ -30,7 +30,7 @@ use crate::{CarParams, ControlMode, ModelKind, RoadProfile};
 macro_rules! with_laws {
     ($model:expr, $go:ident) => {{
         use $crate::laws::{
-            Add, Air, Groundhook, Hybrid, Linear, Lqr, Passive, ShAdd, Skyhook, SkyhookOnOff,
+            Add, Air, Air2, Groundhook, Hybrid, Linear, Lqr, Passive, ShAdd, Skyhook, SkyhookOnOff,
         };
         use $crate::{DamperKind, SpringKind};
         let model: $crate::ModelKind = $model;
@@ -51,6 +51,7 @@ macro_rules! with_laws {
         match model.spring {
             SpringKind::Linear => damper!(Linear),
             SpringKind::Air => damper!(Air),
+            SpringKind::Air2 => damper!(Air2),
         }
     }};
 }

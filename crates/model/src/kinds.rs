@@ -14,19 +14,25 @@ pub const GRAVITY_M_S2: f64 = 9.80665;
 pub enum SpringKind {
     /// `F_sp = k_s (x_s - x_u)` ([`crate::laws::Linear`]).
     Linear,
-    /// Polytropic air spring, bag plus reservoir ([`crate::laws::Air`]).
+    /// Polytropic air spring, bag plus reservoir as one volume ([`crate::laws::Air`]).
     Air,
+    /// Bag and reservoir joined by an orifice, each chamber polytropic
+    /// ([`crate::laws::Air2`]).
+    Air2,
 }
 
 impl SpringKind {
     /// Every spring, in the canonical order.
-    pub const ALL: [Self; 2] = [Self::Linear, Self::Air];
+    pub const ALL: [Self; 3] = [Self::Linear, Self::Air, Self::Air2];
+    /// The air springs (the ones the `air_spring:` keys apply to).
+    pub const AIR: [Self; 2] = [Self::Air, Self::Air2];
 
-    /// The name in specs and output (`linear`, `air`).
+    /// The name in specs and output (`linear`, `air`, `air2`).
     pub fn name(self) -> &'static str {
         match self {
             Self::Linear => "linear",
             Self::Air => "air",
+            Self::Air2 => "air2",
         }
     }
 }
@@ -110,6 +116,10 @@ impl ModelKind {
     pub const AIR_PASSIVE: Self = Self::new(SpringKind::Air, DamperKind::Passive);
     /// `air_skyhook`.
     pub const AIR_SKYHOOK: Self = Self::new(SpringKind::Air, DamperKind::Skyhook);
+    /// `air2_passive`.
+    pub const AIR2_PASSIVE: Self = Self::new(SpringKind::Air2, DamperKind::Passive);
+    /// `air2_skyhook`.
+    pub const AIR2_SKYHOOK: Self = Self::new(SpringKind::Air2, DamperKind::Skyhook);
     /// The seed paper's four models, which a spec without `models:` runs.
     pub const SEED: [Self; 4] = [
         Self::LINEAR_PASSIVE,

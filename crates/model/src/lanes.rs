@@ -291,16 +291,38 @@ pub enum LaneStatus {
     StrokeExceeded,
     /// The state became non-finite.
     Diverged,
+    /// A spring's own state left its physical range: for `air2`, a chamber's air mass
+    /// (and so its pressure) went non-finite, negative or zero.
+    FlowUnstable,
 }
 
+/// Runs per status, indexed by [`LaneStatus::index`].
+pub type StatusCounts = [u64; LaneStatus::COUNT];
+
 impl LaneStatus {
-    /// `ok`, `stroke_exceeded` or `diverged`, as in the `status` column.
+    /// Every status, in the order of the `status` dictionary and of [`StatusCounts`].
+    pub const ALL: [Self; 4] = [
+        Self::Ok,
+        Self::StrokeExceeded,
+        Self::Diverged,
+        Self::FlowUnstable,
+    ];
+    /// Number of statuses.
+    pub const COUNT: usize = Self::ALL.len();
+
+    /// `ok`, `stroke_exceeded`, `diverged` or `flow_unstable`, as in the `status` column.
     pub fn name(self) -> &'static str {
         match self {
             Self::Ok => "ok",
             Self::StrokeExceeded => "stroke_exceeded",
             Self::Diverged => "diverged",
+            Self::FlowUnstable => "flow_unstable",
         }
+    }
+
+    /// Its position in [`LaneStatus::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
     }
 
     /// Whether the metrics of the lane are meaningful.

@@ -55,7 +55,7 @@ pub use fastmath::{
 pub use kinds::{ControlMode, DamperKind, ModelKind, SpringKind, GRAVITY_M_S2};
 pub use lanes::{
     ChunkObserver, ChunkSample, LaneOutcome, LaneStatus, Lanes, Observer, PerLane, Recorder,
-    Sample, WideSample, LANES,
+    Sample, StatusCounts, WideSample, LANES,
 };
 pub use laws::{
     c_sky_n_s_per_m, effective_area_m2, effective_area_slope_m, static_load_n, AirSpring,

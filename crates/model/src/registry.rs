@@ -268,20 +268,31 @@ registry! {
         Applies { springs: &[], dampers: &[DamperKind::Passive] };
     /// Absolute static pressure P0.
     P0 = "p0_pa", AirSpring, "Pa", default 0.7e6, Range::closed(1.0e3, 1.0e8), "absolute pressure in Pa, 0.01 to 1000 bar: 4 bar is 4e5",
-        Applies { springs: &[SpringKind::Air], dampers: &[] };
+        Applies { springs: &SpringKind::AIR, dampers: &[] };
     /// Atmospheric pressure Pa.
     Pa = "pa_pa", AirSpring, "Pa", default 0.1e6, Range::closed(1.0e3, 1.0e6), "absolute pressure in Pa, 0.01 to 10 bar: 1 bar is 1e5",
-        Applies { springs: &[SpringKind::Air], dampers: &[] };
+        Applies { springs: &SpringKind::AIR, dampers: &[] };
     /// Total volume of bag plus reservoir at rest, V0.
     V0 = "v0_m3", AirSpring, "m^3", default 0.095, Range::closed(1.0e-6, 10.0), "",
-        Applies { springs: &[SpringKind::Air], dampers: &[] };
+        Applies { springs: &SpringKind::AIR, dampers: &[] };
     /// Polytropic exponent n.
     PolytropicN = "polytropic_n", AirSpring, "", default 1.381, Range::closed(1.0, 1.67),
         "from isothermal (1) to a monatomic gas's adiabatic 1.67",
-        Applies { springs: &[SpringKind::Air], dampers: &[] };
+        Applies { springs: &SpringKind::AIR, dampers: &[] };
     /// Bag height at rest, h0.
     H0 = "h0_m", AirSpring, "m", default 0.252, Range::closed(1.0e-3, 10.0), "",
-        Applies { springs: &[SpringKind::Air], dampers: &[] };
+        Applies { springs: &SpringKind::AIR, dampers: &[] };
+    /// `air2`: diameter of the orifice between bag and reservoir (0: the valve closed,
+    /// the bag alone).
+    OrificeDiameter = "orifice_diameter_m", AirSpring, "m", default 0.01, Range::closed(0.0, 1.0),
+        "0 closes the valve; 1 m is far wider than any pipe",
+        Applies { springs: &[SpringKind::Air2], dampers: &[] };
+    /// `air2`: discharge coefficient Cd of the orifice.
+    DischargeCoefficient = "discharge_coefficient", AirSpring, "", default 0.8, Range::at_most(1.0),
+        "a real orifice passes at most the ideal flow", Applies { springs: &[SpringKind::Air2], dampers: &[] };
+    /// `air2`: gas temperature at rest T0 (sets the rest density `P0 / (R T0)`).
+    Temperature = "temperature_k", AirSpring, "K", default 293.15, Range::closed(150.0, 1000.0),
+        "absolute temperature in K: 20 C is 293.15", Applies { springs: &[SpringKind::Air2], dampers: &[] };
     /// Skyhook damping ratio zeta_sky: `c_sky = 2 zeta_sky sqrt(k_s m_s)`.
     ZetaSky = "zeta_sky", Control, "", default 0.4, Range::closed(0.0, 20.0), "",
         Applies { springs: &[], dampers: &USES_C_SKY };

@@ -278,19 +278,30 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         // The sum of the four is finite exactly when each is (a NaN or an infinity
         // propagates), short of an overflow at 1e308, which is divergence anyway: one
         // check instead of four.
-        let finite = w.is_finite(w.add(w.add(next.x_s, next.v_s), w.add(next.x_u, next.v_u)));
-        let finite = next.spring.and_finite(w, finite);
+        let car_finite = w.is_finite(w.add(w.add(next.x_s, next.v_s), w.add(next.x_u, next.v_u)));
+        let finite = next.spring.and_finite(w, car_finite);
         let healthy = w.and(finite, S::in_stroke(w, spring, w.sub(next.x_s, next.x_u)));
+        // A spring's own states in their physical range (a constant `None` for a spring
+        // without states to check).
+        let state_ok = S::state_ok(w, spring, &next.spring);
+        let healthy = match state_ok {
+            Some(ok) => w.and(healthy, ok),
+            None => healthy,
+        };
         if w.any(w.and(self.alive, w.not(healthy))) {
-            let (alive, finite, healthy) = (w.bools(self.alive), w.bools(finite), w.bools(healthy));
+            let (alive, healthy) = (w.bools(self.alive), w.bools(healthy));
+            let (car_finite, finite) = (w.bools(car_finite), w.bools(finite));
+            let state_ok = state_ok.map_or(finite, |m| w.bools(m));
             let mut still = alive;
             for i in 0..LANES {
                 if alive[i] && !healthy[i] {
                     still[i] = false;
-                    let status = if finite[i] {
-                        LaneStatus::StrokeExceeded
-                    } else {
+                    let status = if !car_finite[i] {
                         LaneStatus::Diverged
+                    } else if !(state_ok[i] && finite[i]) {
+                        LaneStatus::FlowUnstable
+                    } else {
+                        LaneStatus::StrokeExceeded
                     };
                     self.outcome[i] = LaneOutcome {
                         status,

@@ -209,8 +209,10 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
         }
         let dxs = dx1.stage(2.0, dx2).stage(2.0, dx3).add(dx4);
         xs = xs.stage(sixth, dxs);
-        let status = if !(y.iter().all(|v| v.is_finite()) && xs.is_finite()) {
+        let status = if !y.iter().all(|v| v.is_finite()) {
             LaneStatus::Diverged
+        } else if !(S::state_ok_scalar(&spring, &xs) && xs.is_finite()) {
+            LaneStatus::FlowUnstable
         } else if !S::in_stroke_scalar(&spring, y[0] - y[2]) {
             LaneStatus::StrokeExceeded
         } else {

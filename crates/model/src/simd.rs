@@ -59,6 +59,8 @@ pub trait Wide: Copy {
     fn div(self, a: Self::V, b: Self::V) -> Self::V;
     /// `a * b + c`, rounded once.
     fn fma(self, a: Self::V, b: Self::V, c: Self::V) -> Self::V;
+    /// `sqrt(a)`, correctly rounded (IEEE 754, as `f64::sqrt`).
+    fn sqrt(self, a: Self::V) -> Self::V;
     /// `-a`.
     fn neg(self, a: Self::V) -> Self::V;
     /// `|a|`.
@@ -242,6 +244,10 @@ impl<S: Simd, const N: usize> Wide for Packed<S, N> {
         lanewise!(self, mul_add_e_f64s, a, b, c)
     }
     #[inline(always)]
+    fn sqrt(self, a: Self::V) -> Self::V {
+        lanewise!(self, sqrt_f64s, a)
+    }
+    #[inline(always)]
     fn neg(self, a: Self::V) -> Self::V {
         lanewise!(self, neg_f64s, a)
     }
@@ -346,6 +352,10 @@ impl Wide for Portable {
     #[inline(always)]
     fn fma(self, a: Lanes, b: Lanes, c: Lanes) -> Lanes {
         each(|i| a[i].mul_add(b[i], c[i]))
+    }
+    #[inline(always)]
+    fn sqrt(self, a: Lanes) -> Lanes {
+        each(|i| a[i].sqrt())
     }
     #[inline(always)]
     fn neg(self, a: Lanes) -> Lanes {

@@ -228,25 +228,31 @@ impl<W: Wide> AirLanes<W> {
     /// [`BinomialSeries::eval`]).
     #[inline(always)]
     fn series(&self, w: W, x: W::V) -> W::V {
-        let c = &self.series;
-        let x2 = w.mul(x, x);
-        let x4 = w.mul(x2, x2);
-        let x8 = w.mul(x4, x4);
-        let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-        let q0 = w.fma(p(2), x2, p(0));
-        let q1 = w.fma(p(6), x2, p(4));
-        let q2 = w.fma(p(10), x2, p(8));
-        let q3 = w.fma(p(14), x2, p(12));
-        let r0 = w.fma(q1, x4, q0);
-        let r1 = w.fma(q3, x4, q2);
-        let poly = w.fma(r1, x8, r0);
-        w.fma(x, poly, w.splat(1.0))
+        binomial_lanes(w, &self.series, x)
     }
+}
+
+/// `1 + x P(x)` with per-lane coefficients `c` of [`BinomialSeries`], in the order of
+/// [`crate::eval_series`] (the same bits as [`BinomialSeries::eval`]).
+#[inline(always)]
+pub(super) fn binomial_lanes<W: Wide>(w: W, c: &[W::V; 16], x: W::V) -> W::V {
+    let x2 = w.mul(x, x);
+    let x4 = w.mul(x2, x2);
+    let x8 = w.mul(x4, x4);
+    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
+    let q0 = w.fma(p(2), x2, p(0));
+    let q1 = w.fma(p(6), x2, p(4));
+    let q2 = w.fma(p(10), x2, p(8));
+    let q3 = w.fma(p(14), x2, p(12));
+    let r0 = w.fma(q1, x4, q0);
+    let r1 = w.fma(q3, x4, q2);
+    let poly = w.fma(r1, x8, r0);
+    w.fma(x, poly, w.splat(1.0))
 }
 
 /// `A_e(dh)` of seed eq. 5 in the same order as [`effective_area_m2`].
 #[inline(always)]
-fn effective_area<W: Wide>(w: W, dh: W::V) -> W::V {
+pub(super) fn effective_area<W: Wide>(w: W, dh: W::V) -> W::V {
     // Six explicit splats: an `array::map` here is not always inlined, and a call in the
     // time loop costs a third of the air kernel's speed (measured 6.0e7 -> 4.1e7).
     let a = AE_COEFFS;

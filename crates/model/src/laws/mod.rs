@@ -5,8 +5,8 @@
 //! scalar form, plain `f64` with `powf` and `clamp`, which the scalar reference path runs
 //! and the lane form is tested against. A law gathers its per-car constants once per
 //! chunk from the cars' [`CarParams`] ([`SpringLaw::lanes`]); a spring may carry RK4
-//! states of its own ([`SpringLaw::State`], `()` for today's springs), which the one
-//! RK4 of [`crate::rk4`] steps with the car's four.
+//! states of its own ([`SpringLaw::State`]: `()` for `linear` and `air`, the bag's air
+//! mass for `air2`), which the one RK4 of [`crate::rk4`] steps with the car's four.
 //!
 //! The tire's contact law ([`Contact`]) is a per-car parameter, not a type: it is one
 //! `min` against a cap that is `+inf` for the bilateral tire.
@@ -17,6 +17,7 @@
 
 mod add;
 mod air;
+mod air2;
 mod groundhook;
 mod hybrid;
 mod linear;
@@ -30,6 +31,10 @@ mod tire;
 pub use add::Add;
 pub use air::{
     effective_area_m2, effective_area_slope_m, Air, AirSpring, AirSpringParams, AE_AT_REST_M2,
+};
+pub use air2::{
+    choked_ratio, flow_function, flow_ratio_function, orifice_mass_flow_kg_s, Air2, Air2Linear,
+    Air2Spring, BagMass, GAMMA, GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO,
 };
 pub use groundhook::{c_gnd_n_s_per_m, Groundhook};
 pub use hybrid::Hybrid;
@@ -117,6 +122,12 @@ pub trait SpringLaw: 'static {
     ) -> (W::V, Self::State<W>);
     /// Lanes inside the law's valid stroke.
     fn in_stroke<W: Wide>(w: W, lanes: &Self::Lanes<W>, travel_m: W::V) -> W::M;
+    /// Lanes whose own states are inside their physical range, or `None` for a law
+    /// without states to check. A lane outside ends with `flow_unstable`.
+    #[inline(always)]
+    fn state_ok<W: Wide>(_w: W, _lanes: &Self::Lanes<W>, _state: &Self::State<W>) -> Option<W::M> {
+        None
+    }
 
     /// The scalar form's constants; `None` when the car has no valid stroke.
     type Scalar: Copy;
@@ -139,6 +150,10 @@ pub trait SpringLaw: 'static {
     ) -> (f64, Self::ScalarState);
     /// Whether the scalar travel is inside the valid stroke.
     fn in_stroke_scalar(s: &Self::Scalar, travel_m: f64) -> bool;
+    /// Whether the scalar states are inside their physical range ([`SpringLaw::state_ok`]).
+    fn state_ok_scalar(_s: &Self::Scalar, _state: &Self::ScalarState) -> bool {
+        true
+    }
     /// The stiffness at rest, N/m (for linear analysis and `sweep check`).
     fn rest_stiffness_n_per_m(car: &CarParams) -> f64;
     /// The largest stiffness over the valid stroke, N/m (for the RK4 stability check).

@@ -6,7 +6,7 @@ mod contact;
 use crate::plan::Plan;
 use quarter_sweep_analysis::{LinearQuarterCar, MetricConfig};
 use quarter_sweep_engine::{run_metrics, Job};
-use quarter_sweep_model::laws::{Air, Linear, LqrDesign};
+use quarter_sweep_model::laws::{Air, Air2, Linear, LqrDesign};
 use quarter_sweep_model::{
     AirSpring, AirSpringParams, CarParams, ControlMode, DamperKind, ModelKind, Param, Road,
     RoadKind, SpringKind, GRAVITY_M_S2,
@@ -324,7 +324,11 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         human_seconds(seconds)
     );
 
-    if spec.models.iter().any(|m| m.spring == SpringKind::Air) {
+    if spec
+        .models
+        .iter()
+        .any(|m| SpringKind::AIR.contains(&m.spring))
+    {
         let _ = writeln!(
             s,
             "\nair spring at dh = 0 (F_air(0) carries the static load by assumption, docs/design.md section 1):"
@@ -428,6 +432,7 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
             );
         }
     }
+    orifice(&mut s, spec);
     lqr_gains(&mut s, spec);
     let warnings = contact::warnings(plan);
     if !warnings.is_empty() {
@@ -437,6 +442,45 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         }
     }
     s
+}
+
+/// The `air2` orifice: its fastest flow mode against RK4 at the spec's dt (a spec past
+/// the limit is refused before this: crate::spec::orifice), a warning within a factor 2
+/// of it, and the corner frequency where the spring changes from lumped to bag alone.
+fn orifice(s: &mut String, spec: &crate::Spec) {
+    if !spec.models.iter().any(|m| m.spring == SpringKind::Air2) {
+        return;
+    }
+    let (rate, car) = crate::spec::orifice::fastest_orifice(&spec.axes);
+    let dt = spec.simulation.dt_s;
+    let limit = crate::spec::RK4_STABILITY_LIMIT;
+    let _ = writeln!(
+        s,
+        "
+air2 orifice (linearised at rest):"
+    );
+    if rate == 0.0 {
+        let _ = writeln!(
+            s,
+            "  the valve is closed in every run (orifice_diameter_m = 0): the bag alone"
+        );
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "  fastest flow mode {rate:.4e} 1/s (orifice_diameter_m = {} m): rate x dt_s = {:.3},          RK4 takes up to {limit} (dt_s <= {:.3e} s)",
+        car[Param::OrificeDiameter],
+        rate * dt,
+        limit / rate
+    );
+    if rate * dt > 0.5 * limit {
+        let _ = writeln!(
+            s,
+            "warning: air2: the orifice's flow mode is within a factor 2 of explicit RK4's              stability limit at dt_s = {dt} (rate x dt_s = {:.3} of {limit}): a slightly wider              orifice or a longer step makes the runs unstable (status flow_unstable);              dt_s <= {:.3e} s keeps a factor 2",
+            rate * dt,
+            0.5 * limit / rate
+        );
+    }
 }
 
 /// The clipped-LQR gains at the spec's first value of every axis, one line per `lqr`
@@ -463,6 +507,7 @@ fn lqr_gains(s: &mut String, spec: &crate::Spec) {
         let design = match model.spring {
             SpringKind::Linear => LqrDesign::of::<Linear>(&car),
             SpringKind::Air => LqrDesign::of::<Air>(&car),
+            SpringKind::Air2 => LqrDesign::of::<Air2>(&car),
         };
         let line = match design.gain() {
             Ok(k) => format!(

@@ -11,7 +11,7 @@ use arrow_array::RecordBatch;
 use arrow_schema::{Schema, SchemaRef};
 use arrow_select::concat::concat_batches;
 use quarter_sweep_analysis::{timeseries_schema, ResultRow, ResultsSchema};
-use quarter_sweep_model::LaneStatus;
+use quarter_sweep_model::{LaneStatus, StatusCounts};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -47,8 +47,8 @@ pub struct Tables {
     pub timeseries_schema: SchemaRef,
     /// The recorded runs' time series in run order (long format, one batch per wave).
     pub timeseries: Vec<RecordBatch>,
-    /// Runs per status: ok, stroke_exceeded, diverged.
-    pub status_counts: [u64; 3],
+    /// Runs per status: ok, stroke_exceeded, diverged, flow_unstable.
+    pub status_counts: StatusCounts,
     /// Wall time, s.
     pub wall_s: f64,
     /// Threads used.
@@ -110,7 +110,7 @@ pub fn run_tables(plan: &Plan, opts: &TableOptions) -> Result<Tables, RunError> 
         results: Vec::new(),
         timeseries_schema: ts_schema.clone(),
         timeseries: Vec::new(),
-        status_counts: [0; 3],
+        status_counts: StatusCounts::default(),
         wall_s: 0.0,
         threads,
     };

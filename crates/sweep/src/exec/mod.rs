@@ -17,7 +17,7 @@ use crate::error::RunError;
 use crate::plan::{Batch, Plan};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use quarter_sweep_analysis::{footer_metadata, ResultsSchema};
-use quarter_sweep_model::RoadProfile;
+use quarter_sweep_model::{LaneStatus, RoadProfile, StatusCounts};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -135,7 +135,7 @@ pub struct RunSummary {
     /// `--resume` found the results already complete: nothing was done, and
     /// `status_counts` are zero.
     pub already_complete: bool,
-    /// Runs per status, in the order ok, stroke_exceeded, diverged.
+    /// Runs per status, in the order ok, stroke_exceeded, diverged, flow_unstable.
     pub status_counts: Vec<(&'static str, u64)>,
     /// Wall time, s.
     pub wall_s: f64,
@@ -366,15 +366,14 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
     let ckpt_path = Checkpoint::path_for(&opts.out_dir, &suffix)?;
     // Before anything is read or removed there.
     Checkpoint::vet(&ckpt_path)?;
-    let summary_of = |counts: [u64; 3], resumed_runs: u64, already_complete: bool| RunSummary {
+    let summary_of = |counts: StatusCounts, resumed_runs: u64, already_complete: bool| RunSummary {
         runs: total,
         resumed_runs,
         already_complete,
-        status_counts: vec![
-            ("ok", counts[0]),
-            ("stroke_exceeded", counts[1]),
-            ("diverged", counts[2]),
-        ],
+        status_counts: LaneStatus::ALL
+            .iter()
+            .map(|s| (s.name(), counts[s.index()]))
+            .collect(),
         wall_s: started.elapsed().as_secs_f64(),
         car_steps: u128::from(total - resumed_runs) * plan.spec.simulation.n_steps as u128,
         threads,
@@ -400,7 +399,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
                     Err(_) => {}
                 }
             }
-            let mut s = summary_of([0; 3], total, true);
+            let mut s = summary_of(StatusCounts::default(), total, true);
             s.timeseries_path = ts_path.exists().then_some(ts_path);
             return Ok(s);
         }
@@ -528,7 +527,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         if whole {
             // The sweep fitted in one wave: publish it directly.
             let has_series = finished.iter().any(|o| !o.series.is_empty());
-            let summary = |c: [u64; 3]| summary_of(c, resumed_runs, false);
+            let summary = |c: StatusCounts| summary_of(c, resumed_runs, false);
             let (_, c) = output.write_wave(runs, &finished, Some(&summary))?;
             bar.finish_and_clear();
             test_pause("published");

@@ -12,7 +12,7 @@ use quarter_sweep_analysis::{
     ParquetConcat, ResultRow, ResultsSchema, StepTarget,
 };
 use quarter_sweep_engine::{run_metrics, run_recorded, Job};
-use quarter_sweep_model::{LaneStatus, Road, RoadProfile};
+use quarter_sweep_model::{LaneStatus, Road, RoadProfile, StatusCounts};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -123,7 +123,7 @@ pub(super) fn test_pause(point: &str) {
     }
 }
 
-/// Footer key of a part's status counts (`ok stroke_exceeded diverged`).
+/// Footer key of a part's status counts (`ok stroke_exceeded diverged flow_unstable`).
 const PART_STATUS_KEY: &str = "quarter_sweep.part_status";
 /// Footer key of a part's run range (`START..END`), checked against its name and rows.
 const PART_RUNS_KEY: &str = "quarter_sweep.part_runs";
@@ -139,18 +139,10 @@ pub(super) fn arrow_err(path: &Path) -> impl FnOnce(arrow_schema::ArrowError) ->
     }
 }
 
-/// Runs per status (ok, stroke_exceeded, diverged) among `rows`, added to `counts`.
-pub(super) fn count_statuses(counts: &mut [u64; 3], rows: &[ResultRow]) {
+/// Runs per status ([`LaneStatus::ALL`]'s order) among `rows`, added to `counts`.
+pub(super) fn count_statuses(counts: &mut StatusCounts, rows: &[ResultRow]) {
     for row in rows {
-        counts[status_index(row.status)] += 1;
-    }
-}
-
-fn status_index(status: LaneStatus) -> usize {
-    match status {
-        LaneStatus::Ok => 0,
-        LaneStatus::StrokeExceeded => 1,
-        LaneStatus::Diverged => 2,
+        counts[row.status.index()] += 1;
     }
 }
 
@@ -203,9 +195,9 @@ impl Output<'_> {
         &self,
         runs: Range<u64>,
         outputs: &[BatchOutput],
-        summary: Option<&dyn Fn([u64; 3]) -> RunSummary>,
-    ) -> Result<(Part, [u64; 3]), RunError> {
-        let mut counts = [0u64; 3];
+        summary: Option<&dyn Fn(StatusCounts) -> RunSummary>,
+    ) -> Result<(Part, StatusCounts), RunError> {
+        let mut counts = StatusCounts::default();
         for o in outputs {
             count_statuses(&mut counts, &o.rows);
         }
@@ -215,7 +207,7 @@ impl Output<'_> {
             // that a resume can check the part is what its name says.
             metadata.push((
                 PART_STATUS_KEY.to_string(),
-                format!("{} {} {}", counts[0], counts[1], counts[2]),
+                counts.map(|c| c.to_string()).join(" "),
             ));
             metadata.push((
                 PART_RUNS_KEY.to_string(),
@@ -399,7 +391,7 @@ fn distrust(p: &Part, id: &Identity, schema: &ResultsSchema) -> Option<String> {
         f.kv.get(PART_STATUS_KEY)
             .and_then(|v| v.split(' ').map(|x| x.parse().ok()).collect());
     if counts
-        .filter(|c| c.len() == 3)
+        .filter(|c| status_count_len(c.len()))
         .map(|c| c.iter().sum::<u64>())
         != Some(want_rows)
     {
@@ -453,15 +445,21 @@ pub(super) fn trusted_parts(
     Ok(parts)
 }
 
+/// Whether a part's footer lists `n` status counts: one per [`LaneStatus`], or the three
+/// of a part sealed before `flow_unstable` existed (its count is 0 then).
+fn status_count_len(n: usize) -> bool {
+    n == LaneStatus::COUNT || n == 3
+}
+
 /// The saved status counts of sealed parts.
-pub(super) fn part_counts(parts: &[Part]) -> Result<[u64; 3], RunError> {
-    let mut counts = [0u64; 3];
+pub(super) fn part_counts(parts: &[Part]) -> Result<StatusCounts, RunError> {
+    let mut counts = StatusCounts::default();
     for p in parts {
         let kv = footer_metadata(&p.results)?;
         let parsed: Option<Vec<u64>> = kv
             .get(PART_STATUS_KEY)
             .map(|v| v.split(' ').map(|x| x.parse().ok()).collect())
-            .and_then(|v: Option<Vec<u64>>| v.filter(|v| v.len() == 3));
+            .and_then(|v: Option<Vec<u64>>| v.filter(|v| status_count_len(v.len())));
         let Some(v) = parsed else {
             return Err(RunError::BadCheckpoint {
                 path: p.results.clone(),

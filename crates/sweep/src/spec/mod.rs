@@ -8,6 +8,7 @@
 //! before the whole spec is valid.
 
 mod design;
+pub(crate) mod orifice;
 mod raw;
 mod roads;
 mod text;

@@ -407,7 +407,7 @@ pub(super) fn relations(c: &Checker, axes: &[Axis], models: &[ModelKind]) -> Res
 
 /// The corners of the axes of `params` (every combination of their smallest and largest
 /// values), on top of `base`.
-fn corners(axes: &[Axis], params: &[Param], base: CarParams) -> Vec<CarParams> {
+pub(super) fn corners(axes: &[Axis], params: &[Param], base: CarParams) -> Vec<CarParams> {
     let mut out = vec![base];
     for &p in params {
         let a = &axes[p as usize];
@@ -429,7 +429,7 @@ fn corners(axes: &[Axis], params: &[Param], base: CarParams) -> Vec<CarParams> {
 /// Explicit RK4 stability: the fastest mode of the stiffest, lightest car of each model
 /// (the laws give the largest stiffness and damping over the corners of their axes).
 /// `x` rounded to 4 significant digits, for messages (`{}` then prints it short).
-fn sig4(x: f64) -> f64 {
+pub(super) fn sig4(x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
@@ -448,6 +448,7 @@ pub(super) fn stability(
     sim: &Simulation,
     dt_loc: Option<Location>,
 ) -> Result<(), SpecError> {
+    super::orifice::stability(c, axes, models, sim, dt_loc)?;
     let axis = |p: Param| &axes[p as usize];
     for &model in models {
         let mut worst = CarParams::default();

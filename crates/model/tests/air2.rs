@@ -1,0 +1,175 @@
+//! The `air2` spring's pieces against closed forms: the orifice law's continuity, sign and
+//! symmetry; the closed valve's stiffness at rest; the linearisation's limits.
+
+use quarter_sweep_model::laws::{
+    choked_ratio, flow_function, flow_ratio_function, orifice_mass_flow_kg_s, Air2Spring, GAMMA,
+    LINEAR_RATIO,
+};
+use quarter_sweep_model::{effective_area_m2, effective_area_slope_m, CarParams, Param};
+
+mod flow_law {
+    use super::*;
+
+    #[test]
+    fn the_choking_ratio_is_the_maximum_of_the_flow_function() {
+        // r* = (2 / 2.4)^3.5 = 0.528281788... (the textbook value for gamma = 1.4).
+        let r_star = choked_ratio();
+        assert!((r_star - 0.528_281_787_717_174).abs() < 1e-15, "{r_star}");
+        let h = 1e-6;
+        let slope = (flow_function(r_star + h) - flow_function(r_star - h)) / (2.0 * h);
+        assert!(slope.abs() < 1e-6, "d phi / dr at r* = {slope}");
+        assert!(flow_function(r_star) > flow_function(r_star + 0.01));
+        assert!(flow_function(r_star) > flow_function(r_star - 0.01));
+    }
+
+    #[test]
+    fn it_is_continuous_with_a_continuous_slope_at_the_choking_ratio() {
+        let r_star = choked_ratio();
+        let e = 1e-9;
+        let (below, above) = (
+            flow_ratio_function(r_star - e),
+            flow_ratio_function(r_star + e),
+        );
+        assert!((below - above).abs() < 1e-12, "{below} vs {above}");
+        // Choked: flat. Just above: the slope of phi, which is zero at its maximum.
+        let h = 1e-5;
+        let slope_below =
+            (flow_ratio_function(r_star - h) - flow_ratio_function(r_star - 2.0 * h)) / h;
+        let slope_above =
+            (flow_ratio_function(r_star + 2.0 * h) - flow_ratio_function(r_star + h)) / h;
+        assert_eq!(slope_below, 0.0);
+        assert!(slope_above.abs() < 1e-4, "{slope_above}");
+    }
+
+    #[test]
+    fn it_is_continuous_at_the_start_of_the_linear_region_and_zero_at_equal_pressures() {
+        let e = 1e-12;
+        let (below, above) = (
+            flow_ratio_function(LINEAR_RATIO - e),
+            flow_ratio_function(LINEAR_RATIO + e),
+        );
+        assert!((below - above).abs() < 1e-9, "{below} vs {above}");
+        assert_eq!(flow_ratio_function(1.0), 0.0);
+        // Linear in 1 - r above 0.995: psi(0.9975) is half of psi(0.995).
+        let half = flow_ratio_function(0.9975) / flow_ratio_function(LINEAR_RATIO);
+        assert!((half - 0.5).abs() < 1e-12, "{half}");
+        // And the textbook value at r = 0.995 (gamma = 1.4): sqrt(r^(10/7) - r^(12/7)).
+        let r: f64 = 0.995;
+        let phi = (r.powf(10.0 / 7.0) - r.powf(12.0 / 7.0)).sqrt();
+        assert!((flow_function(LINEAR_RATIO) - phi).abs() < 1e-15);
+        assert_eq!(GAMMA, 1.4);
+    }
+
+    #[test]
+    fn the_mass_flow_is_odd_in_the_pressure_difference_and_zero_at_equal_pressures() {
+        let k = 2.0e-4;
+        let (rho_b, rho_r) = (8.2, 8.4);
+        assert_eq!(orifice_mass_flow_kg_s(k, (7e5, rho_b), (7e5, rho_r)), 0.0);
+        for (p_b, p_r) in [
+            (7.1e5, 7e5),
+            (9e5, 7e5),
+            (3e5, 7e5),
+            (7e5, 7.0001e5),
+            (1e6, 1e5),
+        ] {
+            let forward = orifice_mass_flow_kg_s(k, (p_b, rho_b), (p_r, rho_r));
+            let back = orifice_mass_flow_kg_s(k, (p_r, rho_r), (p_b, rho_b));
+            assert_eq!(forward, -back, "{p_b} {p_r}");
+            assert_eq!(forward > 0.0, p_b > p_r, "flows from high to low pressure");
+        }
+        // The ISO 6358 form by hand, unchoked: Cd A p_u sqrt(2 gamma / ((gamma - 1) R T_u)) phi.
+        let (p_u, rho_u, p_d) = (8e5, 9.0, 7e5);
+        let t_u = p_u / (rho_u * 287.05);
+        let by_hand = (k / 7f64.sqrt())
+            * p_u
+            * (2.0 * 1.4 / (0.4 * 287.05 * t_u)).sqrt()
+            * flow_function(p_d / p_u);
+        let ours = orifice_mass_flow_kg_s(k, (p_u, rho_u), (p_d, 1.0));
+        assert!(
+            (ours - by_hand).abs() < 1e-12 * by_hand,
+            "{ours} vs {by_hand}"
+        );
+        // Choked: independent of the downstream pressure.
+        let a = orifice_mass_flow_kg_s(k, (1e6, 10.0), (2e5, 1.0));
+        let b = orifice_mass_flow_kg_s(k, (1e6, 10.0), (4e5, 1.0));
+        assert_eq!(a, b);
+    }
+}
+
+mod closed_valve {
+    use super::*;
+
+    #[test]
+    fn its_stiffness_at_rest_is_the_bag_alone_closed_form() {
+        let car = CarParams::default().with(Param::OrificeDiameter, 0.0);
+        let s = Air2Spring::of(&car);
+        assert_eq!(s.flow_coefficient_m2, 0.0);
+        // k(0) = n P0 A_e(0) (A_e(0) - h0 A_e'(0)) / V_b(0) + (P0 - Pa) A_e'(0), the bag
+        // alone's polytropic spring (issue 14), with V_b(0) = A_e(0) h0.
+        let (n, p0, pa, h0) = (
+            car[Param::PolytropicN],
+            car[Param::P0],
+            car[Param::Pa],
+            car[Param::H0],
+        );
+        let (ae, dae) = (effective_area_m2(0.0), effective_area_slope_m(0.0));
+        let closed_form = n * p0 * ae * (ae - h0 * dae) / (ae * h0) + (p0 - pa) * dae;
+        // The spring force's central difference in travel with the bag's mass held (no
+        // flow through a closed valve).
+        let m_b = s.rest_bag_mass_kg();
+        let h = 1e-6;
+        let fd = (s.spring_force_n(h, m_b) - s.spring_force_n(-h, m_b)) / (2.0 * h);
+        assert!(
+            (fd - closed_form).abs() < 1e-6 * closed_form,
+            "{fd} vs {closed_form}"
+        );
+        let lin = s.linearised();
+        assert!((lin.bag_stiffness_n_per_m - closed_form).abs() < 1e-6 * closed_form);
+        assert_eq!(
+            lin.dynamic_stiffness_n_per_m(0.0),
+            (lin.bag_stiffness_n_per_m, 0.0)
+        );
+        assert_eq!(s.mass_flow_kg_s(0.05, m_b), 0.0);
+    }
+}
+
+mod linearisation {
+    use super::*;
+
+    #[test]
+    fn its_limits_are_the_lumped_spring_and_the_bag_alone() {
+        let s = Air2Spring::of(&CarParams::default());
+        let lin = s.linearised();
+        let lumped = s.lumped().stiffness_n_per_m(0.0);
+        let (re0, im0) = lin.dynamic_stiffness_n_per_m(1e-9);
+        assert!((re0 - lumped).abs() < 1e-6 * lumped, "{re0} vs {lumped}");
+        assert!(im0.abs() < 1e-9 * lumped, "{im0}");
+        let (re_inf, _) = lin.dynamic_stiffness_n_per_m(1e9);
+        assert!((re_inf - lin.bag_stiffness_n_per_m).abs() < 1e-6 * re_inf);
+        // The loss angle peaks at the geometric mean of the two corner frequencies.
+        let loss = |w: f64| {
+            let (re, im) = lin.dynamic_stiffness_n_per_m(w);
+            im.atan2(re)
+        };
+        let a = lin.orifice_rate_1_s();
+        let peak = a * (lin.static_stiffness_n_per_m() / lin.bag_stiffness_n_per_m).sqrt();
+        assert!(loss(peak) > loss(0.9 * peak) && loss(peak) > loss(1.1 * peak));
+    }
+
+    #[test]
+    fn the_orifice_conductance_is_the_flow_law_s_slope_at_rest() {
+        let s = Air2Spring::of(&CarParams::default());
+        let lin = s.linearised();
+        let m_b = s.rest_bag_mass_kg();
+        // A tiny mass shift: d mdot / d m_b = G d(p_b - p_r)/d m_b.
+        let dm = 1e-9 * m_b;
+        let slope =
+            (s.mass_flow_kg_s(0.0, m_b + dm) - s.mass_flow_kg_s(0.0, m_b - dm)) / (2.0 * dm);
+        let want = lin.orifice_rate_1_s();
+        assert!((slope - want).abs() < 1e-5 * want, "{slope} vs {want}");
+        // Mass is shared, not made: the two chambers hold M at any split.
+        let [(_, rho_b), (_, rho_r)] = s.chambers(0.03, 0.9 * m_b);
+        let total = rho_b * s.bag_volume_m3(0.03) + rho_r * s.reservoir_volume_m3();
+        assert!((total - s.total_mass_kg()).abs() < 1e-15 * total.max(1.0));
+    }
+}
