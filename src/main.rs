@@ -85,13 +85,13 @@ enum Command {
     },
     /// Draw a figure from a results directory, as PNG or SVG (by the file name).
     #[command(
-        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road), the\n               whole run or --t-range START,END (or `event`), two points per pixel\n               column (each column's min and max)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), one colour per --by (default model), one panel and one\n               front per road, non-dominated runs highlighted and written to\n               <figure>.csv\n  sensitivity  Sobol' indices S1 and ST per parameter with 95 % intervals, from\n               DIR.sensitivity.parquet (`sweep sensitivity` writes it; --metric picks one)\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
+        after_help = "Kinds:\n  heatmap      METRIC over two swept axes (--x, --y), colour bar with units\n  line         METRIC against one swept axis (--x), one line per --by (default model)\n  timeseries   x_s, a_s, tire force of the recorded runs of one road (--road), the\n               whole run or --t-range START,END (or `event`), two points per pixel\n               column (each column's min and max)\n  improvement  percent reduction of each --metric relative to --baseline, per road\n  pareto       --x (default rms_acc_m_s2) against --y (default rms_tire_force_n, or\n               dlc), one colour per --by (default model), one panel and one\n               front per road, non-dominated runs highlighted and written to\n               <figure>.csv\n  sensitivity  Sobol' indices S1 and ST per parameter with 95 % intervals, from\n               DIR.sensitivity.parquet (`sweep sensitivity` writes it; --metric picks one)\n  stiffness    the air2 spring's |K(f)| and loss angle, 0.1-100 Hz, linearised at\n               rest, one line per orifice diameter of the sweep's air2 runs\n\nWhere several runs share a point (replicates), their mean is drawn.\n\nExamples:\n  sweep plot out/pressure_vs_zeta heatmap --metric rms_acc_m_s2 --x p0_pa --y zeta_sky \\\n      --filter model=air_skyhook --out heatmap.svg\n  sweep plot out/paper timeseries --road step --out step.png\n  sweep plot out/paper improvement --out improvement.png\n  sweep plot out/pressure_vs_zeta pareto --y dlc --out pareto.png"
     )]
     Plot {
         /// The results directory (what `sweep run --out` wrote).
         dir: PathBuf,
-        /// heatmap, line, timeseries, improvement, pareto or sensitivity.
-        #[arg(value_parser = ["heatmap", "line", "timeseries", "improvement", "pareto", "sensitivity"])]
+        /// heatmap, line, timeseries, improvement, pareto, sensitivity or stiffness.
+        #[arg(value_parser = ["heatmap", "line", "timeseries", "improvement", "pareto", "sensitivity", "stiffness"])]
         kind: String,
         /// The metric (heatmap, line; repeatable for improvement).
         #[arg(long, value_name = "COLUMN")]
@@ -301,6 +301,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         [m] => Some(m.clone()),
                         _ => anyhow::bail!("`sweep plot sensitivity` takes at most one --metric"),
                     },
+                },
+                "stiffness" => PlotKind::Stiffness {
+                    cars: air2_cars(&results, &dir, &filter)?,
                 },
                 _ => PlotKind::Pareto {
                     x: x.unwrap_or_else(|| col::RMS_ACC_M_S2.into()),
@@ -531,6 +534,70 @@ fn execute(
         }
     }
     Ok(())
+}
+
+/// One car per distinct orifice diameter among the `air2` runs of the sweep in `dir`
+/// (the first run with it that passes the `--filter PARAM=VALUE`s), from the spec in the
+/// results' footer: the air-spring values a results table holds only where they are swept.
+fn air2_cars(
+    results: &Results,
+    dir: &std::path::Path,
+    filters: &[String],
+) -> anyhow::Result<Vec<quarter_sweep_model::CarParams>> {
+    use quarter_sweep_model::{Param, SpringKind};
+    let wanted = filters
+        .iter()
+        .map(|f| {
+            let (k, v) = f
+                .split_once('=')
+                .with_context(|| format!("--filter {f}: expected PARAMETER=VALUE"))?;
+            let p = Param::from_key(k).with_context(|| {
+                format!("--filter {f}: `sweep plot stiffness` filters on parameters (v0_m3, p0_pa, ...), not on {k}")
+            })?;
+            let v: f64 = v
+                .parse()
+                .with_context(|| format!("--filter {f}: {v} is not a number"))?;
+            Ok((p, v))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let text = results
+        .spec
+        .as_deref()
+        .with_context(|| format!("{}: the results' footer holds no spec", dir.display()))?;
+    let spec = quarter_sweep::Spec::parse("the results' spec", text.as_bytes())?;
+    let plan = quarter_sweep::Plan::new(spec);
+    let mut cars: Vec<quarter_sweep_model::CarParams> = Vec::new();
+    for group in plan
+        .groups
+        .iter()
+        .filter(|g| g.model.spring == SpringKind::Air2)
+    {
+        for i in 0..group.runs {
+            let car = plan.car(group, i);
+            if wanted.iter().any(|&(p, v)| car[p] != v) {
+                continue;
+            }
+            if !cars
+                .iter()
+                .any(|c| c[Param::OrificeDiameter] == car[Param::OrificeDiameter])
+            {
+                cars.push(car);
+            }
+        }
+    }
+    if cars.is_empty() {
+        anyhow::bail!(
+            "{}: no air2 runs in this sweep{}: `sweep plot stiffness` draws the air2 spring",
+            dir.display(),
+            if filters.is_empty() {
+                String::new()
+            } else {
+                format!(" with {}", filters.join(", "))
+            }
+        );
+    }
+    cars.sort_by(|a, b| a[Param::OrificeDiameter].total_cmp(&b[Param::OrificeDiameter]));
+    Ok(cars)
 }
 
 #[cfg(test)]

@@ -105,3 +105,38 @@ fn missing_file_is_a_clear_error() {
         "{err}"
     );
 }
+
+/// A wide orifice at a small step is taken, with a warning when its flow mode is within a
+/// factor 2 of RK4's limit (0.2 m at 1e-4 s: rate 2.0e4 1/s, rate x dt 2.0 of 2.5).
+#[test]
+fn check_warns_of_an_orifice_near_the_rk4_limit() {
+    let s = Scratch::new();
+    let spec = s.spec(
+        "wide.yaml",
+        format!("simulation: {{dt_s: 1.0e-4, duration_s: 1.0, warmup_s: 0.1}}\nmodels: [air2_passive]\nair_spring:\n  orifice_diameter_m: [0.01, 0.2]\n{OK_ROADS}"),
+    );
+    let o = sweep(&["check".to_string(), spec.display().to_string()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        text.contains("air2 orifice (linearised at rest):"),
+        "{text}"
+    );
+    assert!(
+        text.contains("(orifice_diameter_m = 0.2 m): rate x dt_s = 2.0"),
+        "{text}"
+    );
+    assert!(
+        text.contains("warning: air2: the orifice's flow mode is within a factor 2"),
+        "{text}"
+    );
+    // At 0.05 m the mode is 16 times slower: no warning.
+    let calm = s.spec(
+        "calm.yaml",
+        format!("simulation: {{dt_s: 1.0e-4, duration_s: 1.0, warmup_s: 0.1}}\nmodels: [air2_passive]\nair_spring:\n  orifice_diameter_m: 0.05\n{OK_ROADS}"),
+    );
+    let o = sweep(&["check".to_string(), calm.display().to_string()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success());
+    assert!(!text.contains("within a factor 2"), "{text}");
+}

@@ -650,3 +650,72 @@ fn the_report_splits_rows_by_the_tire_law() {
     assert_eq!(imp.len(), 2);
     assert!(imp.iter().all(|r| r[3] != "-"), "{imp:?}");
 }
+
+/// Polylines of many points (the stiffness figure's curves) and their points.
+fn long_polylines(svg: &str) -> Vec<Vec<(f64, f64)>> {
+    let doc = roxmltree::Document::parse(svg).expect("valid SVG");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter_map(|n| {
+            let pts: Vec<(f64, f64)> = n
+                .attribute("points")?
+                .split_whitespace()
+                .filter_map(|q| {
+                    let (x, y) = q.split_once(',')?;
+                    Some((x.parse().ok()?, y.parse().ok()?))
+                })
+                .collect();
+            (pts.len() >= 100).then_some(pts)
+        })
+        .collect()
+}
+
+#[test]
+fn the_stiffness_figure_draws_one_curve_per_orifice_in_two_panels() {
+    let scratch = Scratch::new();
+    let spec = scratch.spec(
+        "orifices.yaml",
+        b"simulation: {duration_s: 2.0, warmup_s: 0.5}\n\
+          air_spring: {orifice_diameter_m: [0, 0.005, 0.02], v0_m3: 0.05}\n\
+          models: [air2_passive, air_passive]\n\
+          roads:\n  - sine: {amplitude_m: 0.01, frequency_hz: 1.5}\n",
+    );
+    let out = scratch.path().join("out");
+    run_ok(&spec, &out, &[]);
+    let file = scratch.path().join("k.svg");
+    plot_ok(&out, "stiffness", &[], &file);
+    let svg = std::fs::read_to_string(&file).unwrap();
+    let curves = long_polylines(&svg);
+    // Three orifices (closed, 5 mm, 20 mm) in the |K| panel and in the loss panel.
+    assert_eq!(curves.len(), 6, "{} long polylines", curves.len());
+    assert!(
+        svg.contains("closed (bag alone)")
+            && svg.contains("orifice 5 mm")
+            && svg.contains("orifice 20 mm")
+    );
+    // The closed valve's |K| is flat (the bag alone at every frequency) and lossless (its
+    // loss line flat too); an open one rises with frequency (SVG y grows downward).
+    let flat = |c: &Vec<(f64, f64)>| c.iter().all(|p| (p.1 - c[0].1).abs() < 1.0);
+    assert!(
+        flat(&curves[0]) && flat(&curves[3]),
+        "the closed valve's curves are flat"
+    );
+    let (first, last) = (curves[1][0].1, curves[1].last().unwrap().1);
+    assert!(
+        last < first - 10.0,
+        "an open orifice stiffens with frequency: {first} -> {last}"
+    );
+    // A sweep without air2 runs is refused with the reason.
+    let other = Scratch::new();
+    let smoke_out = smoke(&other);
+    let o = sweep(&[
+        "plot".to_string(),
+        smoke_out.display().to_string(),
+        "stiffness".into(),
+        "--out".into(),
+        scratch.path().join("x.svg").display().to_string(),
+    ]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("no air2 runs"), "{e}");
+}

@@ -448,6 +448,8 @@ pub struct Air2Scalar {
 
 impl SpringLaw for Air2 {
     const KIND: SpringKind = SpringKind::Air2;
+    // Measured (sweep run, sweeps/bench/air2_passive.yaml): pairing chunks gives 1.01x
+    // on 1 and 2 threads, no gain, for twice the kernel code.
     const PAIRED: bool = false;
     // Measured (README, Performance): air2_passive against air_passive.
     const STEP_COST: u32 = 6;

@@ -1,4 +1,4 @@
-//! The six plot kinds, drawn with plotters to PNG or SVG (by the file's extension) with
+//! The seven plot kinds, drawn with plotters to PNG or SVG (by the file's extension) with
 //! an embedded DejaVu font, so no system font library is needed. One file per kind
 //! gathers its data ([`Figure`]) and draws it; [`common`] holds the shared pieces.
 
@@ -8,10 +8,12 @@ mod improvement;
 mod line;
 mod pareto;
 mod sensitivity;
+mod stiffness;
 mod timeseries;
 
 pub use common::{decimate_min_max, fit_title, road_label};
 pub use pareto::pareto_front;
+pub use stiffness::stiffness_curves;
 
 use common::{err, DrawResult, ImprovementRoads, Lines};
 use quarter_sweep_io::columns as col;
@@ -123,6 +125,13 @@ pub enum PlotKind {
     Sensitivity {
         /// Only this metric's indices (all in the file if `None`).
         metric: Option<String>,
+    },
+    /// The `air2` spring's `|K(f)|` and loss angle, one line per car (the caller picks one
+    /// car per orifice diameter of the sweep: the spec's values are needed, which the
+    /// results table holds only where swept).
+    Stiffness {
+        /// The cars.
+        cars: Vec<quarter_sweep_model::CarParams>,
     },
 }
 
@@ -326,6 +335,10 @@ enum Figure {
         title: String,
         panels: Vec<sensitivity::Panel>,
     },
+    Stiffness {
+        title: String,
+        curves: Vec<stiffness::Curve>,
+    },
 }
 
 impl Figure {
@@ -341,6 +354,13 @@ impl Figure {
             }
             PlotKind::Pareto { x, y, by } => pareto::build(results, req, x, y, by.as_deref()),
             PlotKind::Sensitivity { metric } => sensitivity::build(results, metric.as_deref()),
+            PlotKind::Stiffness { cars } => stiffness::build(
+                cars,
+                &format!(
+                    "air2 dynamic stiffness, linearised at rest ({})",
+                    results.dir.display()
+                ),
+            ),
         }
     }
 
@@ -387,6 +407,7 @@ impl Figure {
                 ..
             } => pareto::draw(root, title, (x_label, y_label), panels),
             Figure::Sensitivity { title, panels } => sensitivity::draw(root, title, panels),
+            Figure::Stiffness { title, curves } => stiffness::draw(root, title, curves),
         }
     }
 }

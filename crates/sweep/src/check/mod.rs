@@ -454,11 +454,7 @@ fn orifice(s: &mut String, spec: &crate::Spec) {
     let (rate, car) = crate::spec::orifice::fastest_orifice(&spec.axes);
     let dt = spec.simulation.dt_s;
     let limit = crate::spec::RK4_STABILITY_LIMIT;
-    let _ = writeln!(
-        s,
-        "
-air2 orifice (linearised at rest):"
-    );
+    let _ = writeln!(s, "\nair2 orifice (linearised at rest):");
     if rate == 0.0 {
         let _ = writeln!(
             s,
@@ -468,7 +464,7 @@ air2 orifice (linearised at rest):"
     }
     let _ = writeln!(
         s,
-        "  fastest flow mode {rate:.4e} 1/s (orifice_diameter_m = {} m): rate x dt_s = {:.3},          RK4 takes up to {limit} (dt_s <= {:.3e} s)",
+        "  fastest flow mode {rate:.4e} 1/s (orifice_diameter_m = {} m): rate x dt_s = {:.3}, RK4 takes up to {limit} (dt_s <= {:.3e} s)",
         car[Param::OrificeDiameter],
         rate * dt,
         limit / rate
@@ -476,7 +472,7 @@ air2 orifice (linearised at rest):"
     if rate * dt > 0.5 * limit {
         let _ = writeln!(
             s,
-            "warning: air2: the orifice's flow mode is within a factor 2 of explicit RK4's              stability limit at dt_s = {dt} (rate x dt_s = {:.3} of {limit}): a slightly wider              orifice or a longer step makes the runs unstable (status flow_unstable);              dt_s <= {:.3e} s keeps a factor 2",
+            "warning: air2: the orifice's flow mode is within a factor 2 of explicit RK4's stability limit at dt_s = {dt} (rate x dt_s = {:.3} of {limit}): a slightly wider orifice or a longer step makes the runs unstable (status flow_unstable); dt_s <= {:.3e} s keeps a factor 2",
             rate * dt,
             0.5 * limit / rate
         );
