@@ -87,11 +87,31 @@ struct Line2 {
 
 /// Every two-point `<polyline>` of `svg`: tick marks, axis lines, whiskers.
 fn two_point_lines(svg: &str) -> Vec<Line2> {
+    polylines(svg)
+        .into_iter()
+        .filter_map(|(stroke, width, pts)| {
+            let [a, b] = pts[..] else { return None };
+            let int = |p: (f64, f64)| (p.0 as i64, p.1 as i64);
+            Some(Line2 {
+                stroke,
+                width,
+                a: int(a),
+                b: int(b),
+            })
+        })
+        .collect()
+}
+
+/// An SVG polyline: its stroke, its stroke width and its points.
+type Polyline = (String, String, Vec<(f64, f64)>);
+
+/// Every SVG polyline.
+fn polylines(svg: &str) -> Vec<Polyline> {
     let doc = roxmltree::Document::parse(svg).expect("valid SVG");
     doc.descendants()
         .filter(|n| n.has_tag_name("polyline"))
         .filter_map(|n| {
-            let xy: Vec<(i64, i64)> = n
+            let pts = n
                 .attribute("points")?
                 .split_whitespace()
                 .filter_map(|q| {
@@ -99,13 +119,8 @@ fn two_point_lines(svg: &str) -> Vec<Line2> {
                     Some((x.parse().ok()?, y.parse().ok()?))
                 })
                 .collect();
-            let [a, b] = xy[..] else { return None };
-            Some(Line2 {
-                stroke: n.attribute("stroke").unwrap_or("").to_string(),
-                width: n.attribute("stroke-width").unwrap_or("").to_string(),
-                a,
-                b,
-            })
+            let attr = |k: &str| n.attribute(k).unwrap_or("").to_string();
+            Some((attr("stroke"), attr("stroke-width"), pts))
         })
         .collect()
 }
@@ -653,20 +668,10 @@ fn the_report_splits_rows_by_the_tire_law() {
 
 /// Polylines of many points (the stiffness figure's curves) and their points.
 fn long_polylines(svg: &str) -> Vec<Vec<(f64, f64)>> {
-    let doc = roxmltree::Document::parse(svg).expect("valid SVG");
-    doc.descendants()
-        .filter(|n| n.has_tag_name("polyline"))
-        .filter_map(|n| {
-            let pts: Vec<(f64, f64)> = n
-                .attribute("points")?
-                .split_whitespace()
-                .filter_map(|q| {
-                    let (x, y) = q.split_once(',')?;
-                    Some((x.parse().ok()?, y.parse().ok()?))
-                })
-                .collect();
-            (pts.len() >= 100).then_some(pts)
-        })
+    polylines(svg)
+        .into_iter()
+        .map(|(_, _, pts)| pts)
+        .filter(|pts| pts.len() >= 100)
         .collect()
 }
 

@@ -291,8 +291,9 @@ pub enum LaneStatus {
     StrokeExceeded,
     /// The state became non-finite.
     Diverged,
-    /// A spring's own state left its physical range: for `air2`, a chamber's air mass
-    /// (and so its pressure) went non-finite, negative or zero.
+    /// A spring's own state left its physical range: for `air2`, the bag's air mass left
+    /// `(0, M)` (a chamber emptied, or the mass went non-finite), the orifice's flow
+    /// unstable.
     FlowUnstable,
 }
 

@@ -83,8 +83,8 @@ pub fn flow_ratio_function(r: f64) -> f64 {
 
 /// The orifice's mass flow from the bag to the reservoir, kg/s (negative when the
 /// reservoir's pressure is higher), for a flow coefficient `k = Cd A_o sqrt(2 gamma /
-/// (gamma - 1))` (kg^0.5 m^0.5... that is m^2, with the pressures in Pa and densities in
-/// kg/m^3): `sign * k sqrt(p_u rho_u) psi(p_d / p_u)` with [`flow_ratio_function`] `psi`.
+/// (gamma - 1))` in m^2 (pressures in Pa and densities in kg/m^3 then give kg/s):
+/// `sign * k sqrt(p_u rho_u) psi(p_d / p_u)` with [`flow_ratio_function`] `psi`.
 /// Zero at equal pressures and odd under swapping the chambers.
 pub fn orifice_mass_flow_kg_s(
     flow_coefficient_m2: f64,
