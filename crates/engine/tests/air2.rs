@@ -109,19 +109,41 @@ fn reference(car: &CarParams, road: &RoadProfile) -> Reference {
     out
 }
 
-fn metric_list(m: &Metrics) -> [(f64, &'static str); 10] {
-    [
-        (m.rms_acc_m_s2, "rms_acc"),
-        (m.rms_disp_m, "rms_disp"),
-        (m.rms_tire_force_n, "rms_tire_force"),
-        (m.peak_acc_m_s2, "peak_acc"),
-        (m.rms_travel_m, "rms_travel"),
-        (m.max_travel_m, "max_travel"),
-        (m.rms_acc_wk_m_s2, "rms_acc_wk"),
-        (m.vdv_m_s1_75, "vdv"),
-        (m.road_holding.dlc, "dlc"),
-        (m.road_holding.min_contact_force_n, "min_contact"),
-    ]
+/// The largest relative difference `|other - reference| / |reference|` over every metric
+/// (0 where the two are equal, infinite for a NaN), with the metric's name and both values.
+fn worst_rel(reference: &Metrics, other: &Metrics) -> (f64, &'static str, f64, f64) {
+    let list = |m: &Metrics| {
+        [
+            (m.rms_acc_m_s2, "rms_acc"),
+            (m.rms_disp_m, "rms_disp"),
+            (m.rms_tire_force_n, "rms_tire_force"),
+            (m.peak_acc_m_s2, "peak_acc"),
+            (m.rms_travel_m, "rms_travel"),
+            (m.max_travel_m, "max_travel"),
+            (m.rms_acc_wk_m_s2, "rms_acc_wk"),
+            (m.vdv_m_s1_75, "vdv"),
+            (m.road_holding.dlc, "dlc"),
+            (m.road_holding.min_contact_force_n, "min_contact"),
+        ]
+    };
+    list(reference)
+        .into_iter()
+        .zip(list(other))
+        .map(|((r, what), (o, _))| {
+            // A NaN is no agreement: it counts as an infinite difference.
+            let rel = if r == o {
+                0.0
+            } else {
+                let d = (o - r).abs() / r.abs().max(1e-300);
+                if d.is_nan() {
+                    f64::INFINITY
+                } else {
+                    d
+                }
+            };
+            (rel, what, r, o)
+        })
+        .fold((0.0, "", 0.0, 0.0), |w, x| if x.0 > w.0 { x } else { w })
 }
 
 fn class_c(dt_s: f64, n: usize) -> RoadProfile {
@@ -211,13 +233,11 @@ mod limits {
                 let b = metrics(air2_damper, &cars, road, 62_500);
                 for (a, b) in a.iter().zip(&b) {
                     let (a, b) = (a.unwrap(), b.unwrap());
-                    for ((x, what), (y, _)) in metric_list(&a).into_iter().zip(metric_list(&b)) {
-                        let rel = (x - y).abs() / x.abs();
-                        assert!(
-                            rel < 2e-3,
-                            "{air2_damper} {what}: air {x} vs air2 {y} ({rel:e})"
-                        );
-                    }
+                    let (rel, what, x, y) = worst_rel(&a, &b);
+                    assert!(
+                        rel < 2e-3,
+                        "{air2_damper} {what}: air {x} vs air2 {y} ({rel:e})"
+                    );
                 }
             }
         }
@@ -250,13 +270,11 @@ mod limits {
         let b = metrics(ModelKind::AIR2_PASSIVE, &cars, &road, 1_000);
         for (a, b) in a.iter().zip(&b) {
             let (a, b) = (a.unwrap(), b.unwrap());
-            for ((x, what), (y, _)) in metric_list(&a).into_iter().zip(metric_list(&b)) {
-                let rel = (x - y).abs() / x.abs();
-                assert!(
-                    rel < 1e-9,
-                    "{what}: bag alone {x} vs closed air2 {y} ({rel:e})"
-                );
-            }
+            let (rel, what, x, y) = worst_rel(&a, &b);
+            assert!(
+                rel < 1e-9,
+                "{what}: bag alone {x} vs closed air2 {y} ({rel:e})"
+            );
         }
     }
 }
@@ -492,13 +510,8 @@ mod lanes {
                     let (a, b) = (lane.metrics.unwrap(), acc.finish().unwrap());
                     // The kernel-order force is the lanes' bit for bit; the metric
                     // accumulators may round the Wk filter differently.
-                    for ((x, what), (y, _)) in metric_list(&a).into_iter().zip(metric_list(&b)) {
-                        let rel = (x - y).abs() / y.abs().max(1e-300);
-                        assert!(
-                            rel <= 1e-12 || x == y,
-                            "{model} {what} (kernel order): {x} vs {y}"
-                        );
-                    }
+                    let (rel, what, y, x) = worst_rel(&b, &a);
+                    assert!(rel <= 1e-12, "{model} {what} (kernel order): {x} vs {y}");
                     // The plain scalar path (powf): within 1e-12 for the laws without an
                     // on/off switch.
                     let switching = matches!(
@@ -510,14 +523,8 @@ mod lanes {
                     if !switching {
                         assert_eq!(plain.0, lane.outcome, "{model}");
                         let c = plain.1.unwrap();
-                        for ((x, what), (y, _)) in metric_list(&a).into_iter().zip(metric_list(&c))
-                        {
-                            let rel = (x - y).abs() / y.abs().max(1e-300);
-                            assert!(
-                                rel <= 1e-12 || x == y,
-                                "{model} {what}: {x} vs {y} ({rel:e})"
-                            );
-                        }
+                        let (rel, what, y, x) = worst_rel(&c, &a);
+                        assert!(rel <= 1e-12, "{model} {what}: {x} vs {y} ({rel:e})");
                     }
                     compared += 1;
                 }

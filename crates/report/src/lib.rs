@@ -38,8 +38,8 @@ mod sensitivity;
 pub use claims::{evaluate, Claim, ClaimKind, Claims, Reading, Verdict};
 pub use data::{Column, Results, Table};
 pub use plot::{
-    decimate_min_max, fit_title, label, pareto_front, plot, road_label, stiffness_curves, PlotKind,
-    PlotRequest, TimeRange, MAX_SIDE_PX, MIN_SIDE_PX,
+    decimate_min_max, fit_title, label, pareto_front, plot, road_label, PlotKind, PlotRequest,
+    TimeRange, MAX_SIDE_PX, MIN_SIDE_PX,
 };
 pub use report::{write_report, ReportSummary, REPORT_METRICS, ROAD_HOLDING_METRICS};
 pub use sensitivity::{

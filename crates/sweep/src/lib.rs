@@ -54,6 +54,6 @@ pub use plan::{Batch, Group, Plan, RECORD_BATCH_POINTS};
 pub use points::{load_points, parse_points_csv, Points, PointsError, MAX_POINTS};
 pub use quarter_sweep_design::{Bounds, DesignKind, Scale};
 pub use spec::{
-    road_seed, Axis, RecordFilter, RoadCase, SampledDesign, Simulation, Spec, MAX_RUNS,
+    first_car, road_seed, Axis, RecordFilter, RoadCase, SampledDesign, Simulation, Spec, MAX_RUNS,
     MAX_SPEC_BYTES, RK4_STABILITY_LIMIT,
 };

@@ -238,10 +238,7 @@ impl Plan {
     /// The car of run `index` within `group` (the design point slowest, then
     /// mixed-radix decoding of the axes, last axis fastest).
     pub fn car(&self, group: &Group, index: u64) -> CarParams {
-        let mut car = CarParams::default();
-        for axis in &self.spec.axes {
-            car[axis.param] = axis.values[0];
-        }
+        let mut car = crate::spec::first_car(&self.spec.axes);
         let per_point = group.runs / self.spec.design_points();
         let mut rest = index % per_point;
         if let Some(d) = &self.spec.design {

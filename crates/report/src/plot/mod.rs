@@ -13,7 +13,6 @@ mod timeseries;
 
 pub use common::{decimate_min_max, fit_title, road_label};
 pub use pareto::pareto_front;
-pub use stiffness::stiffness_curves;
 
 use common::{err, DrawResult, ImprovementRoads, Lines};
 use quarter_sweep_io::columns as col;

@@ -22,7 +22,7 @@ pub(super) type Curve = (String, Vec<(f64, f64, f64)>);
 
 /// `|K(f)|` (kN/m) and the loss angle `atan(Im K / Re K)` (degrees) of each car's `air2`
 /// spring, labelled by its orifice diameter.
-pub fn stiffness_curves(cars: &[CarParams]) -> Vec<Curve> {
+fn stiffness_curves(cars: &[CarParams]) -> Vec<Curve> {
     cars.iter()
         .map(|car| {
             let lin = Air2Spring::of(car).linearised();

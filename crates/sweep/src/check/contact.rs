@@ -23,11 +23,7 @@ const MAX_CORNER_AXES: usize = 10;
 
 /// The grid's corner cars.
 fn corners(plan: &Plan) -> Vec<CarParams> {
-    let mut base = CarParams::default();
-    for axis in &plan.spec.axes {
-        base[axis.param] = axis.values[0];
-    }
-    let mut cars = vec![base];
+    let mut cars = vec![crate::spec::first_car(&plan.spec.axes)];
     let swept = plan.spec.axes.iter().filter(|a| a.values.len() > 1);
     for axis in swept.take(MAX_CORNER_AXES) {
         let (lo, hi) = (axis.min(), axis.max());

@@ -491,10 +491,7 @@ fn lqr_gains(s: &mut String, spec: &crate::Spec) {
     if models.is_empty() {
         return;
     }
-    let mut car = CarParams::default();
-    for a in &spec.axes {
-        car[a.param] = a.values[0];
-    }
+    let car = crate::spec::first_car(&spec.axes);
     let _ = writeln!(
         s,
         "\nclipped LQR gain K of u = -K x, x = [x_s - x_u, v_s, x_u - z, v_u] (N/m, N s/m, N/m, N s/m), at the first value of every axis:"

@@ -74,6 +74,15 @@ fn check_name(c: &Checker, n: &Spanned<String>) -> Result<(), SpecError> {
     Ok(())
 }
 
+/// The car at the first value of every axis.
+pub fn first_car(axes: &[Axis]) -> quarter_sweep_model::CarParams {
+    let mut car = quarter_sweep_model::CarParams::default();
+    for a in axes {
+        car[a.param] = a.values[0];
+    }
+    car
+}
+
 impl Axis {
     /// Spec key, also the output column name.
     pub fn key(&self) -> &'static str {

@@ -15,10 +15,7 @@ use serde_saphyr::Location;
 
 /// The fastest orifice mode (1/s) over the corners of the `air2` axes, and its car.
 pub(crate) fn fastest_orifice(axes: &[Axis]) -> (f64, CarParams) {
-    let mut base = CarParams::default();
-    for a in axes {
-        base[a.param] = a.values[0];
-    }
+    let base = super::first_car(axes);
     let params: Vec<Param> = Param::ALL
         .into_iter()
         .filter(|p| p.def().applies.springs.contains(&SpringKind::Air2))

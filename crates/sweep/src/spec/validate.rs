@@ -451,11 +451,7 @@ pub(super) fn stability(
     super::orifice::stability(c, axes, models, sim, dt_loc)?;
     let axis = |p: Param| &axes[p as usize];
     for &model in models {
-        let mut worst = CarParams::default();
-        for a in axes {
-            worst[a.param] = a.values[0];
-        }
-        worst = worst
+        let worst = super::first_car(axes)
             .with(Param::SprungMass, axis(Param::SprungMass).min())
             .with(Param::UnsprungMass, axis(Param::UnsprungMass).min())
             .with(Param::TireStiffness, axis(Param::TireStiffness).max());
