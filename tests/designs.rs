@@ -304,6 +304,25 @@ fn sensitivity_says_what_it_cannot_analyse() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::metadata(&fig).unwrap().len() > 1000);
+    // Each panel says how many base points its indices used of those planned (issue 17).
+    let svg = s.path().join("sens.svg");
+    let o = sweep([
+        "plot".as_ref(),
+        whole.as_os_str(),
+        "sensitivity".as_ref(),
+        "--out".as_ref(),
+        svg.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let planned = 32; // SALTELLI's `samples`
+    assert_eq!(
+        text.matches(&format!("(base points n_ok/n {planned}/{planned})"))
+            .count(),
+        4,
+        "2 models x 2 roads"
+    );
+    assert!(text.contains("95 % bootstrap intervals"));
 }
 
 /// The committed study, docs/sensitivity/report.md: its three tables are what

@@ -153,6 +153,7 @@ fn every_plot_kind_renders_png_of_the_requested_size_and_valid_svg() {
                     "{kind}: a tick {v} off the swept values"
                 );
             }
+            heat_map_cells_carry_their_spread(&out, &text);
         }
         if kind == "improvement" {
             // Two metrics' names do not fit under 4 panels of 640 px: numbers and a key.
@@ -415,7 +416,8 @@ fn report_tables_equal_the_parquet_values() {
             })
             .collect()
     };
-    let mean = |road_label: &str, m: &str, config: &str, metric: &str| -> Option<f64> {
+    // The mean, and the sample standard deviation for 2 or more runs.
+    let stats = |road_label: &str, m: &str, config: &str, metric: &str| -> Option<MeanSd> {
         let col = b.column_by_name(metric).unwrap();
         // lift_offs is a u32 column.
         let v: arrow_array::Float64Array = match col.data_type() {
@@ -431,7 +433,7 @@ fn report_tables_equal_the_parquet_values() {
             .filter(|&r| !v.is_null(r))
             .map(|r| v.value(r))
             .collect();
-        (!xs.is_empty()).then(|| xs.iter().sum::<f64>() / xs.len() as f64)
+        mean_and_sd(&xs)
     };
     let count = |road_label: &str, m: &str, config: &str| {
         format!(
@@ -440,15 +442,33 @@ fn report_tables_equal_the_parquet_values() {
             select(road_label, m, config, false).len()
         )
     };
-    let close = |cell: &str, want: Option<f64>, what: &str| match want {
+    // A cell is `mean ± sd` (four and two significant digits), the mean alone for a
+    // single run.
+    let close = |cell: &str, want: Option<MeanSd>, what: &str| match want {
         None => assert_eq!(cell, "-", "{what}"),
-        Some(w) => {
-            let got: f64 = cell.parse().unwrap_or_else(|_| panic!("{what}: {cell:?}"));
-            // Four significant digits.
+        Some((w, sd)) => {
+            let (mean_text, sd_text) = match cell.split_once(" ± ") {
+                Some((m, s)) => (m, Some(s)),
+                None => (cell, None),
+            };
+            let got: f64 = mean_text
+                .parse()
+                .unwrap_or_else(|_| panic!("{what}: {cell:?}"));
             assert!(
                 (got - w).abs() <= 6e-4 * w.abs(),
                 "{what}: report {got} vs Parquet {w}"
             );
+            match (sd, sd_text) {
+                (None, None) => {}
+                (Some(sd), Some(text)) => {
+                    let got: f64 = text.parse().unwrap_or_else(|_| panic!("{what}: {cell:?}"));
+                    assert!(
+                        (got - sd).abs() <= 0.05 * sd,
+                        "{what}: report sd {got} vs Parquet {sd}"
+                    );
+                }
+                (sd, text) => panic!("{what}: sd {sd:?} vs the cell's {text:?} ({cell:?})"),
+            }
         }
     };
 
@@ -461,15 +481,19 @@ fn report_tables_equal_the_parquet_values() {
         for (k, metric) in quarter_sweep_report::REPORT_METRICS.iter().enumerate() {
             close(
                 &row[4 + k],
-                mean(&row[0], &row[1], &row[2], metric),
+                stats(&row[0], &row[1], &row[2], metric),
                 &format!("{} {} {} {metric}", row[0], row[1], row[2]),
             );
         }
     }
-    // The random road's replicates give a spread.
-    assert!(rms
-        .iter()
-        .any(|r| r[0] == "iso8608 C" && r[4 + quarter_sweep_report::REPORT_METRICS.len()] != "-"));
+    // The random road's replicates give a spread in every metric column (issue 17).
+    let random: Vec<&Vec<String>> = rms.iter().filter(|r| r[0] == "iso8608 C").collect();
+    assert_eq!(random.len(), 9);
+    for row in random {
+        for c in &row[4..4 + quarter_sweep_report::REPORT_METRICS.len()] {
+            assert!(c.contains(" ± "), "{row:?}");
+        }
+    }
     let holding = table(&md, "Road holding per road and model");
     assert_eq!(holding.len(), 4 * 9, "4 roads x 9 configurations");
     for row in &holding {
@@ -479,7 +503,7 @@ fn report_tables_equal_the_parquet_values() {
         {
             close(
                 &row[4 + k],
-                mean(&row[0], &row[1], &row[2], metric),
+                stats(&row[0], &row[1], &row[2], metric),
                 &format!("{} {} {} {metric}", row[0], row[1], row[2]),
             );
         }
@@ -498,7 +522,7 @@ fn report_tables_equal_the_parquet_values() {
         for (k, metric) in step_metrics.iter().enumerate() {
             close(
                 &row[3 + k],
-                mean("step", &row[0], &row[1], metric),
+                stats("step", &row[0], &row[1], metric),
                 &format!("step {} {} {metric}", row[0], row[1]),
             );
         }
@@ -527,9 +551,20 @@ fn report_tables_equal_the_parquet_values() {
                 100.0 * (b0 - acc[r].unwrap()) / b0
             })
             .collect();
-        let want = pairs.iter().sum::<f64>() / pairs.len() as f64;
-        let got: f64 = row[3].trim_end_matches(" %").parse().unwrap();
+        let (want, want_sd) = mean_and_sd(&pairs).unwrap();
+        assert_eq!(row[3], count(&row[0], &row[1], &row[2]), "{row:?}");
+        // `+12.3 ± 1.4 %`: one decimal each, the sd of the run-by-run values.
+        let text = row[4].trim_end_matches(" %");
+        let (got, got_sd) = match text.split_once(" ± ") {
+            Some((m, s)) => (m.parse::<f64>().unwrap(), Some(s.parse::<f64>().unwrap())),
+            None => (text.parse().unwrap(), None),
+        };
         assert!((got - want).abs() <= 0.051, "{row:?}: {got} vs {want}");
+        match (got_sd, want_sd) {
+            (Some(g), Some(w)) => assert!((g - w).abs() <= 0.051, "{row:?}: sd {g} vs {w}"),
+            (None, None) => {}
+            (g, w) => panic!("{row:?}: sd {g:?} vs {w:?}"),
+        }
     }
     // The best configuration per road and model is the RMS table's lowest rms_acc; with
     // two values per axis no optimum is called "on the edge".
@@ -544,7 +579,8 @@ fn report_tables_equal_the_parquet_values() {
             .iter()
             .filter(|r| r[0] == row[0] && r[1] == row[1])
             .min_by(|a, b| {
-                let (x, y): (f64, f64) = (a[4].parse().unwrap(), b[4].parse().unwrap());
+                let mean = |c: &str| c.split(" ± ").next().unwrap().parse::<f64>().unwrap();
+                let (x, y) = (mean(&a[4]), mean(&b[4]));
                 x.total_cmp(&y)
             })
             .unwrap();
@@ -570,6 +606,71 @@ fn report_tables_equal_the_parquet_values() {
     assert!(crate::util::report_of(&out)
         .join("figures/pareto.png")
         .exists());
+}
+
+/// Each of the heat map's 2 x 2 cells (air_skyhook's ok runs at one p0_pa and zeta_sky:
+/// 2 replicates and 3 deterministic roads) writes `±sd` of its runs' rms_acc, the sd
+/// computed here from the Parquet file; the title says so (issue 17).
+fn heat_map_cells_carry_their_spread(out: &Path, svg: &str) {
+    assert!(svg.contains("mean ±sd of the ok runs per cell"), "title");
+    let (batches, _) = read_parquet(&out.join("results.parquet"));
+    let b = crate::util::concat(&batches);
+    let floats = |name: &str| -> Vec<Option<f64>> {
+        b.column_by_name(name)
+            .unwrap()
+            .as_primitive::<Float64Type>()
+            .iter()
+            .collect()
+    };
+    let (model, status) = (
+        arrow_cast(b.column_by_name("model").unwrap()),
+        arrow_cast(b.column_by_name("status").unwrap()),
+    );
+    let (p0, zeta, acc) = (floats("p0_pa"), floats("zeta_sky"), floats("rms_acc_m_s2"));
+    let mut want = Vec::new();
+    for p in [6e5, 8e5] {
+        for z in [0.3, 1.0] {
+            let xs: Vec<f64> = (0..b.num_rows())
+                .filter(|&r| {
+                    model[r].as_deref() == Some("air_skyhook")
+                        && status[r].as_deref() == Some("ok")
+                        && p0[r] == Some(p)
+                        && zeta[r] == Some(z)
+                })
+                .map(|r| acc[r].unwrap())
+                .collect();
+            assert_eq!(xs.len(), 5, "p0 {p} zeta {z}");
+            want.push(mean_and_sd(&xs).unwrap().1.unwrap());
+        }
+    }
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    let mut got: Vec<f64> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text())
+        .filter_map(|t| t.trim().strip_prefix('±'))
+        .map(|v| v.parse().unwrap())
+        .collect();
+    got.sort_by(f64::total_cmp);
+    want.sort_by(f64::total_cmp);
+    assert_eq!(got.len(), 4, "one ±sd a cell: {got:?}");
+    for (g, w) in got.iter().zip(&want) {
+        assert!((g - w).abs() <= 0.05 * w, "cell sd {g} vs Parquet {w}");
+    }
+}
+
+/// A mean and, for 2 or more values, the sample standard deviation.
+type MeanSd = (f64, Option<f64>);
+
+fn mean_and_sd(xs: &[f64]) -> Option<MeanSd> {
+    if xs.is_empty() {
+        return None;
+    }
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let sd = (xs.len() > 1)
+        .then(|| (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0)).sqrt());
+    Some((m, sd))
 }
 
 fn arrow_cast(a: &arrow_array::ArrayRef) -> Vec<Option<String>> {

@@ -108,7 +108,7 @@ def test_improvement_equals_the_reports(result_dir):
     imp = load_results.improvement(load_results.load(str(result_dir)))
     assert len(rows) == imp.filter(pl.col("model") != "linear_passive").height
     checked = 0
-    for road_label, model, config, acc, *_ in rows:
+    for road_label, model, config, _runs, acc, *_ in rows:
         road, _, cls = road_label.partition(" ")
         sel = imp.filter((pl.col("model") == model) & (pl.col("road") == road))
         sel = sel.filter(pl.col("road_class") == cls) if cls else sel.filter(pl.col("road_class").is_null())
@@ -121,7 +121,9 @@ def test_improvement_equals_the_reports(result_dir):
                 sel = sel.filter(pl.col(col).is_null())
         assert sel.height == 1, (road_label, model, config, sel)
         want = sel["rms_acc_m_s2_improvement_pct"][0]
-        assert abs(float(acc.rstrip(" %")) - want) <= 0.051, (road_label, model, config, acc, want)
+        # "+12.3 ± 1.4 %": the mean, then the spread across replicates.
+        mean_pct = float(acc.split(" ± ")[0].rstrip(" %"))
+        assert abs(mean_pct - want) <= 0.051, (road_label, model, config, acc, want)
         checked += 1
     assert checked >= 10
 

@@ -25,6 +25,9 @@ pub struct Verdict {
     pub seed: String,
     /// Ours (text).
     pub ours: String,
+    /// The standard deviation of ours across the runs it averages (random-road
+    /// replicates; in points for a reduction), or empty.
+    pub spread: String,
     /// `n_ok/n`: the ok runs of the claim's models on its roads (at the seed's point) of
     /// those planned.
     pub runs: String,
@@ -97,6 +100,36 @@ fn mean_at(
     crate::groups::mean_of(t, &ok_rows_at(t, road, model, point)?, metric)
 }
 
+/// The standard deviation of `metric` over the ok runs of `model` on `road` at `point`,
+/// as text (`-` for fewer than 2 runs).
+fn sd_text_at(
+    t: &Table,
+    road: &str,
+    model: &str,
+    metric: &str,
+    point: &[(String, f64)],
+) -> Result<String, ReportError> {
+    let values = crate::groups::values_of(t, &ok_rows_at(t, road, model, point)?, metric)?;
+    Ok(crate::groups::sd(&values)
+        .map(crate::groups::sig2)
+        .unwrap_or_else(|| "-".into()))
+}
+
+/// The spreads of an ordering's sides, `-` for each run without replicates; empty when no
+/// side has any.
+fn spread_list(parts: &[String]) -> String {
+    // The text after a road's `iso8608 C: ` prefix.
+    let values = |p: &String| p.rsplit(": ").next().unwrap_or_default().to_string();
+    if parts
+        .iter()
+        .any(|p| values(p).chars().any(|c| c.is_ascii_digit()))
+    {
+        parts.join("; ")
+    } else {
+        String::new()
+    }
+}
+
 /// Evaluates every claim on `t`.
 pub fn evaluate(claims: &Claims, t: &Table) -> Result<Vec<Verdict>, ReportError> {
     evaluate_with_axes(claims, t, &[])
@@ -131,6 +164,7 @@ pub(crate) fn evaluate_with_axes(
             section: c.section.clone(),
             seed: String::new(),
             ours: String::new(),
+            spread: String::new(),
             runs: runs_text(t, roads, &involved, point)?,
             verdict: "no data",
             reason: String::new(),
@@ -159,6 +193,14 @@ pub(crate) fn evaluate_with_axes(
                 if let Some(ours) = mean(t, &roads[0], model, &c.metric)? {
                     let scaled = ours * to_seed_unit.unwrap_or(1.0);
                     v.ours = format!("{} {seed_unit}", sig(scaled));
+                    let values =
+                        crate::groups::values_of(t, &ok_rows(t, &roads[0], model)?, &c.metric)?;
+                    if let Some(s) = crate::groups::sd(&values) {
+                        v.spread = format!(
+                            "{} {seed_unit}",
+                            crate::groups::sig2(s * to_seed_unit.unwrap_or(1.0))
+                        );
+                    }
                     let off = 100.0 * (scaled - seed_value) / seed_value.abs();
                     if off.abs() <= *tolerance_pct {
                         v.verdict = "reproduced";
@@ -194,9 +236,12 @@ pub(crate) fn evaluate_with_axes(
                 // same road realisation, then the mean.
                 let base = ok_rows(t, &roads[0], baseline)?;
                 let ours = ok_rows(t, &roads[0], model)?;
-                let paired = crate::groups::paired_improvement(t, &ours, &base, &c.metric, axes)?;
-                if let Some(red) = paired {
+                let paired = crate::groups::paired_values(t, &ours, &base, &c.metric, axes)?;
+                if let Some(red) = crate::report::mean(&paired) {
                     v.ours = format!("{red:.1} %");
+                    if let Some(s) = crate::groups::sd(&paired) {
+                        v.spread = format!("{s:.1} points");
+                    }
                     if (red - seed_value).abs() <= *tolerance_points {
                         v.verdict = "reproduced";
                     } else {
@@ -218,6 +263,7 @@ pub(crate) fn evaluate_with_axes(
                     .collect::<Vec<_>>()
                     .join(", ");
                 let mut shown = Vec::new();
+                let mut spreads = Vec::new();
                 let mut failed = Vec::new();
                 let mut complete = true;
                 for road in roads {
@@ -230,6 +276,11 @@ pub(crate) fn evaluate_with_axes(
                                     String::new()
                                 };
                                 shown.push(format!("{where_}{} vs {}", sig(x), sig(y)));
+                                spreads.push(format!(
+                                    "{where_}{} vs {}",
+                                    sd_text_at(t, road, a, &c.metric, point)?,
+                                    sd_text_at(t, road, b, &c.metric, point)?
+                                ));
                                 if x >= y {
                                     failed.push(format!(
                                         "{where_}{a} {} >= {b} {}",
@@ -244,6 +295,7 @@ pub(crate) fn evaluate_with_axes(
                 }
                 if complete {
                     v.ours = shown.join("; ");
+                    v.spread = spread_list(&spreads);
                     if failed.is_empty() {
                         v.verdict = "holds";
                     } else {
@@ -260,6 +312,7 @@ pub(crate) fn evaluate_with_axes(
                     }
                 }
                 let mut shown = Vec::new();
+                let mut spreads = Vec::new();
                 let mut failed = Vec::new();
                 for road in roads {
                     let mut lowest: Option<(String, f64)> = None;
@@ -277,6 +330,10 @@ pub(crate) fn evaluate_with_axes(
                             String::new()
                         };
                         shown.push(format!("{where_}{m} ({})", sig(x)));
+                        spreads.push(format!(
+                            "{where_}{}",
+                            sd_text_at(t, road, &m, &c.metric, point)?
+                        ));
                         if !best.contains(&m) {
                             failed.push(format!("{where_}{m} is lowest"));
                         }
@@ -284,6 +341,7 @@ pub(crate) fn evaluate_with_axes(
                 }
                 if !shown.is_empty() {
                     v.ours = format!("lowest: {}", shown.join("; "));
+                    v.spread = spread_list(&spreads);
                     if failed.is_empty() {
                         v.verdict = "holds";
                     } else {
@@ -304,8 +362,9 @@ pub(crate) fn claims_section(md: &mut String, verdicts: &[Verdict], file: &Path)
     let _ = writeln!(
         md,
         "The seed's claims, one by one, from `{}`: the seed's value, ours (the mean over the \
-         ok runs of the model on the road; `n_ok/n` counts the runs of the claim's models) \
-         and a verdict. {} reproduced, {} differ, {} hold, \
+         ok runs of the model on the road; `sd` is the standard deviation across those runs, \
+         the random-road replicates, in points for a reduction; `n_ok/n` counts the runs of \
+         the claim's models) and a verdict. {} reproduced, {} differ, {} hold, \
          {} do not hold.\n",
         file.display(),
         count("reproduced"),
@@ -315,17 +374,18 @@ pub(crate) fn claims_section(md: &mut String, verdicts: &[Verdict], file: &Path)
     );
     let _ = writeln!(
         md,
-        "| claim | section | seed | ours | n_ok/n | verdict | reason |"
+        "| claim | section | seed | ours | sd | n_ok/n | verdict | reason |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     for v in verdicts {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
             v.claim,
             v.section,
             v.seed,
             if v.ours.is_empty() { "-" } else { &v.ours },
+            if v.spread.is_empty() { "-" } else { &v.spread },
             v.runs,
             v.verdict,
             v.reason

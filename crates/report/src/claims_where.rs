@@ -5,7 +5,7 @@
 
 use crate::claims::{at_point, ClaimKind, Claims};
 use crate::data::Table;
-use crate::groups::{paired_improvement, pairs, Groups};
+use crate::groups::{paired_values, pairs, sd, Groups};
 use crate::plot::{heatmap_of_cells, label};
 use crate::report::sig;
 use crate::ReportError;
@@ -49,7 +49,7 @@ pub(crate) fn where_section(
         }
         let base_cells = g.cells.get(&(road.clone(), baseline.clone()));
         // (configuration, reduction) of every configuration with a paired baseline.
-        let mut found: Vec<(&str, f64, bool)> = Vec::new();
+        let mut found: Vec<(&str, f64, bool, Option<f64>)> = Vec::new();
         for cell in cells {
             // The baseline's configuration that shares this one's values; a baseline with
             // parameters of its own (linear_skyhook's zeta_sky against air_passive) is
@@ -73,19 +73,20 @@ pub(crate) fn where_section(
             if base.len() != 1 {
                 continue;
             }
-            if let Some(v) = paired_improvement(t, &cell.ok, &base[0].ok, &c.metric, axes)? {
+            let paired = paired_values(t, &cell.ok, &base[0].ok, &c.metric, axes)?;
+            if let Some(v) = crate::report::mean(&paired) {
                 let seed = cell
                     .ok
                     .first()
                     .is_some_and(|&r| at_point(t, r, &claims.seed_point));
-                found.push((cell.config.as_str(), v, seed));
+                found.push((cell.config.as_str(), v, seed, sd(&paired)));
             }
         }
         if found.is_empty() {
             continue;
         }
         let total = found.len();
-        let reproduced: Vec<&(&str, f64, bool)> = found
+        let reproduced: Vec<&(&str, f64, bool, Option<f64>)> = found
             .iter()
             .filter(|f| (f.1 - seed_value).abs() <= *tolerance_points)
             .collect();
@@ -129,7 +130,7 @@ pub(crate) fn where_section(
             }
             let mut parts = Vec::new();
             for k in &keys {
-                let values = |set: &[&(&str, f64, bool)]| {
+                let values = |set: &[&(&str, f64, bool, Option<f64>)]| {
                     let mut v: Vec<f64> = set
                         .iter()
                         .flat_map(|f| pairs(f.0))
@@ -141,7 +142,7 @@ pub(crate) fn where_section(
                     v.dedup();
                     v
                 };
-                let all: Vec<&(&str, f64, bool)> = found.iter().collect();
+                let all: Vec<&(&str, f64, bool, Option<f64>)> = found.iter().collect();
                 let (here, every) = (values(&reproduced), values(&all));
                 if here != every {
                     let list: Vec<String> = here.iter().map(|v| sig(*v)).collect();
@@ -196,11 +197,13 @@ pub(crate) fn where_section(
             ys.sort_by(f64::total_cmp);
             ys.dedup();
             let mut grid = vec![vec![None; xs.len()]; ys.len()];
+            let mut spreads = vec![vec![None; xs.len()]; ys.len()];
             for f in found.iter().filter(|f| on_plane(f.0)) {
                 if let (Some(x), Some(y)) = (coord(f.0, kx), coord(f.0, ky)) {
                     let i = xs.iter().position(|v| *v == x).expect("listed");
                     let j = ys.iter().position(|v| *v == y).expect("listed");
                     grid[j][i] = Some(f.1);
+                    spreads[j][i] = f.3;
                 }
             }
             let point = |k: &str| {
@@ -264,16 +267,20 @@ pub(crate) fn where_section(
             let file = format!("where_{n}.png");
             figures.extend(heatmap_of_cells(
                 &fig_dir.join(&file),
-                format!("{}: reduction vs {baseline} (%), {road}", c.claim),
+                format!(
+                    "{}: reduction vs {baseline} (%, mean ±sd{}), {road}",
+                    c.claim,
+                    crate::plot::spread_range(&spreads)
+                ),
                 (label(kx), label(ky), "reduction (%)".to_string()),
                 xs,
                 ys,
-                grid,
+                (grid, spreads),
                 mark,
             )?);
             let _ = writeln!(
                 body,
-                "\n  ![{}](figures/{file})\n\n  *{}: the reduction over {kx} x {ky} at {}; the ring is the seed's point; blank cells have no ok run.*\n",
+                "\n  ![{}](figures/{file})\n\n  *{}: the reduction over {kx} x {ky} at {}; the ring is the seed's point; a cell's `±` is the standard deviation of the run-by-run reduction across its replicates; blank cells have no ok run.*\n",
                 c.claim,
                 c.claim,
                 if fixed.is_empty() { "every other value".to_string() } else { fixed.join(", ") }

@@ -4,7 +4,7 @@
 
 use crate::data::Table;
 use crate::plot::{label, road_label};
-use crate::report::{cell, mean, sig, ROAD_HOLDING_METRICS};
+use crate::report::{mean, sig, ROAD_HOLDING_METRICS};
 use crate::ReportError;
 use quarter_sweep_io::columns as col;
 use std::collections::BTreeMap;
@@ -130,7 +130,7 @@ pub(crate) fn best_configuration_table(
                     }
                 }
             }
-            let Some((c, v)) = best else { continue };
+            let Some((c, _)) = best else { continue };
             let mut edges = Vec::new();
             for pair in pairs(&c.config) {
                 let Some((key, value)) = pair.split_once('=') else {
@@ -171,7 +171,7 @@ pub(crate) fn best_configuration_table(
                 "| {road} | {model} | {} | {} | {} | {edge} |",
                 config_cell(&c.config),
                 c.count(),
-                sig(v)
+                mean_sd_cell(t, &c.ok, col::RMS_ACC_M_S2)?
             ));
         }
     }
@@ -181,9 +181,9 @@ pub(crate) fn best_configuration_table(
     let _ = writeln!(md, "## Best configuration per road and model\n");
     let _ = writeln!(
         md,
-        "The configuration with the lowest mean `rms_acc_m_s2`; \"on the edge\" names an axis \
-         of 3 or more values at its smallest or largest value: the optimum may lie outside \
-         the grid, so extend it there.\n"
+        "The configuration with the lowest mean `rms_acc_m_s2` (`± sd` across its \
+         replicates); \"on the edge\" names an axis of 3 or more values at its smallest or \
+         largest value: the optimum may lie outside the grid, so extend it there.\n"
     );
     let _ = writeln!(
         md,
@@ -197,21 +197,11 @@ pub(crate) fn best_configuration_table(
     Ok(())
 }
 
-/// The paired improvement of `metric`: for each of `rows`, `100 (b - v) / b` against the
-/// run of `base` on the same road realisation (the same replicate, and the same value of
-/// every swept axis, `axes`, that both runs have: speed, road keys, shared car
-/// parameters), then the mean; `None` without a pair.
-pub(crate) fn paired_improvement(
-    t: &Table,
-    rows: &[usize],
-    base: &[usize],
-    metric: &str,
-    axes: &[String],
-) -> Result<Option<f64>, ReportError> {
-    Ok(mean(&paired_values(t, rows, base, metric, axes)?))
-}
-
-/// The run-by-run values behind [`paired_improvement`].
+/// The run-by-run improvement of `metric`: for each of `rows`, `100 (b - v) / b` against
+/// the run of `base` on the same road realisation (the same replicate, and the same value
+/// of every swept axis, `axes`, that both runs have: speed, road keys, shared car
+/// parameters); a run without a pair is left out. The report's improvement is their mean,
+/// its spread their standard deviation.
 pub(crate) fn paired_values(
     t: &Table,
     rows: &[usize],
@@ -253,16 +243,44 @@ pub(crate) fn sd(xs: &[f64]) -> Option<f64> {
     Some((xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (xs.len() - 1) as f64).sqrt())
 }
 
-/// The sample standard deviation of `metric` over `rows` (`None` for fewer than 2).
-pub(crate) fn sd_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
+/// Two significant digits (for a spread beside a four-digit mean).
+pub(crate) fn sig2(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if (-3..5).contains(&mag) {
+        let decimals = (1 - mag).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.1e}")
+    }
+}
+
+/// A table cell of values across replicates: `mean ± sd` (the sample standard
+/// deviation, two significant digits), the mean alone for one value, `-` for none;
+/// `fmt` writes the mean.
+pub(crate) fn spread_cell(xs: &[f64], fmt: impl Fn(f64) -> String) -> String {
+    match (mean(xs), sd(xs)) {
+        (None, _) => "-".into(),
+        (Some(m), None) => fmt(m),
+        (Some(m), Some(s)) => format!("{} ± {}", fmt(m), sig2(s)),
+    }
+}
+
+/// The values of `metric` over `rows` (nulls left out).
+pub(crate) fn values_of(t: &Table, rows: &[usize], metric: &str) -> Result<Vec<f64>, ReportError> {
     let v = t.num(metric)?;
-    let xs: Vec<f64> = rows.iter().filter_map(|&r| v[r]).collect();
-    Ok(sd(&xs))
+    Ok(rows.iter().filter_map(|&r| v[r]).collect())
+}
+
+/// [`spread_cell`] of `metric` over `rows`, the mean in four significant digits.
+pub(crate) fn mean_sd_cell(t: &Table, rows: &[usize], metric: &str) -> Result<String, ReportError> {
+    Ok(spread_cell(&values_of(t, rows, metric)?, sig))
 }
 
 pub(crate) fn mean_of(t: &Table, rows: &[usize], metric: &str) -> Result<Option<f64>, ReportError> {
-    let v = t.num(metric)?;
-    Ok(mean(&rows.iter().filter_map(|&r| v[r]).collect::<Vec<_>>()))
+    Ok(mean(&values_of(t, rows, metric)?))
 }
 
 /// The road-holding table: per road and model (and tire contact law, when the sweep
@@ -287,19 +305,19 @@ pub(crate) fn road_holding_table(
         "Means over the ok runs: `dlc` = RMS dynamic tire force / static load W; the \
          smallest contact force `W - F_t` (0: the wheel left the road; negative: a bilateral \
          tire pulled it down); the share of the window in the air; lift-offs per run; \
-         `dlc sd`: the standard deviation of `dlc` across the replicates.\n"
+         `± sd`: the standard deviation across the replicates.\n"
     );
     let heads: Vec<String> = ROAD_HOLDING_METRICS.iter().map(|m| label(m)).collect();
     let with_contact = contact.is_some();
     let _ = writeln!(
         md,
-        "| road | model | configuration |{} n_ok/n | {} | dlc sd |",
+        "| road | model | configuration |{} n_ok/n | {} |",
         if with_contact { " contact |" } else { "" },
         heads.join(" | ")
     );
     let _ = writeln!(
         md,
-        "|---|---|---|{}---|{}---|",
+        "|---|---|---|{}---|{}",
         if with_contact { "---|" } else { "" },
         "---|".repeat(heads.len())
     );
@@ -330,16 +348,15 @@ pub(crate) fn road_holding_table(
                     }
                     let cells: Result<Vec<String>, ReportError> = ROAD_HOLDING_METRICS
                         .iter()
-                        .map(|m| Ok(cell(mean_of(t, &rows, m)?)))
+                        .map(|m| mean_sd_cell(t, &rows, m))
                         .collect();
                     let law = law.as_ref().map(|l| format!(" {l} |")).unwrap_or_default();
                     let _ = writeln!(
                         md,
-                        "| {road} | {model} | {} |{law} {}/{planned} | {} | {} |",
+                        "| {road} | {model} | {} |{law} {}/{planned} | {} |",
                         config_cell(&c.config),
                         rows.len(),
-                        cells?.join(" | "),
-                        cell(sd_of(t, &rows, "dlc")?)
+                        cells?.join(" | ")
                     );
                 }
             }

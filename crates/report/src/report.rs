@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use crate::data::Results;
 use crate::groups::{
-    best_configuration_table, config_cell, groups, mean_of, paired_improvement, pairs,
-    road_holding_table, sd_of, Cell,
+    best_configuration_table, config_cell, groups, mean_sd_cell, paired_values, pairs,
+    road_holding_table, Cell,
 };
 use crate::plot::{label, plot, PlotKind, PlotRequest};
 use crate::ReportError;
@@ -77,8 +77,14 @@ pub(crate) fn sig(x: f64) -> String {
     }
 }
 
-pub(crate) fn cell(x: Option<f64>) -> String {
-    x.map(sig).unwrap_or_else(|| "-".into())
+/// The paired improvement's cell: `+12.3 ± 1.4 %` (mean and sd of the run-by-run
+/// values, in points), `+12.3 %` for one run, `-` for none.
+pub(crate) fn improvement_cell(xs: &[f64]) -> String {
+    match (mean(xs), crate::groups::sd(xs)) {
+        (None, _) => "-".into(),
+        (Some(m), None) => format!("{m:+.1} %"),
+        (Some(m), Some(s)) => format!("{m:+.1} ± {s:.1} %"),
+    }
 }
 
 pub(crate) fn mean(v: &[f64]) -> Option<f64> {
@@ -114,7 +120,8 @@ pub fn write_report(
         md,
         "Written by `sweep report` (quarter-sweep {}) from `{}`: {} runs. Every number \
          below is read from the Parquet files; where several runs share a cell (random-road \
-         replicates), the cell is their mean and `n` says how many.\n",
+         replicates), the cell is their mean ± their standard deviation and `n_ok/n` says \
+         how many.\n",
         results.version.as_deref().unwrap_or("?"),
         results.dir.display(),
         t.rows
@@ -180,7 +187,7 @@ pub fn write_report(
             for c in &g.cells[&("step".to_string(), model.clone())] {
                 let cells: Result<Vec<String>, ReportError> = STEP_METRICS
                     .iter()
-                    .map(|m| Ok(cell(mean_of(t, &c.ok, m)?)))
+                    .map(|m| mean_sd_cell(t, &c.ok, m))
                     .collect();
                 let _ = writeln!(
                     md,
@@ -199,19 +206,15 @@ pub fn write_report(
     let _ = writeln!(
         md,
         "Means over the ok runs of each configuration (`n_ok/n`: ok runs of those planned); \
-         `sd` is the standard deviation of `rms_acc` across them (random-road replicates).\n"
+         `± sd` is the standard deviation across them (random-road replicates).\n"
     );
     let heads: Vec<String> = REPORT_METRICS.iter().map(|m| label(m)).collect();
     let _ = writeln!(
         md,
-        "| road | model | configuration | n_ok/n | {} | rms_acc sd (m/s^2) | comfort (ISO 2631-1) |",
+        "| road | model | configuration | n_ok/n | {} | comfort (ISO 2631-1) |",
         heads.join(" | ")
     );
-    let _ = writeln!(
-        md,
-        "|---|---|---|---|{}---|---|",
-        "---|".repeat(heads.len())
-    );
+    let _ = writeln!(md, "|---|---|---|---|{}---|", "---|".repeat(heads.len()));
     let comfort = t.str(col::COMFORT_CLASS).ok();
     for road in &g.roads {
         for model in &g.models {
@@ -222,7 +225,7 @@ pub fn write_report(
                 let rows = &c.ok;
                 let cells: Result<Vec<String>, ReportError> = REPORT_METRICS
                     .iter()
-                    .map(|m| Ok(cell(mean_of(t, rows, m)?)))
+                    .map(|m| mean_sd_cell(t, rows, m))
                     .collect();
                 // The most frequent label among the runs.
                 let label_of = comfort.map(|cl| {
@@ -243,11 +246,10 @@ pub fn write_report(
                 });
                 let _ = writeln!(
                     md,
-                    "| {road} | {model} | {} | {} | {} | {} | {} |",
+                    "| {road} | {model} | {} | {} | {} | {} |",
                     config_cell(&c.config),
                     c.count(),
                     cells?.join(" | "),
-                    cell(sd_of(t, rows, col::RMS_ACC_M_S2)?),
                     label_of.unwrap_or_else(|| "-".into())
                 );
             }
@@ -263,17 +265,17 @@ pub fn write_report(
             md,
             "`100 (baseline - model) / baseline` for each run against the baseline's run on the \
              same road realisation (the same replicate of the same road), then the mean over \
-             the configuration's runs: positive is a reduction; `rms_acc sd` is the standard \
-             deviation of the run-by-run rms_acc improvement across the replicates. \
+             the configuration's runs: positive is a reduction; `± sd` is the standard \
+             deviation of the run-by-run improvement across the replicates, in points. \
              `scripts/load_results.py` computes the same numbers.\n"
         );
         let heads: Vec<String> = IMPROVEMENT_METRICS.iter().map(|m| label(m)).collect();
         let _ = writeln!(
             md,
-            "| road | model | configuration | {} | rms_acc sd (points) |",
+            "| road | model | configuration | n_ok/n | {} |",
             heads.join(" | ")
         );
-        let _ = writeln!(md, "|---|---|---|{}---|", "---|".repeat(heads.len()));
+        let _ = writeln!(md, "|---|---|---|---|{}", "---|".repeat(heads.len()));
         for road in &g.roads {
             let base_cells = g.cells.get(&(road.clone(), BASELINE.to_string()));
             for model in g.models.iter().filter(|m| m.as_str() != BASELINE) {
@@ -294,30 +296,18 @@ pub fn write_report(
                         .iter()
                         .map(|m| {
                             Ok(match base_cell {
-                                Some(b) => paired_improvement(t, &c.ok, &b.ok, m, &axes)?
-                                    .map(|v| format!("{v:+.1} %"))
-                                    .unwrap_or_else(|| "-".into()),
+                                Some(b) => {
+                                    improvement_cell(&paired_values(t, &c.ok, &b.ok, m, &axes)?)
+                                }
                                 None => "-".into(),
                             })
                         })
                         .collect();
-                    // The spread of the run-by-run improvement across replicates.
-                    let spread = match base_cell {
-                        Some(b) => crate::groups::sd(&crate::groups::paired_values(
-                            t,
-                            &c.ok,
-                            &b.ok,
-                            col::RMS_ACC_M_S2,
-                            &axes,
-                        )?)
-                        .map(|v| format!("{v:.1}"))
-                        .unwrap_or_else(|| "-".into()),
-                        None => "-".into(),
-                    };
                     let _ = writeln!(
                         md,
-                        "| {road} | {model} | {} | {} | {spread} |",
+                        "| {road} | {model} | {} | {} | {} |",
                         config_cell(&c.config),
+                        c.count(),
                         cells?.join(" | ")
                     );
                 }

@@ -110,6 +110,12 @@ fn every_verdict_kind_on_known_values() {
         ]
     );
     assert_eq!(v[0].ours, "20.00 s");
+    // The spread across the runs averaged: linear_passive's two equal delays; rms_acc
+    // 1.0 and 3.0 against air_passive's single ok run (sd sqrt(2) = 1.4); a reduction of
+    // one pair has none.
+    assert_eq!(v[0].spread, "0 s");
+    assert_eq!(v[4].spread, "- vs 1.4");
+    assert_eq!(v[2].spread, "");
     // The other reading: 20 x 0.01 = 0.2 s, ours 0.3 s is +50 % from it; the reason leads.
     assert!(
         v[1].reason.starts_with(

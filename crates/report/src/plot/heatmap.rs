@@ -1,4 +1,5 @@
-//! Heat map: a metric over two swept axes (mean of the runs per cell), with a colour bar.
+//! Heat map: a metric over two swept axes (mean of the runs per cell, and the standard
+//! deviation across them written in the cell where it fits), with a colour bar.
 
 use super::common::DrawResult;
 use super::common::*;
@@ -66,9 +67,16 @@ pub(super) fn build(
                 .collect()
         })
         .collect();
+    let spreads: Vec<Vec<Option<f64>>> = acc
+        .iter()
+        .map(|row| row.iter().map(|v| crate::groups::sd(v)).collect())
+        .collect();
     let n = counts_text(&counts);
     let note = if per_cell > 1 {
-        format!(", mean of the ok runs per cell (n_ok/n {n})")
+        format!(
+            ", mean ±sd of the ok runs per cell (n_ok/n {n}{})",
+            spread_range(&spreads)
+        )
     } else {
         format!(" (n_ok/n {n} per cell)")
     };
@@ -80,17 +88,48 @@ pub(super) fn build(
         xs,
         ys,
         cells,
+        spreads,
         mark: None,
     })
 }
+
+/// `, sd 0.031-0.052`: the range of the cells' spreads (empty without any).
+pub(crate) fn spread_range(spreads: &[Vec<Option<f64>>]) -> String {
+    let (lo, hi) = spreads
+        .iter()
+        .flatten()
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    if lo > hi {
+        String::new()
+    } else if lo == hi {
+        format!(", sd {}", crate::groups::sig2(lo))
+    } else {
+        format!(
+            ", sd {}-{}",
+            crate::groups::sig2(lo),
+            crate::groups::sig2(hi)
+        )
+    }
+}
+
+/// One row of a heat map's cells.
+type Row = Vec<Option<f64>>;
+
+/// The ring around the marked point, px.
+const MARK_RADIUS_PX: i32 = 11;
+
+/// Smallest cell, in pixels, that holds its `±sd` text.
+const SPREAD_TEXT_MIN_PX: (i32, i32) = (58, 20);
 
 pub(super) fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     (x_label, y_label, metric_label): (&str, &str, &str),
-    xs: &[f64],
-    ys: &[f64],
-    cells: &[Vec<Option<f64>>],
+    (xs, ys): (&[f64], &[f64]),
+    (cells, spreads): (&[Row], &[Row]),
     mark: Option<(f64, f64)>,
 ) -> DrawResult<()> {
     let (w, _) = root.dim_in_pixel();
@@ -129,11 +168,56 @@ pub(super) fn draw<DB: DrawingBackend>(
         }
     }
     chart.draw_series(rects).map_err(err)?;
+    // The spread across each cell's runs, under the mean's colour, where it fits.
+    {
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
+        for (j, row) in spreads.iter().enumerate() {
+            for (i, sd) in row.iter().enumerate() {
+                let (Some(sd), Some(v)) = (sd, cells[j][i]) else {
+                    continue;
+                };
+                let (a, b) = (
+                    chart.backend_coord(&(xe[i], ye[j])),
+                    chart.backend_coord(&(xe[i + 1], ye[j + 1])),
+                );
+                let (cell_w, cell_h) = ((b.0 - a.0).abs(), (b.1 - a.1).abs());
+                if cell_w < SPREAD_TEXT_MIN_PX.0 || cell_h < SPREAD_TEXT_MIN_PX.1 {
+                    continue;
+                }
+                // Dark text on the bright end of the colour map.
+                let bright = (v - lo) / (hi - lo) > 0.6;
+                let colour = if bright { BLACK } else { WHITE };
+                let size = (cell_h / 3).clamp(10, 15);
+                let mut at =
+                    chart.backend_coord(&(0.5 * (xe[i] + xe[i + 1]), 0.5 * (ye[j] + ye[j + 1])));
+                // Below the ring when the marked point is in this cell.
+                if let Some(p) = mark.filter(|p| {
+                    (xe[i].min(xe[i + 1])..=xe[i].max(xe[i + 1])).contains(&p.0)
+                        && (ye[j].min(ye[j + 1])..=ye[j].max(ye[j + 1])).contains(&p.1)
+                }) {
+                    let ring = chart.backend_coord(&p);
+                    at.1 = ring.1 + MARK_RADIUS_PX + 4 + size / 2;
+                    if at.1 + size / 2 > a.1.max(b.1) {
+                        continue;
+                    }
+                }
+                main.draw(&Text::new(
+                    format!("±{}", crate::groups::sig2(*sd)),
+                    at,
+                    ("sans-serif", size)
+                        .into_font()
+                        .color(&colour)
+                        .pos(Pos::new(HPos::Center, VPos::Center)),
+                ))
+                .map_err(err)?;
+            }
+        }
+    }
     if let Some(p) = mark {
         chart
             .draw_series([
-                Circle::new(p, 11, WHITE.stroke_width(4)),
-                Circle::new(p, 11, BLACK.stroke_width(2)),
+                Circle::new(p, MARK_RADIUS_PX, WHITE.stroke_width(4)),
+                Circle::new(p, MARK_RADIUS_PX, BLACK.stroke_width(2)),
             ])
             .map_err(err)?;
     }

@@ -12,6 +12,7 @@ mod stiffness;
 mod timeseries;
 
 pub use common::{decimate_min_max, fit_title, road_label};
+pub(crate) use heatmap::spread_range;
 pub use pareto::pareto_front;
 
 use common::{err, DrawResult, ImprovementRoads, Lines};
@@ -191,8 +192,12 @@ pub fn plot(results: &Results, req: &PlotRequest) -> Result<Vec<PathBuf>, Report
     render(&figure, req)
 }
 
+/// A heat map's values, `grid[j][i]` at `(xs[i], ys[j])` (`None`: no value).
+pub(crate) type Grid = Vec<Vec<Option<f64>>>;
+
 /// A heat map of values computed elsewhere (the claims' regions), `cells[j][i]` at
-/// `(xs[i], ys[j])`, with a ring at `mark` (the seed's point).
+/// `(xs[i], ys[j])` with the spread across each cell's runs in `spreads`, and a ring at
+/// `mark` (the seed's point).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn heatmap_of_cells(
     out: &Path,
@@ -200,7 +205,7 @@ pub(crate) fn heatmap_of_cells(
     (x_label, y_label, metric_label): (String, String, String),
     xs: Vec<f64>,
     ys: Vec<f64>,
-    cells: Vec<Vec<Option<f64>>>,
+    (cells, spreads): (Grid, Grid),
     mark: Option<(f64, f64)>,
 ) -> Result<Vec<PathBuf>, ReportError> {
     let figure = Figure::Heatmap {
@@ -211,6 +216,7 @@ pub(crate) fn heatmap_of_cells(
         xs,
         ys,
         cells,
+        spreads,
         mark,
     };
     let req = PlotRequest {
@@ -299,6 +305,9 @@ enum Figure {
         ys: Vec<f64>,
         /// `cells[j][i]` at `(xs[i], ys[j])`.
         cells: Vec<Vec<Option<f64>>>,
+        /// The standard deviation across each cell's runs (`None` for fewer than 2),
+        /// written in the cell as `±sd` where it fits.
+        spreads: Vec<Vec<Option<f64>>>,
         /// A point to ring (the seed's).
         mark: Option<(f64, f64)>,
     },
@@ -374,14 +383,14 @@ impl Figure {
                 xs,
                 ys,
                 cells,
+                spreads,
                 mark,
             } => heatmap::draw(
                 root,
                 title,
                 (x_label, y_label, metric_label),
-                xs,
-                ys,
-                cells,
+                (xs, ys),
+                (cells, spreads),
                 *mark,
             ),
             Figure::Line {

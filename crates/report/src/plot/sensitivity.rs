@@ -28,6 +28,17 @@ pub(super) fn build(results: &Results, metric: Option<&str>) -> Result<Figure, R
         });
     }
     let table = Sensitivity::read(&path)?;
+    // Base points planned per group: the design's `N (d + 2)` runs per group over the
+    // `d + 2` runs of a base point (every sampled parameter is in the table).
+    let mut parameters: Vec<&str> = table.rows.iter().map(|r| r.parameter.as_str()).collect();
+    parameters.sort_unstable();
+    parameters.dedup();
+    let planned = results
+        .table
+        .num(quarter_sweep_io::columns::SAMPLE_ID)
+        .ok()
+        .and_then(|ids| ids.iter().flatten().copied().reduce(f64::max))
+        .map(|max_id| (max_id as u64 + 1) / (parameters.len() as u64 + 2));
     let mut panels: Vec<Panel> = Vec::new();
     for r in table
         .rows
@@ -40,7 +51,16 @@ pub(super) fn build(results: &Results, metric: Option<&str>) -> Result<Figure, R
             .map(String::as_str)
             .filter(|g| !g.is_empty())
             .collect();
-        let title = format!("{} -- {}", group.join(", "), r.metric);
+        // n_ok/n: the base points whose runs are all ok, of those planned.
+        let count = match planned {
+            Some(n) => format!("{}/{n}", r.base_points),
+            None => r.base_points.to_string(),
+        };
+        let title = format!(
+            "{} -- {} (base points n_ok/n {count})",
+            group.join(", "),
+            r.metric
+        );
         if panels.last().is_none_or(|p| p.0 != title) {
             panels.push((title, Vec::new(), Vec::new()));
         }
@@ -67,8 +87,16 @@ pub(super) fn build(results: &Results, metric: Option<&str>) -> Result<Figure, R
             ),
         });
     }
+    let intervals = panels
+        .iter()
+        .flat_map(|p| &p.2)
+        .any(|v| v[1].is_finite() || v[3].is_finite());
     Ok(Figure::Sensitivity {
-        title: "Sobol' indices: first order S1 and total ST, 95 % bootstrap intervals".into(),
+        title: if intervals {
+            "Sobol' indices: first order S1 and total ST, 95 % bootstrap intervals".into()
+        } else {
+            "Sobol' indices: first order S1 and total ST (no intervals: --bootstrap 0)".into()
+        },
         panels,
     })
 }
