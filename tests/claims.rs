@@ -129,6 +129,7 @@ fn the_committed_where_report_is_what_the_study_gives() {
             .filter(|l| {
                 l.starts_with("- **")
                     || l.trim_start().starts_with("Reproduced only")
+                    || l.trim_start().starts_with("Holds only")
                     || l.contains(" and the seed's other values.")
             })
             .map(String::from)
@@ -136,13 +137,37 @@ fn the_committed_where_report_is_what_the_study_gives() {
     };
     let (g, w) = (section(&got), section(&committed));
     assert_eq!(g, w, "regenerate docs/paper_where (its header says how)");
-    assert_eq!(
-        g.iter().filter(|l| l.starts_with("- **")).count(),
-        10,
-        "10 reductions"
-    );
+    let reductions = |l: &&String| l.starts_with("- **") && l.contains("ours at the seed's point");
+    let orderings = |l: &&String| l.starts_with("- **") && l.contains("; the seed: ");
+    assert_eq!(g.iter().filter(reductions).count(), 10, "10 reductions");
+    // The two random-road orderings' 2 pairs each, and the comfort ordering's 2 pairs on
+    // the 2 roads swept here (sine and class C).
+    assert_eq!(g.iter().filter(orderings).count(), 8, "8 ordering pairs");
+    // At the seed's point an ordering on one road holds or not as the claims table says
+    // (its reason lists the pairs that fail: "a 0.5865 >= b 0.4711").
+    for line in g.iter().filter(orderings) {
+        let title = line.trim_start_matches("- **").split("**").next().unwrap();
+        let (claim, pair) = title.rsplit_once(": ").unwrap();
+        if pair.contains(" on ") {
+            continue; // a claim over four roads: the table's verdict is over all of them
+        }
+        let (a, b) = pair.split_once(" < ").unwrap();
+        let row = got
+            .lines()
+            .find(|l| l.starts_with(&format!("| {claim} |")))
+            .unwrap_or_else(|| panic!("no claims row for {claim}"));
+        let reason = row.rsplit('|').nth(1).unwrap();
+        let fails = reason
+            .split(", ")
+            .any(|r| r.trim().starts_with(&format!("{a} ")) && r.contains(&format!(">= {b} ")));
+        assert_eq!(
+            line.contains("at the seed's point it does not hold"),
+            fails,
+            "{line}\n{row}"
+        );
+    }
     // At the seed's point the section and the claims table agree.
-    for line in g.iter().filter(|l| l.starts_with("- **")) {
+    for line in g.iter().filter(reductions) {
         let claim = line.trim_start_matches("- **").split("**").next().unwrap();
         let at_seed = line.split("ours at the seed's point ").nth(1).unwrap();
         let at_seed = at_seed.split(')').next().unwrap();
@@ -156,7 +181,7 @@ fn the_committed_where_report_is_what_the_study_gives() {
         );
     }
     // Its figures ring the seed's point.
-    for f in ["where_21.png", "where_24.png"] {
+    for f in ["where_21.png", "where_24.png", "where_30_iso8608_c0.png"] {
         assert!(report_of(&out).join("figures").join(f).exists(), "{f}");
         assert!(
             root.join("docs/paper_where/figures").join(f).exists(),

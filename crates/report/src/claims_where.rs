@@ -1,7 +1,8 @@
-//! Where the seed's reductions would hold: in a sweep over the parameters (sweeps/
-//! paper_where.yaml), each reduction claim evaluated on every configuration of its model,
-//! stated as counts, ranges and the parameter values where it is reproduced, with a heat
-//! map of the reduction that rings the seed's point.
+//! Where the seed's reductions and orderings would hold: in a sweep over the parameters
+//! (sweeps/paper_where.yaml), each reduction claim, and each pair of each ordering claim
+//! (its model's reduction against the other's, which must be positive), evaluated on every
+//! configuration of its model, stated as counts, ranges and the parameter values where it
+//! is reproduced or holds, with a heat map of the reduction that rings the seed's point.
 
 use crate::claims::{at_point, ClaimKind, Claims};
 use crate::data::Table;
@@ -18,7 +19,71 @@ fn kv(pair: &str) -> Option<(&str, f64)> {
     Some((k, v.parse().ok()?))
 }
 
-/// Writes the section (nothing when no reduction claim's model has several
+/// One scan of the section: `model` against `baseline` on `road`, configuration by
+/// configuration.
+struct Target<'a> {
+    /// The bullet's name: the claim's, with the pair (and the road) of an ordering.
+    claim: String,
+    metric: &'a str,
+    road: &'a str,
+    model: &'a str,
+    baseline: &'a str,
+    /// `(seed value %, tolerance in points)` of a reduction; `None` for an ordering,
+    /// which holds where the model's metric is below the baseline's (a reduction > 0).
+    seed: Option<(f64, f64)>,
+    /// The heat map's file name.
+    file: String,
+}
+
+/// Every reduction claim, and each pair and road of every ordering (`lower`) claim.
+fn targets(claims: &Claims) -> Vec<Target<'_>> {
+    let mut out = Vec::new();
+    for (n, c) in claims.claims.iter().enumerate() {
+        match &c.kind {
+            ClaimKind::Reduction {
+                model,
+                baseline,
+                seed_value,
+                tolerance_points,
+            } => out.push(Target {
+                claim: c.claim.clone(),
+                metric: &c.metric,
+                road: &c.roads[0],
+                model,
+                baseline,
+                seed: Some((*seed_value, *tolerance_points)),
+                file: format!("where_{n}.png"),
+            }),
+            ClaimKind::Lower { pairs } => {
+                for road in &c.roads {
+                    for (k, [a, b]) in pairs.iter().enumerate() {
+                        let on = if c.roads.len() > 1 {
+                            format!(" on {road}")
+                        } else {
+                            String::new()
+                        };
+                        out.push(Target {
+                            claim: format!("{}: {a} < {b}{on}", c.claim),
+                            metric: &c.metric,
+                            road,
+                            model: a,
+                            baseline: b,
+                            seed: None,
+                            file: format!(
+                                "where_{n}_{}{k}.png",
+                                road.replace(' ', "_").to_lowercase()
+                            ),
+                        });
+                    }
+                }
+            }
+            ClaimKind::Value { .. } | ClaimKind::Best { .. } => {}
+        }
+    }
+    out
+}
+
+/// Writes the section (nothing when no reduction or ordering claim's model has several
 /// configurations) and its figures into `fig_dir`; returns the figure files.
 pub(crate) fn where_section(
     md: &mut String,
@@ -30,24 +95,25 @@ pub(crate) fn where_section(
 ) -> Result<Vec<PathBuf>, ReportError> {
     let mut body = String::new();
     let mut figures = Vec::new();
-    for (n, c) in claims.claims.iter().enumerate() {
-        let ClaimKind::Reduction {
+    for target in targets(claims) {
+        let Target {
+            claim,
+            metric,
+            road,
             model,
             baseline,
-            seed_value,
-            tolerance_points,
-        } = &c.kind
-        else {
-            continue;
-        };
-        let road = &c.roads[0];
-        let Some(cells) = g.cells.get(&(road.clone(), model.clone())) else {
+            seed,
+            file,
+        } = target;
+        // The reduction's sign the claim asks for (an ordering: the model below).
+        let seed_value = &seed.map_or(1.0, |s| s.0);
+        let Some(cells) = g.cells.get(&(road.to_string(), model.to_string())) else {
             continue;
         };
         if cells.len() < 2 {
             continue;
         }
-        let base_cells = g.cells.get(&(road.clone(), baseline.clone()));
+        let base_cells = g.cells.get(&(road.to_string(), baseline.to_string()));
         // (configuration, reduction) of every configuration with a paired baseline.
         let mut found: Vec<(&str, f64, bool, Option<f64>)> = Vec::new();
         for cell in cells {
@@ -73,7 +139,7 @@ pub(crate) fn where_section(
             if base.len() != 1 {
                 continue;
             }
-            let paired = paired_values(t, &cell.ok, &base[0].ok, &c.metric, axes)?;
+            let paired = paired_values(t, &cell.ok, &base[0].ok, metric, axes)?;
             if let Some(v) = crate::report::mean(&paired) {
                 let seed = cell
                     .ok
@@ -88,7 +154,10 @@ pub(crate) fn where_section(
         let total = found.len();
         let reproduced: Vec<&(&str, f64, bool, Option<f64>)> = found
             .iter()
-            .filter(|f| (f.1 - seed_value).abs() <= *tolerance_points)
+            .filter(|f| match seed {
+                Some((value, tolerance)) => (f.1 - value).abs() <= tolerance,
+                None => f.1 > 0.0,
+            })
             .collect();
         let positive = found.iter().filter(|f| f.1 > 0.0).count();
         let (lo, hi) = found
@@ -100,22 +169,42 @@ pub(crate) fn where_section(
             .iter()
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .expect("non-empty");
-        let at_seed = found
-            .iter()
-            .find(|f| f.2)
-            .map_or("not in the sweep".to_string(), |f| format!("{:.1} %", f.1));
-        let _ = writeln!(
-            body,
-            "- **{}** ({}, seed {seed_value:.1} %; ours at the seed's point {at_seed}): \
-             reproduced (within {tolerance_points} points) in {} of {total} configurations of \
-             {model}; the reduction ranges {lo:.1} to {hi:.1} %, is positive in {positive} of \
-             {total}, and is largest ({:.1} %) at {}.",
-            c.claim,
-            label(&c.metric),
-            reproduced.len(),
-            best.1,
-            best.0,
-        );
+        let at_seed = found.iter().find(|f| f.2);
+        let at_seed_text =
+            at_seed.map_or("not in the sweep".to_string(), |f| format!("{:.1} %", f.1));
+        match seed {
+            Some((seed_value, tolerance_points)) => {
+                let _ = writeln!(
+                    body,
+                    "- **{claim}** ({}, seed {seed_value:.1} %; ours at the seed's point {at_seed_text}): \
+                     reproduced (within {tolerance_points} points) in {} of {total} configurations of \
+                     {model}; the reduction ranges {lo:.1} to {hi:.1} %, is positive in {positive} of \
+                     {total}, and is largest ({:.1} %) at {}.",
+                    label(metric),
+                    reproduced.len(),
+                    best.1,
+                    best.0,
+                );
+            }
+            None => {
+                let verdict = match at_seed {
+                    Some(f) if f.1 > 0.0 => format!("holds ({model} {:.1} % lower)", f.1),
+                    Some(f) => format!("does not hold ({model} {:.1} % higher)", -f.1),
+                    None => "not in the sweep".to_string(),
+                };
+                let _ = writeln!(
+                    body,
+                    "- **{claim}** ({}, {road}; the seed: {model} below {baseline}; at the seed's \
+                     point it {verdict}): holds in {} of {total} configurations of {model}; \
+                     the reduction against {baseline} ranges {lo:.1} to {hi:.1} %, and is largest \
+                     ({:.1} %) at {}.",
+                    label(metric),
+                    reproduced.len(),
+                    best.1,
+                    best.0,
+                );
+            }
+        }
         if !reproduced.is_empty() {
             // The values of each axis at which it is reproduced.
             let mut keys: Vec<&str> = Vec::new();
@@ -152,7 +241,12 @@ pub(crate) fn where_section(
             if !parts.is_empty() {
                 let _ = writeln!(
                     body,
-                    "  Reproduced only where {} (of the values swept).",
+                    "  {} only where {} (of the values swept).",
+                    if seed.is_some() {
+                        "Reproduced"
+                    } else {
+                        "Holds"
+                    },
                     parts.join("; ")
                 );
             }
@@ -253,7 +347,7 @@ pub(crate) fn where_section(
                             body,
                             "  {model} {} {baseline} on {} (a reduction {} 0) {text}{stiffness}, at {ky} = {} and the seed's other values.",
                             if *seed_value > 0.0 { "beats" } else { "trails" },
-                            label(&c.metric),
+                            label(metric),
                             if *seed_value > 0.0 { ">" } else { "<" },
                             sig(y_seed)
                         );
@@ -264,14 +358,20 @@ pub(crate) fn where_section(
                 .iter()
                 .map(|(k, v)| format!("{k}={}", sig(*v)))
                 .collect();
-            let file = format!("where_{n}.png");
+
             figures.extend(heatmap_of_cells(
                 &fig_dir.join(&file),
-                format!(
-                    "{}: reduction vs {baseline} (%, mean ±sd{}), {road}",
-                    c.claim,
-                    crate::plot::spread_range(&spreads)
-                ),
+                match seed {
+                    Some(_) => format!(
+                        "{claim}: reduction vs {baseline} (%, mean ±sd{}), {road}",
+                        crate::plot::spread_range(&spreads)
+                    ),
+                    // The claim's name is long: the pair and the metric say it.
+                    None => format!(
+                        "{model} < {baseline}? reduction in {metric} (%, mean ±sd{}), {road}",
+                        crate::plot::spread_range(&spreads)
+                    ),
+                },
                 (label(kx), label(ky), "reduction (%)".to_string()),
                 xs,
                 ys,
@@ -281,8 +381,8 @@ pub(crate) fn where_section(
             let _ = writeln!(
                 body,
                 "\n  ![{}](figures/{file})\n\n  *{}: the reduction over {kx} x {ky} at {}; the ring is the seed's point; a cell's `±` is the standard deviation of the run-by-run reduction across its replicates; blank cells have no ok run.*\n",
-                c.claim,
-                c.claim,
+                claim,
+                claim,
                 if fixed.is_empty() { "every other value".to_string() } else { fixed.join(", ") }
             );
         }
@@ -296,9 +396,10 @@ pub(crate) fn where_section(
             .collect();
         let _ = writeln!(
             md,
-            "Each reduction claim on every configuration of its model swept here (the \
-             report's paired improvement against the baseline's matching configuration); the \
-             seed's point is {}.\n",
+            "Each reduction claim, and each pair of each ordering claim (the first model's \
+             reduction against the second's, which must be positive for the ordering to hold), \
+             on every configuration of its model swept here (the report's paired improvement \
+             against the baseline's matching configuration); the seed's point is {}.\n",
             if point.is_empty() {
                 "not given".to_string()
             } else {
