@@ -173,3 +173,57 @@ mod linearisation {
         assert!((total - s.total_mass_kg()).abs() < 1e-15 * total.max(1.0));
     }
 }
+
+mod kernel_flow {
+    use super::*;
+    use quarter_sweep_model::laws::{Air2, GammaRanges, SpringLaw};
+
+    /// The ranges of the kernel's `r^(1/gamma)` reach down past the choking ratio and up
+    /// to 1, each within the binomial series' domain about its centre.
+    #[test]
+    fn the_pressure_ratio_ranges_cover_the_unchoked_flow() {
+        let g = GammaRanges::new();
+        assert!(g.centres[0] * (1.0 - 0.075) <= choked_ratio(), "{g:?}");
+        assert!((g.centres[3] * 1.0875 - 1.0).abs() < 1e-15, "{g:?}");
+        for k in 0..3 {
+            // Each range starts where the one below ends.
+            assert!((g.edges[k] - g.centres[k] * 1.0875).abs() < 1e-15, "{g:?}");
+        }
+    }
+
+    /// The kernel's mass flow (series for every power) equals the scalar law's (`powf`)
+    /// at pressure ratios from 0.03 to 1 either way: choked, through all four ranges of
+    /// `r^(1/gamma)`, and linear.
+    #[test]
+    fn the_kernel_s_flow_is_the_orifice_law_at_every_pressure_ratio() {
+        let car = CarParams::default();
+        let kernel = Air2::scalar_kernel_order(&car).unwrap();
+        let reference = Air2::scalar(&car).unwrap();
+        let s = Air2Spring::of(&car);
+        let total = s.total_mass_kg();
+        let mut lowest = 1.0f64;
+        let mut flows = Vec::new();
+        for i in 1..4000 {
+            let m_b = total * f64::from(i) / 4000.0;
+            let [(p_b, _), (p_r, _)] = s.chambers(0.0, m_b);
+            lowest = lowest.min(p_b.min(p_r) / p_b.max(p_r));
+            let (_, got) = Air2::force_scalar(&kernel, 0.0, &m_b);
+            let (_, want) = Air2::force_scalar(&reference, 0.0, &m_b);
+            flows.push((got, want));
+        }
+        assert!(lowest < 0.05, "ratios down to {lowest}");
+        // Against the largest flow (the choked one): near equal pressures the flow is
+        // proportional to 1 - r, where the pressures' last-bit differences (series against
+        // powf) are amplified by 1 / (1 - r), a cancellation the formula has either way.
+        let scale = flows.iter().map(|f| f.1.abs()).fold(0.0, f64::max);
+        let worst = flows
+            .iter()
+            .map(|(g, w)| (g - w).abs() / scale)
+            .fold(0.0, f64::max);
+        // Measured 5.4e-16.
+        assert!(
+            worst < 1e-14,
+            "worst difference {worst:e} of the choked flow"
+        );
+    }
+}

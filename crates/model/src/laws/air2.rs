@@ -336,9 +336,10 @@ impl ExtraScalar for f64 {
 #[derive(Clone, Copy, Debug)]
 pub struct Air2;
 
-/// Constants of an `air2` chunk. The three powers (the chambers' `(rho / rho_0)^n` and
-/// the orifice's `r^(1/gamma)`) are binomial series about 1 ([`BinomialSeries`]), with
-/// `f64::powf` for a lane outside the series' domain.
+/// Constants of an `air2` chunk. The three powers are binomial series
+/// ([`BinomialSeries`]): the chambers' `(rho / rho_0)^n` about 1, with `f64::powf` for a
+/// lane outside the series' domain, and the orifice's `r^(1/gamma)` about the centre of
+/// `r`'s range ([`GammaRanges`]), which never needs `powf`.
 #[derive(Clone, Copy, Debug)]
 pub struct Air2Lanes<W: Wide> {
     p0: W::V,
@@ -354,6 +355,11 @@ pub struct Air2Lanes<W: Wide> {
     flow_coefficient: W::V,
     series_n: [W::V; 16],
     series_gamma: [W::V; 16],
+    /// `r^(1/gamma)` by range reduction ([`GammaRanges`]): the lower edges of the upper
+    /// three ranges, and each range's `1 / c` and `c^(1/gamma)`.
+    gamma_edges: [W::V; 3],
+    gamma_inv_centre: [W::V; 4],
+    gamma_scale: [W::V; 4],
     /// `(phi(0.995) / 0.005)^2` and `phi(r*)^2`.
     linear_sq: W::V,
     choked_sq: W::V,
@@ -361,6 +367,38 @@ pub struct Air2Lanes<W: Wide> {
     min_travel: W::V,
     max_travel: W::V,
     n: [f64; LANES],
+}
+
+/// Four ranges of the pressure ratio that cover `[r*, 1]`, each `[c (1 + SERIES_X_MIN),
+/// c (1 + SERIES_X_MAX)]` about its centre `c`, the top one ending at 1: on range `k`,
+/// `r / c_k - 1` is inside the binomial series' domain, so `r^(1/gamma) = c_k^(1/gamma)
+/// (1 + x)^(1/gamma)` needs no `powf`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GammaRanges {
+    /// The centres `c_0 < ... < c_3`.
+    pub centres: [f64; 4],
+    /// The lower edges of ranges 1-3 (range 0 takes everything below).
+    pub edges: [f64; 3],
+}
+
+impl GammaRanges {
+    /// The ranges, built down from 1.
+    pub fn new() -> Self {
+        let mut centres = [0.0; 4];
+        let mut upper = 1.0;
+        for k in (0..4).rev() {
+            centres[k] = upper / (1.0 + SERIES_X_MAX);
+            upper = centres[k] * (1.0 + SERIES_X_MIN);
+        }
+        let edges = [1, 2, 3].map(|k| centres[k] * (1.0 + SERIES_X_MIN));
+        Self { centres, edges }
+    }
+}
+
+impl Default for GammaRanges {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// `base^e` per lane: the series `c` of `(1 + x)^e` at `x = base - 1`, and `powf` for the
@@ -419,8 +457,14 @@ impl<W: Wide> Air2Lanes<W> {
         let mut psi_sq = w.mul(self.linear_sq, w.mul(lin, lin));
         let nonlinear = w.le(r, w.splat(LINEAR_RATIO));
         if w.any(nonlinear) {
-            let inv_gamma = 1.0 / GAMMA;
-            let t = power(w, &self.series_gamma, r, |_| inv_gamma);
+            // r^(1/gamma) on [r*, 1] as c^(1/gamma) (r / c)^(1/gamma), c the centre of r's
+            // range, so that r / c - 1 stays inside the series' domain: no powf.
+            let (e, ic, sc) = (&self.gamma_edges, &self.gamma_inv_centre, &self.gamma_scale);
+            let (in1, in2, in3) = (w.ge(r, e[0]), w.ge(r, e[1]), w.ge(r, e[2]));
+            let pick =
+                |v: &[W::V; 4]| w.select(in3, v[3], w.select(in2, v[2], w.select(in1, v[1], v[0])));
+            let x = w.fma(r, pick(ic), w.splat(-1.0));
+            let t = w.mul(pick(sc), binomial_lanes(w, &self.series_gamma, x));
             let phi_sq = w.mul(t, w.sub(t, r));
             let choked = w.lt(r, self.choked_ratio);
             let phi_sq = w.select(choked, self.choked_sq, phi_sq);
@@ -477,6 +521,7 @@ impl SpringLaw for Air2 {
             }
         }
         let gamma_series = BinomialSeries::new(1.0 / GAMMA).coeffs;
+        let gamma = GammaRanges::new();
         let each = |f: &dyn Fn(&Air2Spring) -> f64| w.load(&springs.map(|s| f(&s)));
         let phi_lin = flow_ratio_function_slope();
         let phi_star = flow_function(choked_ratio());
@@ -493,6 +538,9 @@ impl SpringLaw for Air2 {
             flow_coefficient: each(&|s| s.flow_coefficient_m2),
             series_n: series.map(|c| w.load(&c)),
             series_gamma: gamma_series.map(|c| w.splat(c)),
+            gamma_edges: gamma.edges.map(|e| w.splat(e)),
+            gamma_inv_centre: gamma.centres.map(|c| w.splat(1.0 / c)),
+            gamma_scale: gamma.centres.map(|c| w.splat(c.powf(1.0 / GAMMA))),
             linear_sq: w.splat(phi_lin * phi_lin),
             choked_sq: w.splat(phi_star * phi_star),
             choked_ratio: w.splat(choked_ratio()),

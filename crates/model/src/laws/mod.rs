@@ -34,7 +34,7 @@ pub use air::{
 };
 pub use air2::{
     choked_ratio, flow_function, flow_ratio_function, orifice_mass_flow_kg_s, Air2, Air2Linear,
-    Air2Spring, BagMass, GAMMA, GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO,
+    Air2Spring, BagMass, GammaRanges, GAMMA, GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO,
 };
 pub use groundhook::{c_gnd_n_s_per_m, Groundhook};
 pub use hybrid::Hybrid;
