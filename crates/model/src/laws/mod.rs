@@ -18,6 +18,7 @@
 mod add;
 mod air;
 mod air2;
+mod air2_linear;
 mod groundhook;
 mod hybrid;
 mod linear;
