@@ -188,14 +188,19 @@ pub(crate) fn where_section(
             }
             None => {
                 let verdict = match at_seed {
-                    Some(f) if f.1 > 0.0 => format!("holds ({model} {:.1} % lower)", f.1),
-                    Some(f) => format!("does not hold ({model} {:.1} % higher)", -f.1),
-                    None => "not in the sweep".to_string(),
+                    Some(f) if f.1 > 0.0 => {
+                        format!("at the seed's point it holds ({model} {:.1} % lower)", f.1)
+                    }
+                    Some(f) => format!(
+                        "at the seed's point it does not hold ({model} {:.1} % higher)",
+                        -f.1
+                    ),
+                    None => "the seed's point is not in the sweep".to_string(),
                 };
                 let _ = writeln!(
                     body,
-                    "- **{claim}** ({}, {road}; the seed: {model} below {baseline}; at the seed's \
-                     point it {verdict}): holds in {} of {total} configurations of {model}; \
+                    "- **{claim}** ({}, {road}; the seed: {model} below {baseline}; \
+                     {verdict}): holds in {} of {total} configurations of {model}; \
                      the reduction against {baseline} ranges {lo:.1} to {hi:.1} %, and is largest \
                      ({:.1} %) at {}.",
                     label(metric),
