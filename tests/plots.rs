@@ -825,3 +825,32 @@ fn the_stiffness_figure_draws_one_curve_per_orifice_in_two_panels() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("no air2 runs"), "{e}");
 }
+
+/// Ten curves in one figure get ten colours (the palette repeated after eight before):
+/// the stiffness figure of ten orifices.
+#[test]
+fn ten_lines_get_ten_colours() {
+    let scratch = Scratch::new();
+    let spec = scratch.spec(
+        "ten.yaml",
+        b"simulation: {duration_s: 1.0, warmup_s: 0.2}\n\
+          air_spring: {orifice_diameter_m: {start: 0.0, stop: 0.018, steps: 10}}\n\
+          models: [air2_passive]\n\
+          roads:\n  - sine: {amplitude_m: 0.01, frequency_hz: 1.5}\n",
+    );
+    let out = scratch.path().join("out");
+    run_ok(&spec, &out, &[]);
+    let file = scratch.path().join("ten.svg");
+    plot_ok(&out, "stiffness", &[], &file);
+    let svg = std::fs::read_to_string(&file).unwrap();
+    let curves: Vec<String> = polylines(&svg)
+        .into_iter()
+        .filter(|(_, _, pts)| pts.len() >= 100)
+        .map(|(stroke, _, _)| stroke)
+        .collect();
+    assert_eq!(curves.len(), 20, "ten orifices in two panels");
+    let mut colours = curves.clone();
+    colours.sort();
+    colours.dedup();
+    assert_eq!(colours.len(), 10, "{colours:?}");
+}

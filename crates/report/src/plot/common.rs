@@ -87,7 +87,10 @@ pub(super) fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 /// Series colours: distinct, readable on white.
-pub(super) const PALETTE: [RGBColor; 8] = [
+/// Twelve distinguishable colours (Tableau 10's, then navy and a dark green; black is
+/// kept for axes and whiskers); a
+/// figure with more lines repeats them.
+pub(super) const PALETTE: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -96,6 +99,10 @@ pub(super) const PALETTE: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(23, 190, 207),
     RGBColor(127, 127, 127),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 128),
+    RGBColor(0, 90, 70),
 ];
 
 pub(super) fn colour(i: usize) -> RGBColor {
