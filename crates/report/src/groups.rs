@@ -245,16 +245,7 @@ pub(crate) fn sd(xs: &[f64]) -> Option<f64> {
 
 /// Two significant digits (for a spread beside a four-digit mean).
 pub(crate) fn sig2(x: f64) -> String {
-    if x == 0.0 {
-        return "0".into();
-    }
-    let mag = x.abs().log10().floor() as i32;
-    if (-3..5).contains(&mag) {
-        let decimals = (1 - mag).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.1e}")
-    }
+    crate::report::significant(x, 2)
 }
 
 /// A table cell of values across replicates: `mean ± sd` (the sample standard

@@ -65,15 +65,21 @@ pub struct ReportSummary {
 
 /// Four significant digits, plain notation where readable.
 pub(crate) fn sig(x: f64) -> String {
+    significant(x, 4)
+}
+
+/// `digits` significant digits (1 or more), plain notation from 0.001 to 99999.
+pub(crate) fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 {
         return "0".into();
     }
     let mag = x.abs().log10().floor() as i32;
+    let after = digits.saturating_sub(1);
     if (-3..5).contains(&mag) {
-        let decimals = (3 - mag).max(0) as usize;
+        let decimals = (after as i32 - mag).max(0) as usize;
         format!("{x:.decimals$}")
     } else {
-        format!("{x:.3e}")
+        format!("{x:.after$e}")
     }
 }
 
