@@ -294,26 +294,22 @@ fn sensitivity_says_what_it_cannot_analyse() {
             .all(|v| v.is_some_and(|v| (-0.1..1.5).contains(&v))),
         "{st:?}"
     );
+    let plot_to = |file: &Path| {
+        let o = sweep([
+            "plot".as_ref(),
+            whole.as_os_str(),
+            "sensitivity".as_ref(),
+            "--out".as_ref(),
+            file.as_os_str(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
     let fig = s.path().join("sens.png");
-    let o = sweep([
-        "plot".as_ref(),
-        whole.as_os_str(),
-        "sensitivity".as_ref(),
-        "--out".as_ref(),
-        fig.as_os_str(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    plot_to(&fig);
     assert!(std::fs::metadata(&fig).unwrap().len() > 1000);
     // Each panel says how many base points its indices used of those planned (issue 17).
     let svg = s.path().join("sens.svg");
-    let o = sweep([
-        "plot".as_ref(),
-        whole.as_os_str(),
-        "sensitivity".as_ref(),
-        "--out".as_ref(),
-        svg.as_os_str(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    plot_to(&svg);
     let text = std::fs::read_to_string(&svg).unwrap();
     let planned = 32; // SALTELLI's `samples`
     assert_eq!(

@@ -767,30 +767,42 @@ fn the_report_splits_rows_by_the_tire_law() {
     assert!(imp.iter().all(|r| r[3] != "-"), "{imp:?}");
 }
 
-/// Polylines of many points (the stiffness figure's curves) and their points.
-fn long_polylines(svg: &str) -> Vec<Vec<(f64, f64)>> {
+/// Polylines of many points (the stiffness figure's curves): stroke, width and points.
+fn long_polyline_strokes(svg: &str) -> Vec<Polyline> {
     polylines(svg)
         .into_iter()
-        .map(|(_, _, pts)| pts)
-        .filter(|pts| pts.len() >= 100)
+        .filter(|(_, _, pts)| pts.len() >= 100)
         .collect()
+}
+
+/// The points of [`long_polyline_strokes`].
+fn long_polylines(svg: &str) -> Vec<Vec<(f64, f64)>> {
+    long_polyline_strokes(svg)
+        .into_iter()
+        .map(|(_, _, pts)| pts)
+        .collect()
+}
+
+/// `sweep run` of `spec` (YAML text), then its stiffness figure as SVG text.
+fn stiffness_svg(scratch: &Scratch, spec: &[u8]) -> String {
+    let spec = scratch.spec("orifices.yaml", spec);
+    let out = scratch.path().join("out");
+    run_ok(&spec, &out, &[]);
+    let file = scratch.path().join("k.svg");
+    plot_ok(&out, "stiffness", &[], &file);
+    std::fs::read_to_string(&file).unwrap()
 }
 
 #[test]
 fn the_stiffness_figure_draws_one_curve_per_orifice_in_two_panels() {
     let scratch = Scratch::new();
-    let spec = scratch.spec(
-        "orifices.yaml",
+    let svg = stiffness_svg(
+        &scratch,
         b"simulation: {duration_s: 2.0, warmup_s: 0.5}\n\
           air_spring: {orifice_diameter_m: [0, 0.005, 0.02], v0_m3: 0.05}\n\
           models: [air2_passive, air_passive]\n\
           roads:\n  - sine: {amplitude_m: 0.01, frequency_hz: 1.5}\n",
     );
-    let out = scratch.path().join("out");
-    run_ok(&spec, &out, &[]);
-    let file = scratch.path().join("k.svg");
-    plot_ok(&out, "stiffness", &[], &file);
-    let svg = std::fs::read_to_string(&file).unwrap();
     let curves = long_polylines(&svg);
     // Three orifices (closed, 5 mm, 20 mm) in the |K| panel and in the loss panel.
     assert_eq!(curves.len(), 6, "{} long polylines", curves.len());
@@ -831,21 +843,15 @@ fn the_stiffness_figure_draws_one_curve_per_orifice_in_two_panels() {
 #[test]
 fn ten_lines_get_ten_colours() {
     let scratch = Scratch::new();
-    let spec = scratch.spec(
-        "ten.yaml",
+    let svg = stiffness_svg(
+        &scratch,
         b"simulation: {duration_s: 1.0, warmup_s: 0.2}\n\
           air_spring: {orifice_diameter_m: {start: 0.0, stop: 0.018, steps: 10}}\n\
           models: [air2_passive]\n\
           roads:\n  - sine: {amplitude_m: 0.01, frequency_hz: 1.5}\n",
     );
-    let out = scratch.path().join("out");
-    run_ok(&spec, &out, &[]);
-    let file = scratch.path().join("ten.svg");
-    plot_ok(&out, "stiffness", &[], &file);
-    let svg = std::fs::read_to_string(&file).unwrap();
-    let curves: Vec<String> = polylines(&svg)
+    let curves: Vec<String> = long_polyline_strokes(&svg)
         .into_iter()
-        .filter(|(_, _, pts)| pts.len() >= 100)
         .map(|(stroke, _, _)| stroke)
         .collect();
     assert_eq!(curves.len(), 20, "ten orifices in two panels");

@@ -1,5 +1,5 @@
-//! The `air2` quarter car linearised about rest, with faer: the two-chamber spring's
-//! dynamic stiffness and loss angle, and the car's frequency response.
+//! The `air2` quarter car linearised about rest, with faer: the car's frequency response
+//! (the spring's own dynamic stiffness is [`Air2Linear::dynamic_stiffness_n_per_m`]).
 //!
 //! State `x = [x_s, v_s, x_u, v_u, dm]` (dm: the bag's air-mass deviation, kg), with the
 //! spring of [`Air2Linear`] (`F_sp = k_b (x_s - x_u) + F_m dm`,
@@ -18,14 +18,6 @@ use faer::linalg::solvers::Solve;
 use faer::{c64, Mat};
 use quarter_sweep_model::laws::{Air2Linear, Air2Spring};
 use quarter_sweep_model::{CarParams, Param};
-
-/// The dynamic stiffness `K(f)` of the linearised `air2` spring (force per travel), N/m.
-pub fn air2_dynamic_stiffness(car: &CarParams, f_hz: f64) -> c64 {
-    let (re, im) = Air2Spring::of(car)
-        .linearised()
-        .dynamic_stiffness_n_per_m(2.0 * std::f64::consts::PI * f_hz);
-    c64::new(re, im)
-}
 
 /// The `air2_passive` quarter car linearised about rest.
 #[derive(Clone, Copy, Debug, PartialEq)]

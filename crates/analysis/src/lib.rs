@@ -37,7 +37,7 @@ mod linear;
 mod metrics;
 mod output;
 
-pub use air2_linear::{air2_dynamic_stiffness, LinearAir2QuarterCar};
+pub use air2_linear::LinearAir2QuarterCar;
 pub use comfort::{comfort_class, wk_magnitude, Biquad, WkFilter, COMFORT_CLASSES};
 pub use linear::{
     active_lqr_random_road, active_lqr_random_road_with_gain, ActiveLqr, FrequencyResponse,

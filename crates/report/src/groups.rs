@@ -252,11 +252,21 @@ pub(crate) fn sig2(x: f64) -> String {
 /// deviation, two significant digits), the mean alone for one value, `-` for none;
 /// `fmt` writes the mean.
 pub(crate) fn spread_cell(xs: &[f64], fmt: impl Fn(f64) -> String) -> String {
-    match (mean(xs), sd(xs)) {
-        (None, _) => "-".into(),
-        (Some(m), None) => fmt(m),
-        (Some(m), Some(s)) => format!("{} ± {}", fmt(m), sig2(s)),
-    }
+    spread_text(xs, fmt, sig2).unwrap_or_else(|| "-".into())
+}
+
+/// `mean ± sd` with the mean written by `mean_fmt` and the sample standard deviation by
+/// `sd_fmt`, the mean alone for one value; `None` for none.
+pub(crate) fn spread_text(
+    xs: &[f64],
+    mean_fmt: impl Fn(f64) -> String,
+    sd_fmt: impl Fn(f64) -> String,
+) -> Option<String> {
+    let m = mean(xs)?;
+    Some(match sd(xs) {
+        None => mean_fmt(m),
+        Some(s) => format!("{} ± {}", mean_fmt(m), sd_fmt(s)),
+    })
 }
 
 /// The values of `metric` over `rows` (nulls left out).

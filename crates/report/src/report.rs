@@ -86,11 +86,8 @@ pub(crate) fn significant(x: f64, digits: usize) -> String {
 /// The paired improvement's cell: `+12.3 ± 1.4 %` (mean and sd of the run-by-run
 /// values, in points), `+12.3 %` for one run, `-` for none.
 pub(crate) fn improvement_cell(xs: &[f64]) -> String {
-    match (mean(xs), crate::groups::sd(xs)) {
-        (None, _) => "-".into(),
-        (Some(m), None) => format!("{m:+.1} %"),
-        (Some(m), Some(s)) => format!("{m:+.1} ± {s:.1} %"),
-    }
+    crate::groups::spread_text(xs, |m| format!("{m:+.1}"), |s| format!("{s:.1}"))
+        .map_or_else(|| "-".into(), |t| format!("{t} %"))
 }
 
 pub(crate) fn mean(v: &[f64]) -> Option<f64> {

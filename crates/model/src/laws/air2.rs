@@ -197,6 +197,18 @@ impl Air2Spring {
         self.static_force_n - self.force_n(-travel_m, bag_mass_kg)
     }
 
+    /// [`Air2Spring::spring_force_n`] and [`Air2Spring::mass_flow_kg_s`] at `travel_m`
+    /// from one evaluation of the chambers (the same values).
+    pub fn force_and_flow(&self, travel_m: f64, bag_mass_kg: f64) -> (f64, f64) {
+        let dh_m = -travel_m;
+        let [bag, res] = self.chambers(dh_m, bag_mass_kg);
+        let force_n = (bag.0 - self.params.pa_pa) * effective_area_m2(dh_m);
+        (
+            self.static_force_n - force_n,
+            orifice_mass_flow_kg_s(self.flow_coefficient_m2, bag, res),
+        )
+    }
+
     /// The bag alone (the valve closed): the polytropic `air` spring of volume
     /// `A_e(0) h0`.
     pub fn bag_alone(&self) -> AirSpring {
@@ -551,10 +563,10 @@ impl SpringLaw for Air2 {
     #[inline(always)]
     fn force_scalar(s: &Air2Scalar, travel_m: f64, m_b: &f64) -> (f64, f64) {
         match &s.kernel_order {
-            None => (
-                s.spring.spring_force_n(travel_m, *m_b),
-                -s.spring.mass_flow_kg_s(-travel_m, *m_b),
-            ),
+            None => {
+                let (force_n, flow_kg_s) = s.spring.force_and_flow(travel_m, *m_b);
+                (force_n, -flow_kg_s)
+            }
             Some(l) => {
                 let (f, dm) = l.force(Portable, [travel_m; LANES], [*m_b; LANES]);
                 (f[0], dm[0])
