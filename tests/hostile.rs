@@ -1006,6 +1006,17 @@ fn check_memory_estimate(spec: &Path, threads: &str) -> f64 {
     bytes_figure(figure)
 }
 
+/// `sweep check`'s memory estimate for `spec` is 0.8x to 2x the `peak` a run measured.
+fn assert_check_estimates(spec: &Path, threads: &str, peak: f64) {
+    let estimate = check_memory_estimate(spec, threads);
+    assert!(
+        estimate >= peak * 0.8 && estimate <= peak * 2.0,
+        "sweep check says {:.0} MB, the run peaked at {:.0} MB",
+        estimate / 1e6,
+        peak / 1e6
+    );
+}
+
 /// A figure such as `12.3 MB` or `660 kB` at the start of `text`, in bytes.
 fn bytes_figure(text: &str) -> f64 {
     let mut words = text.split(' ');
@@ -1041,13 +1052,7 @@ fn defect_08_recorded_time_series_are_bounded_in_memory_and_check_says_the_peak(
     let peak = peak_rss_at_publish(&spec, &s.path().join("out"), "2");
     // The README's bound: 336 MB + 2 x 117 MB + the rest.
     assert!(peak < 700e6, "peak memory {:.0} MB", peak / 1e6);
-    let estimate = check_memory_estimate(&spec, "2");
-    assert!(
-        estimate >= peak * 0.8 && estimate <= peak * 2.0,
-        "sweep check says {:.0} MB, the run peaked at {:.0} MB",
-        estimate / 1e6,
-        peak / 1e6
-    );
+    assert_check_estimates(&spec, "2", peak);
     // All 24 runs' series are published, in run order.
     let (batches, _) = read_parquet(&crate::util::timeseries_of(&s.path().join("out")));
     let ids = concat(&batches);
@@ -1060,6 +1065,86 @@ fn defect_08_recorded_time_series_are_bounded_in_memory_and_check_says_the_peak(
     let mut distinct = ids.values().to_vec();
     distinct.dedup();
     assert_eq!(distinct, (0..24).collect::<Vec<u64>>());
+}
+
+#[test]
+fn defect_08_a_long_recorded_run_streams_its_series_to_disk() {
+    // One recorded run of 2,000,000 steps. Held whole, as before, that is 224 MB of
+    // samples and then 160 MB of Arrow columns (the build before streaming peaked at
+    // 403 MB on this spec, 2026-12-18); streamed, the run holds one piece of 65,536
+    // points (7.3 MB) at a time and its spool file takes the rest.
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("skipped: no /proc to read the peak memory from");
+        return;
+    }
+    let s = Scratch::new();
+    let spec = s.spec(
+        "long.yaml",
+        "simulation: {dt_s: 0.001, duration_s: 2000.0, warmup_s: 1.0}\n\
+         models: [linear_passive]\n\
+         roads:\n  - sine: {amplitude_m: 0.01, frequency_hz: 1.5}\n\
+         record:\n  - {model: linear_passive}\n",
+    );
+    let out = s.path().join("out");
+    let peak = peak_rss_at_publish(&spec, &out, "2");
+    assert!(peak < 150e6, "peak memory {:.0} MB", peak / 1e6);
+    assert_check_estimates(&spec, "2", peak);
+    // (peak_rss_at_publish stops the run after publishing: its checkpoint is left.)
+    std::fs::remove_dir_all(checkpoint_of(&out)).unwrap();
+    let series_of = |out: &Path| {
+        let path = crate::util::timeseries_of(out);
+        let meta = parquet::file::reader::FileReader::metadata(
+            &parquet::file::serialized_reader::SerializedFileReader::new(
+                std::fs::File::open(&path).unwrap(),
+            )
+            .unwrap(),
+        )
+        .clone();
+        let sizes: Vec<i64> = meta.row_groups().iter().map(|g| g.num_rows()).collect();
+        (concat(&read_parquet(&path).0), sizes)
+    };
+    let (series, sizes) = series_of(&out);
+    // Every point once, in time order: a piece lost, repeated or misplaced breaks t = i dt.
+    assert_eq!(series.num_rows(), 2_000_001);
+    let t = series
+        .column_by_name("t_s")
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    for (i, t) in t.values().iter().enumerate() {
+        assert!((t - i as f64 * 1e-3).abs() < 1e-9, "point {i}: t = {t}");
+    }
+    assert!(sizes.iter().all(|&n| n <= 65_536), "row groups {sizes:?}");
+    // The series agrees with the metrics, which the kernel computes apart from it: the
+    // RMS of a_s after the 1 s warm-up.
+    let a = series
+        .column_by_name("a_s_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    let tail = &a.values()[1000..];
+    let rms = (tail.iter().map(|x| x * x).sum::<f64>() / tail.len() as f64).sqrt();
+    let (rows, _) = read_parquet(&out.join("results.parquet"));
+    let want = concat(&rows)
+        .column_by_name("rms_acc_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>()
+        .value(0);
+    assert!((rms - want).abs() < 1e-5 * want, "rms {rms} against {want}");
+
+    // Killed while it spools (the third piece just written), a plain re-run starts
+    // afresh, removes the spool file left behind and writes the same series.
+    let again = s.path().join("again");
+    let child = paused_run(&spec, &again, &["--threads", "2"], "spooled:3");
+    let ckpt = checkpoint_of(&again);
+    let spooled: Vec<String> = std::fs::read_dir(&ckpt)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("series-"))
+        .collect();
+    assert_eq!(spooled, ["series-0.partial"]);
+    kill(child);
+    run_ok(&spec, &again, &[]);
+    assert!(!ckpt.exists(), "checkpoint left behind");
+    assert_eq!(series_of(&again).0, series);
 }
 
 #[test]

@@ -5,7 +5,11 @@
 //!
 //! - [`run_metrics`]: the metrics of every car ([`MetricChunk`]), on the fastest back end
 //!   or a chosen one ([`run_metrics_on`]; every back end gives the same bits);
-//! - [`run_recorded`]: the metrics and the whole time series of every car.
+//! - [`run_observed`]: the metrics of every car, and each car's samples handed to an
+//!   [`Observer`] of the caller's as they are simulated (a sink that streams them to
+//!   disk, so that a recorded run of any length is never held whole);
+//! - [`run_recorded`]: the metrics and the whole time series of every car (its
+//!   observers are [`Recorder`]s).
 //!
 //! # Example
 //!
@@ -26,8 +30,8 @@
 
 use quarter_sweep_analysis::{MetricChunk, MetricConfig, Metrics};
 use quarter_sweep_model::{
-    simulate_laws, Backend, CarParams, ControlMode, LaneOutcome, ModelKind, PerLane, Recorder,
-    RoadProfile, Sample,
+    simulate_laws, Backend, CarParams, ControlMode, LaneOutcome, ModelKind, Observer, PerLane,
+    Recorder, RoadProfile, Sample, LANES,
 };
 
 /// One batch to simulate: cars of one model on one road.
@@ -74,19 +78,12 @@ fn collect_metrics(chunks: Vec<(Vec<LaneOutcome>, MetricChunk)>) -> Vec<LaneResu
     out
 }
 
-type Recorded = (MetricChunk, PerLane<Recorder>);
+/// A chunk's observers: the metrics, and the caller's observer of each lane, called
+/// through `dyn` (once per lane and step point, beside a sample's conversion that costs
+/// more), so that one instantiation of the kernel serves every sink.
+type Observed<'o> = (MetricChunk, PerLane<&'o mut dyn Observer>);
 
-fn collect_recorded(chunks: Vec<(Vec<LaneOutcome>, Recorded)>) -> Vec<(LaneResult, Vec<Sample>)> {
-    let mut out = Vec::new();
-    for (outcomes, (m, recorders)) in chunks {
-        for ((lane, outcome), rec) in outcomes.into_iter().enumerate().zip(recorders.0) {
-            out.push((lane_result(outcome, &m, lane), rec.samples));
-        }
-    }
-    out
-}
-
-/// One `metrics` and one `recorded` entry point per model, and the run-time dispatch.
+/// One `metrics` and one `observed` entry point per model, and the run-time dispatch.
 macro_rules! entry_points {
     ($($model:ident: $s:ty, $d:ty;)+) => {
         mod entry {
@@ -105,18 +102,28 @@ macro_rules! entry_points {
                         )
                         .map(collect_metrics)
                     }
-                    /// The metrics and time series of every car.
+                    /// The metrics of every car, car `i`'s samples handed to `observers[i]`.
                     #[inline(never)]
-                    pub fn recorded(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>> {
-                        let (config, n) = (job.metrics, job.road.n_steps());
-                        simulate_laws::<$s, $d, Recorded>(
+                    pub fn observed(
+                        backend: Backend,
+                        job: &Job,
+                        observers: &mut [&mut dyn Observer],
+                    ) -> Option<Vec<LaneResult>> {
+                        let config = job.metrics;
+                        // simulate_laws asks for the chunks' observers in chunk order.
+                        let mut chunks = observers.chunks_mut(LANES);
+                        simulate_laws::<$s, $d, Observed<'_>>(
                             backend, job.cars, job.road, job.control,
-                            |_, lanes| (
-                                MetricChunk::new(config),
-                                PerLane((0..lanes).map(|_| Recorder::with_steps(n)).collect()),
-                            ),
+                            |_, lanes| {
+                                let chunk = chunks.next().expect("one observer per car");
+                                debug_assert_eq!(chunk.len(), lanes);
+                                let lanes = chunk.iter_mut().map(|o| &mut **o as &mut dyn Observer);
+                                (MetricChunk::new(config), PerLane(lanes.collect()))
+                            },
                         )
-                        .map(collect_recorded)
+                        .map(|chunks| {
+                            collect_metrics(chunks.into_iter().map(|(o, (m, _))| (o, m)).collect())
+                        })
                     }
                 }
             )+
@@ -132,11 +139,16 @@ macro_rules! entry_points {
             quarter_sweep_model::with_laws!(job.model, go)
         }
 
-        /// [`run_recorded`] on a chosen back end; `None` if this CPU cannot run it.
-        pub fn run_recorded_on(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>> {
+        /// [`run_observed`] on a chosen back end; `None` if this CPU cannot run it.
+        pub fn run_observed_on(
+            backend: Backend,
+            job: &Job,
+            observers: &mut [&mut dyn Observer],
+        ) -> Option<Vec<LaneResult>> {
+            assert_eq!(observers.len(), job.cars.len(), "one observer per car");
             macro_rules! go {
                 ($ss:ty, $dd:ty) => {
-                    <($ss, $dd) as Entry>::recorded(backend, job)
+                    <($ss, $dd) as Entry>::observed(backend, job, observers)
                 };
             }
             quarter_sweep_model::with_laws!(job.model, go)
@@ -145,15 +157,23 @@ macro_rules! entry_points {
         /// Maps a law pair to its entry point (a type-level lookup, resolved at compile time).
         trait Entry {
             fn metrics(backend: Backend, job: &Job) -> Option<Vec<LaneResult>>;
-            fn recorded(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>>;
+            fn observed(
+                backend: Backend,
+                job: &Job,
+                observers: &mut [&mut dyn Observer],
+            ) -> Option<Vec<LaneResult>>;
         }
         $(
             impl Entry for ($s, $d) {
                 fn metrics(backend: Backend, job: &Job) -> Option<Vec<LaneResult>> {
                     entry::$model::metrics(backend, job)
                 }
-                fn recorded(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>> {
-                    entry::$model::recorded(backend, job)
+                fn observed(
+                    backend: Backend,
+                    job: &Job,
+                    observers: &mut [&mut dyn Observer],
+                ) -> Option<Vec<LaneResult>> {
+                    entry::$model::observed(backend, job, observers)
                 }
             }
         )+
@@ -194,6 +214,32 @@ entry_points! {
 /// The metrics of every car of `job`, on the fastest back end this CPU runs.
 pub fn run_metrics(job: &Job) -> Vec<LaneResult> {
     run_metrics_on(Backend::detected(), job).expect("the detected back end is available")
+}
+
+/// The metrics of every car of `job`, on the fastest back end, car `i`'s samples handed to
+/// `observers[i]` as they are simulated, in time order.
+pub fn run_observed(job: &Job, observers: &mut [&mut dyn Observer]) -> Vec<LaneResult> {
+    run_observed_on(Backend::detected(), job, observers)
+        .expect("the detected back end is available")
+}
+
+/// [`run_recorded`] on a chosen back end; `None` if this CPU cannot run it.
+pub fn run_recorded_on(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>> {
+    let n = job.road.n_steps();
+    let mut recorders: Vec<Recorder> = job.cars.iter().map(|_| Recorder::with_steps(n)).collect();
+    let mut observers: Vec<&mut dyn Observer> = recorders
+        .iter_mut()
+        .map(|r| r as &mut dyn Observer)
+        .collect();
+    let lanes = run_observed_on(backend, job, &mut observers)?;
+    drop(observers);
+    Some(
+        lanes
+            .into_iter()
+            .zip(recorders)
+            .map(|(l, r)| (l, r.samples))
+            .collect(),
+    )
 }
 
 /// The metrics and the time series of every car of `job`, on the fastest back end.

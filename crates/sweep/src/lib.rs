@@ -50,7 +50,7 @@ pub use exec::{
     MAX_THREADS, OVERSUBSCRIBE_FACTOR, RECORD_WAVE_POINTS, TOOL_VERSION, WAVE_CAR_STEPS,
 };
 pub use param::Values;
-pub use plan::{Batch, Group, Plan, RECORD_BATCH_POINTS};
+pub use plan::{Batch, Group, Plan, RECORD_BATCH_POINTS, RECORD_PIECE_POINTS};
 pub use points::{load_points, parse_points_csv, Points, PointsError, MAX_POINTS};
 pub use quarter_sweep_design::{Bounds, DesignKind, Scale};
 pub use spec::{

@@ -20,9 +20,16 @@
 use crate::spec::{RoadCase, Spec};
 use quarter_sweep_model::{CarParams, ModelKind};
 
-/// Step points of recorded runs per batch, at most (unless one run has more): 1,048,576
-/// points, 117 MB of samples while the batch is simulated.
+/// Step points of recorded runs held in memory per batch, at most: 1,048,576 points,
+/// 117 MB of samples while the batch is simulated. A run holds at most
+/// [`RECORD_PIECE_POINTS`] of them (a longer one streams the rest to disk), so a batch
+/// of long recorded runs has 16 cars.
 pub const RECORD_BATCH_POINTS: u64 = 1 << 20;
+
+/// Step points of a recorded run held in memory, at most (65,536, 7.3 MB of samples): a
+/// longer run streams its time series to disk in pieces of this many points, one row
+/// group of the time-series file each.
+pub const RECORD_PIECE_POINTS: u64 = 1 << 16;
 
 /// One model on one road realisation.
 #[derive(Clone, Debug, PartialEq)]
@@ -163,9 +170,10 @@ impl Plan {
         let mut out = Vec::new();
         let points_per_run = self.spec.simulation.n_steps as u64 + 1;
         for (g, group) in self.groups.iter().enumerate() {
-            // A recorded batch holds its runs' samples (112 bytes a point) until it ends.
+            // A recorded batch holds its runs' samples (112 bytes a point), a piece at
+            // most of each.
             let size = if group.record {
-                batch_size.min(RECORD_BATCH_POINTS / points_per_run)
+                batch_size.min(RECORD_BATCH_POINTS / points_per_run.min(RECORD_PIECE_POINTS))
             } else {
                 batch_size
             }

@@ -5,6 +5,7 @@
 use super::{OutputError, ROW_GROUP_ROWS};
 use arrow_array::RecordBatch;
 use arrow_schema::{DataType, Schema, SchemaRef};
+use parquet::arrow::arrow_writer::{compute_leaves, ArrowColumnWriter, ArrowRowGroupWriterFactory};
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::column::writer::ColumnCloseResult;
@@ -174,15 +175,27 @@ impl Drop for AtomicParquetWriter {
 /// they are (column chunks and page indexes, never decoded: the merge of checkpoint parts
 /// costs a file copy, not a decode and an encode), written to a temporary path and
 /// published by [`Self::finish`]. The footer holds the given metadata and the Arrow
-/// schema of the first file.
+/// schema of the first file. A concatenation opened for a schema ([`Self::create_for`])
+/// also takes Arrow batches ([`Self::append_batch`] encodes them as
+/// [`AtomicParquetWriter`] would) between its files.
 pub struct ParquetConcat {
     final_path: PathBuf,
     temp_path: PathBuf,
     metadata: Vec<(String, String)>,
-    writer: Option<SerializedFileWriter<File>>,
+    writer: Option<SerializedFileWriter<quarter_sweep_io::Crc32Writer<File>>>,
     /// The first file's schema, which every later one must have.
     schema: Option<parquet::schema::types::SchemaDescPtr>,
     rows: u64,
+    /// The encoder of [`Self::append_batch`], for a concatenation made by
+    /// [`Self::create_for`].
+    encoder: Option<Encoder>,
+}
+
+/// Encodes batches into row groups of a [`ParquetConcat`].
+struct Encoder {
+    factory: ArrowRowGroupWriterFactory,
+    /// The columns of the row group being encoded, and its rows so far.
+    in_progress: Option<(Vec<ArrowColumnWriter>, usize)>,
 }
 
 impl ParquetConcat {
@@ -195,6 +208,7 @@ impl ParquetConcat {
             writer: None,
             schema: None,
             rows: 0,
+            encoder: None,
         }
     }
 
@@ -207,18 +221,129 @@ impl ParquetConcat {
 
     /// Appends every row group of the Parquet file at `path`; returns its rows.
     pub fn append_file(&mut self, path: &Path) -> Result<u64, OutputError> {
-        let read_err = |source| OutputError::Read {
-            path: path.to_path_buf(),
-            source,
-        };
+        self.flush_encoded()?;
         let input = File::open(path).map_err(|source| OutputError::Io {
             op: "opening",
             path: path.to_path_buf(),
             source,
         })?;
+        self.append_reader(&input, path)
+    }
+
+    /// A concatenation of files and batches of `schema`, opened now with the settings of
+    /// every file ([`file_properties`]) so that [`Self::append_batch`] encodes batches as
+    /// [`AtomicParquetWriter`] would.
+    pub fn create_for(
+        temp_path: &Path,
+        final_path: &Path,
+        metadata: &[(String, String)],
+        schema: SchemaRef,
+    ) -> Result<Self, OutputError> {
+        let mut concat = Self::create_at(temp_path, final_path, metadata);
+        let file = quarter_sweep_io::create_temp(temp_path).map_err(|source| OutputError::Io {
+            op: "creating",
+            path: temp_path.to_path_buf(),
+            source,
+        })?;
+        let props = file_properties(&schema, metadata);
+        let (writer, factory) = ArrowWriter::try_new(
+            quarter_sweep_io::Crc32Writer::new(file),
+            schema,
+            Some(props),
+        )
+        .and_then(ArrowWriter::into_serialized_writer)
+        .map_err(|e| concat.parquet_err(e))?;
+        concat.schema = Some(Arc::new(writer.schema_descr().clone()));
+        concat.writer = Some(writer);
+        concat.encoder = Some(Encoder {
+            factory,
+            in_progress: None,
+        });
+        Ok(concat)
+    }
+
+    /// Appends `batch` (a concatenation [`Self::create_for`] its schema), encoded in row
+    /// groups of [`ROW_GROUP_ROWS`] rows, cut as one [`AtomicParquetWriter`] of all the
+    /// batches appended in a row would cut them: a row group is encoded in memory and
+    /// written once full, or before a file is appended, or at the end.
+    pub fn append_batch(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
+        let mut rest = batch.clone();
+        while rest.num_rows() > 0 {
+            let encoder = self
+                .encoder
+                .as_mut()
+                .expect("append_batch needs a concatenation made by create_for");
+            let writer = self.writer.as_ref().expect("opened by create_for");
+            if encoder.in_progress.is_none() {
+                let columns = encoder
+                    .factory
+                    .create_column_writers(writer.flushed_row_groups().len())
+                    .map_err(|source| OutputError::Parquet {
+                        path: self.temp_path.clone(),
+                        source,
+                    })?;
+                encoder.in_progress = Some((columns, 0));
+            }
+            let (columns, rows) = encoder.in_progress.as_mut().expect("opened above");
+            let take = rest.num_rows().min(ROW_GROUP_ROWS - *rows);
+            let part = rest.slice(0, take);
+            let mut leaves = columns.iter_mut();
+            for (field, array) in part.schema().fields().iter().zip(part.columns()) {
+                for leaf in compute_leaves(field, array).map_err(|source| OutputError::Parquet {
+                    path: self.temp_path.clone(),
+                    source,
+                })? {
+                    let column = leaves.next().expect("one writer per leaf");
+                    column.write(&leaf).map_err(|source| OutputError::Parquet {
+                        path: self.temp_path.clone(),
+                        source,
+                    })?;
+                }
+            }
+            *rows += take;
+            rest = rest.slice(take, rest.num_rows() - take);
+            if *rows == ROW_GROUP_ROWS {
+                self.flush_encoded()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the row group being encoded by [`Self::append_batch`], if any.
+    fn flush_encoded(&mut self) -> Result<(), OutputError> {
+        let Some((columns, _)) = self.encoder.as_mut().and_then(|e| e.in_progress.take()) else {
+            return Ok(());
+        };
+        let temp = self.temp_path.clone();
+        let err = |source| OutputError::Parquet {
+            path: temp.clone(),
+            source,
+        };
+        let writer = self.writer.as_mut().expect("opened by create_for");
+        let mut rg = writer.next_row_group().map_err(err)?;
+        for column in columns {
+            column
+                .close()
+                .and_then(|chunk| chunk.append_to_row_group(&mut rg))
+                .map_err(err)?;
+        }
+        rg.close().map_err(err)?;
+        Ok(())
+    }
+
+    /// Appends every row group of the Parquet file `input` (read from `path`).
+    fn append_reader<R: parquet::file::reader::ChunkReader>(
+        &mut self,
+        input: &R,
+        path: &Path,
+    ) -> Result<u64, OutputError> {
+        let read_err = |source| OutputError::Read {
+            path: path.to_path_buf(),
+            source,
+        };
         let meta = ParquetMetaDataReader::new()
             .with_page_index_policy(PageIndexPolicy::Optional)
-            .parse_and_finish(&input)
+            .parse_and_finish(input)
             .map_err(read_err)?;
         let schema = meta.file_metadata().schema_descr_ptr();
         match &self.schema {
@@ -247,7 +372,7 @@ impl ParquetConcat {
                     }
                 })?;
                 let writer = SerializedFileWriter::new(
-                    file,
+                    quarter_sweep_io::Crc32Writer::new(file),
                     schema.root_schema_ptr(),
                     Arc::new(writer_properties(&kv)),
                 )
@@ -280,7 +405,7 @@ impl ParquetConcat {
                         .cloned(),
                 };
                 rg_out
-                    .append_column(&input, result)
+                    .append_column(input, result)
                     .map_err(|source| OutputError::Parquet {
                         path: self.temp_path.clone(),
                         source,
@@ -305,16 +430,25 @@ impl ParquetConcat {
     }
 
     /// Closes the file, fsyncs it, renames it into place and fsyncs the directory.
-    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+    pub fn finish(self) -> Result<PathBuf, OutputError> {
+        self.finish_with_checksum().map(|(path, _)| path)
+    }
+
+    /// [`Self::finish`], also returning the whole file's `CRC LEN` checksum
+    /// ([`quarter_sweep_io::CHECKSUM_SUFFIX`]).
+    pub fn finish_with_checksum(mut self) -> Result<(PathBuf, String), OutputError> {
+        self.flush_encoded()?;
         let writer = self.writer.take().ok_or_else(|| {
             self.parquet_err(parquet::errors::ParquetError::General(
                 "nothing to concatenate".into(),
             ))
         })?;
-        writer.close().map_err(|e| self.parquet_err(e))?;
+        let file = writer.into_inner().map_err(|e| self.parquet_err(e))?;
+        let checksum = file.checksum();
+        drop(file.into_inner());
         quarter_sweep_io::publish(&self.temp_path, &self.final_path)
             .map_err(OutputError::Publish)?;
-        Ok(self.final_path.clone())
+        Ok((self.final_path.clone(), checksum))
     }
 }
 

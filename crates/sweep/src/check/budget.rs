@@ -2,9 +2,10 @@
 //! its peak) and memory at its peak, from the plan's waves as `sweep run` forms them.
 
 use crate::exec::publish::run_batch;
+use crate::exec::spool::{spools, Series, Spool};
 use crate::exec::{next_wave, wave_runs};
 use crate::plan::{Batch, Plan};
-use crate::{DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS};
+use crate::{DEFAULT_BATCH_SIZE, DEFAULT_CHECKPOINT_RUNS, RECORD_PIECE_POINTS};
 use arrow_array::RecordBatch;
 use parquet::arrow::ArrowWriter;
 use quarter_sweep_analysis::{file_properties, ResultRow, ResultsSchema, ROW_GROUP_ROWS};
@@ -57,7 +58,7 @@ pub(super) struct Needs {
     pub peak_disk_bytes: f64,
     /// Resident memory at the peak, bytes.
     pub peak_memory_bytes: f64,
-    /// The largest wave's runs, realisations and recorded step points.
+    /// The largest wave's runs, realisations and recorded step points held in memory.
     pub wave: (u64, usize, u64),
     /// How many waves (sealed parts).
     pub waves: usize,
@@ -82,10 +83,13 @@ pub(super) fn needs(plan: &Plan, threads: usize) -> Needs {
 
     let batches = plan.batches(DEFAULT_BATCH_SIZE);
     let per_wave = wave_runs(DEFAULT_CHECKPOINT_RUNS, sim.n_steps);
+    // A long recorded run holds one piece of its series in memory and streams the rest
+    // to its spool file, which its part then copies: on disk twice while its wave seals.
+    let spools = spools(sim.n_steps);
+    let held_per_run = points_per_run.min(RECORD_PIECE_POINTS as f64);
     let (mut start, mut waves) = (0, 0);
     let mut peak_wave = 0.0f64;
     let mut wave = (0, 0, 0);
-    let mut recorded_points = 0u64;
     while start < batches.len() {
         let w = next_wave(plan, &batches, start, per_wave);
         let in_flight = batches[start..w.end]
@@ -94,28 +98,38 @@ pub(super) fn needs(plan: &Plan, threads: usize) -> Needs {
             .map(|b| b.len)
             .max()
             .unwrap_or(0);
+        let workers = (threads as f64).min((w.end - start) as f64);
         let bytes = w.cases.len() as f64 * profile_bytes
             + w.runs as f64 * row_bytes
             + w.recorded_points as f64 * TS_ARROW_BYTES
-            + (threads as f64).min((w.end - start) as f64)
-                * in_flight as f64
-                * points_per_run
-                * TS_SAMPLE_BYTES;
+            + workers * in_flight as f64 * held_per_run * TS_SAMPLE_BYTES;
+        // A spooling worker turns one piece at a time into Arrow columns and a row group.
+        let spooling = if spools && in_flight > 0 {
+            workers
+                * (held_per_run * TS_ARROW_BYTES + writer_bytes(held_per_run as u64, TS_COLUMNS))
+        } else {
+            0.0
+        };
         let writers = writer_bytes(w.runs, columns)
             + if w.recorded_points > 0 {
                 writer_bytes(w.recorded_points, TS_COLUMNS)
             } else {
                 0.0
             };
-        let bytes = bytes + writers;
+        let bytes = bytes + writers + spooling;
         if bytes > peak_wave {
             peak_wave = bytes;
             wave = (w.runs, w.cases.len(), w.recorded_points);
         }
-        recorded_points += w.recorded_points;
         waves += 1;
         start = w.end;
     }
+    let recorded_points: u64 = plan
+        .groups
+        .iter()
+        .filter(|g| g.record)
+        .map(|g| g.runs * (sim.n_steps as u64 + 1))
+        .sum();
     // The merge copies the parts' column chunks one at a time: a chunk's bytes at most
     // (a row group of one column).
     let merge = if waves > 1 {
@@ -137,6 +151,8 @@ pub(super) fn needs(plan: &Plan, threads: usize) -> Needs {
         timeseries_bytes,
         peak_disk_bytes: if waves > 1 {
             2.0 * published
+        } else if spools {
+            published + timeseries_bytes
         } else {
             published
         },
@@ -227,7 +243,7 @@ pub(super) fn seconds(plan: &Plan, threads: usize, needs: &Needs) -> f64 {
         let (mut t, mut spent, mut out) = (f64::INFINITY, 0.0, None);
         while out.is_none() || (spent < 0.02 && t < 0.005) {
             let started = Instant::now();
-            let o = run_batch(plan, &schema, &batch, &profile);
+            let o = run_batch(plan, &schema, &batch, &profile, Spool { dir: None });
             let dt = started.elapsed().as_secs_f64();
             (t, spent, out) = (t.min(dt), spent + dt, Some(o));
         }
@@ -237,7 +253,7 @@ pub(super) fn seconds(plan: &Plan, threads: usize, needs: &Needs) -> f64 {
             let rows = table.num_rows().max(1) as f64;
             write_per_row = write_per_row.max(encode_seconds(table) / rows);
         }
-        if let Some(Ok(series)) = out.series.first() {
+        if let Some(Ok(Series::Memory(series))) = out.series.first() {
             let points = series.num_rows().max(1) as f64;
             write_per_point = write_per_point.max(encode_seconds(series) / points);
         }

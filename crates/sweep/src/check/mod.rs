@@ -278,11 +278,19 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
     let _ = writeln!(
         s,
         "memory: about {} at the peak on {threads} thread(s) (the largest wave: {} runs, {} road \
-         realisation(s), {} recorded step points)",
+         realisation(s), {} recorded step points held{})",
         budget::human_bytes(needs.peak_memory_bytes),
         needs.wave.0,
         needs.wave.1,
-        needs.wave.2
+        needs.wave.2,
+        if crate::exec::spool::spools(plan.spec.simulation.n_steps) && !spec.record.is_empty() {
+            format!(
+                "; recorded runs stream their time series to disk {} step points at a time",
+                crate::RECORD_PIECE_POINTS
+            )
+        } else {
+            String::new()
+        }
     );
     for w in &spec.warnings {
         let _ = writeln!(s, "warning: {}", printable(w));

@@ -126,8 +126,11 @@ pub fn run_tables(plan: &Plan, opts: &TableOptions) -> Result<Tables, RunError> 
             &pool,
             plan,
             &results_schema,
-            &batches[wave_start..wave_end],
-            &cases,
+            super::WaveWork {
+                batches: &batches[wave_start..wave_end],
+                cases: &cases,
+                spool: super::spool::Spool { dir: None },
+            },
             &cancelled,
             &progress,
         );
@@ -146,7 +149,10 @@ pub fn run_tables(plan: &Plan, opts: &TableOptions) -> Result<Tables, RunError> 
             done += o.rows.len() as u64;
             tables.push(o.table.map_err(arrow_err(Path::new("the results table")))?);
             for s in o.series {
-                series.push(s.map_err(arrow_err(Path::new("the time series")))?);
+                match s? {
+                    super::spool::Series::Memory(b) => series.push(b),
+                    super::spool::Series::Spooled(_) => unreachable!("in-memory runs never spool"),
+                }
             }
         }
         // One batch per wave: a few large chunks (a wave holds up to 16,384 runs)

@@ -4,6 +4,7 @@
 mod dataset;
 mod memory;
 pub(crate) mod publish;
+pub(crate) mod spool;
 
 pub use dataset::{check_output_dir, Shard};
 pub use memory::{plan_table, run_tables, TableOptions, Tables};
@@ -119,7 +120,9 @@ pub const WAVE_CAR_STEPS: u64 = 1_000_000_000;
 
 /// Recorded step points held in memory per wave, at most (unless one batch has more):
 /// 4,194,304 points, 336 MB of Arrow columns at 80 bytes a point. Batches of recorded
-/// runs hold at most [`crate::RECORD_BATCH_POINTS`] each while they are simulated.
+/// runs hold at most [`crate::RECORD_BATCH_POINTS`] each while they are simulated. Runs
+/// longer than [`crate::RECORD_PIECE_POINTS`] stream their series to disk as they are
+/// simulated ([`spool`]) and hold none in the wave.
 pub const RECORD_WAVE_POINTS: u64 = 1 << 22;
 
 /// Road realisations per wave, at most.
@@ -190,7 +193,7 @@ pub(crate) struct Wave {
     pub cases: Vec<usize>,
     /// Runs in the wave.
     pub runs: u64,
-    /// Step points of time series the wave holds until it is sealed.
+    /// Step points of time series the wave holds in memory until it is sealed.
     pub recorded_points: u64,
 }
 
@@ -208,7 +211,7 @@ pub(crate) fn next_wave(plan: &Plan, batches: &[Batch], start: usize, wave_runs:
     while wave.end < batches.len() {
         let b = &batches[wave.end];
         let group = &plan.groups[b.group];
-        let points = if group.record {
+        let points = if group.record && !spool::spools(plan.spec.simulation.n_steps) {
             b.len * points_per_run
         } else {
             0
@@ -301,19 +304,31 @@ pub(crate) fn build_pool(
     Ok((pool, threads))
 }
 
-/// Simulates one wave's `batches` on `pool`: the road realisations `cases` are generated
-/// once and shared. A batch started after `cancelled` turns true gives `None`; `done` is
-/// told the runs of each finished batch.
+/// One wave's work: its batches, the road realisations they share, and where its long
+/// recorded runs spool.
+pub(crate) struct WaveWork<'a> {
+    pub batches: &'a [Batch],
+    pub cases: &'a [usize],
+    pub spool: spool::Spool<'a>,
+}
+
+/// Simulates one wave's batches on `pool`: its road realisations are generated once and
+/// shared. A batch started after `cancelled` turns true gives `None`; `done` is told the
+/// runs of each finished batch.
 pub(crate) fn simulate_wave(
     pool: &rayon::ThreadPool,
     plan: &Plan,
     schema: &ResultsSchema,
-    batches: &[Batch],
-    cases: &[usize],
+    work: WaveWork,
     cancelled: &(dyn Fn() -> bool + Sync),
     done: &(dyn Fn(u64) + Sync),
 ) -> Vec<Option<BatchOutput>> {
     let sim = &plan.spec.simulation;
+    let WaveWork {
+        batches,
+        cases,
+        spool,
+    } = work;
     pool.install(|| {
         let profiles: Vec<RoadProfile> = cases
             .par_iter()
@@ -330,7 +345,7 @@ pub(crate) fn simulate_wave(
                     .iter()
                     .position(|&c| c == case)
                     .expect("case of the wave");
-                let out = run_batch(plan, schema, b, &profiles[slot]);
+                let out = run_batch(plan, schema, b, &profiles[slot], spool);
                 done(b.len);
                 Some(out)
             })
@@ -510,13 +525,18 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             &pool,
             plan,
             &output.schema,
-            &batches[wave_start..wave_end],
-            &cases,
+            WaveWork {
+                batches: &batches[wave_start..wave_end],
+                cases: &cases,
+                spool: spool::Spool {
+                    dir: Some(&checkpoint.dir),
+                },
+            },
             &cancelled,
             &|runs| bar.inc(runs),
         );
         // The finished prefix of the wave (all of it unless cancelled).
-        let finished: Vec<BatchOutput> = outputs.into_iter().map_while(|o| o).collect();
+        let mut finished: Vec<BatchOutput> = outputs.into_iter().map_while(|o| o).collect();
         let interrupted = finished.len() < wave_end - wave_start;
         let runs = done..done
             + batches[wave_start..wave_start + finished.len()]
@@ -528,7 +548,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
             // The sweep fitted in one wave: publish it directly.
             let has_series = finished.iter().any(|o| !o.series.is_empty());
             let summary = |c: StatusCounts| summary_of(c, resumed_runs, false);
-            let (_, c) = output.write_wave(runs, &finished, Some(&summary))?;
+            let (_, c) = output.write_wave(runs, &mut finished, Some(&summary))?;
             bar.finish_and_clear();
             test_pause("published");
             checkpoint.remove()?;
@@ -541,7 +561,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         }
         if !runs.is_empty() {
             checkpoint.seal_identity(&id)?;
-            let (part, c) = output.write_wave(runs.clone(), &finished, None)?;
+            let (part, c) = output.write_wave(runs.clone(), &mut finished, None)?;
             for (a, b) in counts.iter_mut().zip(c) {
                 *a += b;
             }
@@ -564,7 +584,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         // An empty shard: an empty (but valid) results file.
         output.write_wave(
             run_range.start..run_range.start,
-            &[],
+            &mut [],
             Some(&|c| summary_of(c, 0, false)),
         )?;
     } else {

@@ -1,6 +1,7 @@
 //! Writing a run's output: a batch's rows as Arrow columns, a wave sealed as a part
 //! (or, for a one-wave sweep, published directly), and the parts merged into `DIR`.
 
+use super::spool::{append_series, Series, SeriesRecorder, Spool};
 use super::RunSummary;
 use crate::checkpoint::{Checkpoint, Identity, Part};
 use crate::error::RunError;
@@ -8,11 +9,11 @@ use crate::plan::{Batch, Plan};
 use arrow_array::RecordBatch;
 use arrow_select::concat::concat_batches;
 use quarter_sweep_analysis::{
-    footer_metadata, timeseries_batch, timeseries_schema, AtomicParquetWriter, MetricConfig,
+    footer_metadata, timeseries_schema, AtomicParquetWriter, MetricConfig, OutputError,
     ParquetConcat, ResultRow, ResultsSchema, StepTarget,
 };
-use quarter_sweep_engine::{run_metrics, run_recorded, Job};
-use quarter_sweep_model::{LaneStatus, Road, RoadProfile, StatusCounts};
+use quarter_sweep_engine::{run_metrics, run_observed, Job};
+use quarter_sweep_model::{LaneStatus, Observer, Road, RoadProfile, StatusCounts};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -22,17 +23,20 @@ pub(crate) struct BatchOutput {
     pub rows: Vec<ResultRow>,
     /// The rows as Arrow columns, built by the worker (in parallel).
     pub table: Result<RecordBatch, arrow_schema::ArrowError>,
-    /// The recorded runs' time series as Arrow columns (one batch per run), built by the
-    /// worker: 80 bytes a step point instead of the 112 of a [`quarter_sweep_model::Sample`].
-    pub series: Vec<Result<RecordBatch, arrow_schema::ArrowError>>,
+    /// The recorded runs' time series, one per run in run order: a short run's as Arrow
+    /// columns built by the worker (80 bytes a step point instead of the 112 of a
+    /// [`quarter_sweep_model::Sample`]), a long run's in its spool file ([`super::spool`]).
+    pub series: Vec<Result<Series, OutputError>>,
 }
 
-/// Simulates one batch: one road realisation shared by all its cars.
+/// Simulates one batch: one road realisation shared by all its cars. Its recorded runs
+/// spool to `spool`'s directory when long.
 pub(crate) fn run_batch(
     plan: &Plan,
     schema: &ResultsSchema,
     batch: &Batch,
     profile: &RoadProfile,
+    spool: Spool,
 ) -> BatchOutput {
     let group = &plan.groups[batch.group];
     let case = plan.case(group);
@@ -84,9 +88,19 @@ pub(crate) fn run_batch(
     };
     // Without recorders the observer is the metrics alone: a simpler time loop.
     if group.record {
-        for (index, (lane, samples)) in run_recorded(&job).into_iter().enumerate() {
-            let run_id = push(index, lane);
-            series.push(timeseries_batch(run_id, &samples));
+        let first = group.first_run_id + batch.start;
+        let mut recorders: Vec<SeriesRecorder> = (0..cars.len() as u64)
+            .map(|i| SeriesRecorder::new(first + i, profile.n_steps(), spool))
+            .collect();
+        let mut observers: Vec<&mut dyn Observer> = recorders
+            .iter_mut()
+            .map(|r| r as &mut dyn Observer)
+            .collect();
+        let lanes = run_observed(&job, &mut observers);
+        drop(observers);
+        for ((index, lane), recorder) in lanes.into_iter().enumerate().zip(recorders) {
+            push(index, lane);
+            series.push(recorder.finish());
         }
     } else {
         for (index, lane) in run_metrics(&job).into_iter().enumerate() {
@@ -105,7 +119,8 @@ pub(crate) fn run_batch(
 /// test can `kill -9` it at an exact moment. Points: `part-written` (a part's rows are in
 /// its temporary file), `between-seals` (a part's time series is sealed, its results are
 /// not), `merged` (the merged results are in their temporary file, the merged time series
-/// already published), `published` (results published, checkpoint not yet removed).
+/// already published), `published` (results published, checkpoint not yet removed),
+/// `spooled` (a piece of a long recorded run is in its spool file).
 pub(super) fn test_pause(point: &str) {
     static SEEN: AtomicU64 = AtomicU64::new(0);
     let Ok(want) = std::env::var("QUARTER_SWEEP_TEST_PAUSE_AT") else {
@@ -188,17 +203,17 @@ impl Output<'_> {
         })
     }
 
-    /// Writes the rows (and time series) of `outputs` (runs `runs`) into temporary files
-    /// and publishes them: as sealed parts, or, when `summary` is given, straight into
-    /// the output directory as the whole result.
+    /// Writes the rows (and time series, taken from `outputs`) of `outputs` (runs `runs`)
+    /// into temporary files and publishes them: as sealed parts, or, when `summary` is
+    /// given, straight into the output directory as the whole result.
     pub fn write_wave(
         &self,
         runs: Range<u64>,
-        outputs: &[BatchOutput],
+        outputs: &mut [BatchOutput],
         summary: Option<&dyn Fn(StatusCounts) -> RunSummary>,
     ) -> Result<(Part, StatusCounts), RunError> {
         let mut counts = StatusCounts::default();
-        for o in outputs {
+        for o in outputs.iter() {
             count_statuses(&mut counts, &o.rows);
         }
         let mut metadata = self.metadata.clone();
@@ -233,19 +248,17 @@ impl Output<'_> {
             if summary.is_some() {
                 self.make_timeseries_dir()?;
             }
-            let mut w = AtomicParquetWriter::create_at(
+            let mut w = ParquetConcat::create_for(
                 &ck.temp_path("timeseries"),
                 &finals(ts_part, &self.ts_path),
-                timeseries_schema(),
                 &metadata,
+                timeseries_schema(),
             )?;
-            for b in outputs.iter().flat_map(|o| &o.series) {
-                let b = b
-                    .as_ref()
-                    .map_err(|e| arrow_schema::ArrowError::ComputeError(e.to_string()))
-                    .map_err(arrow_err(&self.ts_path))?;
-                w.write(b)?;
-            }
+            let series = outputs
+                .iter_mut()
+                .flat_map(|o| std::mem::take(&mut o.series))
+                .collect::<Result<Vec<_>, _>>()?;
+            append_series(&mut w, &series)?;
             if let Some(json) = &summary {
                 w.append_metadata(quarter_sweep_io::SUMMARY_KEY, json.clone());
             }
