@@ -10,7 +10,8 @@
 //!
 //! ```
 //! use quarter_sweep_analysis::{LinearQuarterCar, MetricAccumulator, MetricConfig, StepTarget};
-//! use quarter_sweep_model::{simulate_car, CarParams, ControlMode, ModelKind, Road};
+//! use quarter_sweep_engine::simulate_car;
+//! use quarter_sweep_model::{CarParams, ControlMode, ModelKind, Road};
 //!
 //! let car = CarParams::default();
 //! let road = Road::Step { amplitude_m: 0.05, t0_s: 0.0 }.profile(1e-3, 10_000);

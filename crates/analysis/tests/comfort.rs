@@ -4,9 +4,8 @@
 use quarter_sweep_analysis::{
     comfort_class, wk_magnitude, LinearQuarterCar, MetricAccumulator, MetricConfig, WkFilter,
 };
-use quarter_sweep_model::{
-    simulate, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass,
-};
+use quarter_sweep_engine::simulate;
+use quarter_sweep_model::{CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Road, RoadClass};
 
 /// ISO 2631-1:1997 Table 3, principal weighting Wk, factors x 1000 at the one-third-octave
 /// centre frequencies 0.5-31.5 Hz (as quoted in ../shared/ECOSYSTEM.md).

@@ -2,9 +2,10 @@
 //! the per-lane one: crates/engine/tests/entry_points.rs.)
 
 use quarter_sweep_analysis::{MetricAccumulator, MetricConfig, Metrics, StepTarget};
+use quarter_sweep_engine::simulate_car;
 use quarter_sweep_model::{
-    simulate_car, simulate_car_scalar, simulate_car_scalar_kernel_order, CarParams, ControlMode,
-    Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
+    simulate_car_scalar, simulate_car_scalar_kernel_order, CarParams, ControlMode, Cutoff, Iso8608,
+    ModelKind, Param, Road, RoadClass,
 };
 
 fn roads() -> Vec<(Road, Option<StepTarget>)> {

@@ -5,9 +5,9 @@
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 use quarter_sweep_analysis::{LinearQuarterCar, MetricAccumulator, MetricConfig, StepTarget};
+use quarter_sweep_engine::simulate_car;
 use quarter_sweep_model::{
-    simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Recorder, Road,
-    RoadClass,
+    CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Recorder, Road, RoadClass,
 };
 
 fn record(car: &CarParams, model: ModelKind, road: &Road, dt_s: f64, n_steps: usize) -> Recorder {

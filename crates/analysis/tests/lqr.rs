@@ -6,10 +6,11 @@
 //! clipped 0.67, passive 1.34 on the linear seed car).
 
 use quarter_sweep_analysis::{active_lqr_random_road, MetricAccumulator, MetricConfig};
+use quarter_sweep_engine::simulate_car;
 use quarter_sweep_model::laws::{Air, Air2, Linear, LqrDesign};
 use quarter_sweep_model::{
-    simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
-    SpringKind, SpringLaw,
+    CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass, SpringKind,
+    SpringLaw,
 };
 
 fn class_c(seed: u64) -> Iso8608 {

@@ -1,8 +1,9 @@
 //! The seed's central claim: on/off skyhook lowers RMS body acceleration on a random road.
 
 use quarter_sweep_analysis::{MetricAccumulator, MetricConfig};
+use quarter_sweep_engine::simulate_car;
 use quarter_sweep_model::{
-    simulate_car, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
+    CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
 
 fn rms_acc(car: &CarParams, model: ModelKind, control: ControlMode) -> f64 {

@@ -9,7 +9,9 @@
 //!   [`Observer`] of the caller's as they are simulated (a sink that streams them to
 //!   disk, so that a recorded run of any length is never held whole);
 //! - [`run_recorded`]: the metrics and the whole time series of every car (its
-//!   observers are [`Recorder`]s).
+//!   observers are [`Recorder`]s);
+//! - [`simulate`], [`simulate_on`] and [`simulate_car`]: any per-lane [`Observer`], for
+//!   tests and examples (through [`run_observed_on`], so they compile no kernel again).
 //!
 //! # Example
 //!
@@ -245,4 +247,99 @@ pub fn run_recorded_on(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, V
 /// The metrics and the time series of every car of `job`, on the fastest back end.
 pub fn run_recorded(job: &Job) -> Vec<(LaneResult, Vec<Sample>)> {
     run_recorded_on(Backend::detected(), job).expect("the detected back end is available")
+}
+
+/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`) on
+/// `backend`; `None` if this CPU cannot run it. Every back end gives the same bits.
+pub fn simulate_on<O: Observer>(
+    backend: Backend,
+    model: ModelKind,
+    cars: &[CarParams],
+    road: &RoadProfile,
+    control: ControlMode,
+    make_observer: impl FnMut(usize) -> O,
+) -> Option<Vec<(LaneOutcome, O)>> {
+    // The metrics are computed beside the observers and dropped.
+    let config = MetricConfig {
+        dt_s: road.dt_s(),
+        warmup_steps: 0,
+        step: None,
+    };
+    let job = Job {
+        model,
+        cars,
+        road,
+        control,
+        metrics: &config,
+    };
+    let mut observers: Vec<O> = (0..cars.len()).map(make_observer).collect();
+    let lanes = {
+        let mut dyns: Vec<&mut dyn Observer> = observers
+            .iter_mut()
+            .map(|o| o as &mut dyn Observer)
+            .collect();
+        run_observed_on(backend, &job, &mut dyns)?
+    };
+    Some(
+        lanes
+            .into_iter()
+            .map(|l| l.outcome)
+            .zip(observers)
+            .collect(),
+    )
+}
+
+/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`),
+/// on the fastest back end.
+///
+/// ```
+/// use quarter_sweep_engine::simulate;
+/// use quarter_sweep_model::{CarParams, ControlMode, ModelKind, Recorder, Road};
+///
+/// let road = Road::Step { amplitude_m: 0.05, t0_s: 0.0 }.profile(1e-3, 5000);
+/// let cars = [CarParams::default()];
+/// let lanes = simulate(ModelKind::AIR_SKYHOOK, &cars, &road, ControlMode::PerStep, |_| {
+///     Recorder::with_steps(road.n_steps())
+/// });
+/// let (outcome, rec) = &lanes[0];
+/// assert!(outcome.status.is_ok());
+/// // After 5 s the body has settled on the 5 cm step.
+/// let last = rec.samples.last().unwrap();
+/// assert!((last.x_s_m - 0.05).abs() < 1e-3);
+/// ```
+pub fn simulate<O: Observer>(
+    model: ModelKind,
+    cars: &[CarParams],
+    road: &RoadProfile,
+    control: ControlMode,
+    make_observer: impl FnMut(usize) -> O,
+) -> Vec<(LaneOutcome, O)> {
+    simulate_on(
+        Backend::detected(),
+        model,
+        cars,
+        road,
+        control,
+        make_observer,
+    )
+    .expect("the detected back end is available")
+}
+
+/// Simulates one car through the chunk kernel (padded with copies of itself). A failing
+/// lane stops at the step point where it failed; that point is not observed.
+pub fn simulate_car<O: Observer>(
+    car: &CarParams,
+    model: ModelKind,
+    road: &RoadProfile,
+    control: ControlMode,
+    obs: &mut O,
+) -> LaneOutcome {
+    let mut lanes = simulate(model, std::slice::from_ref(car), road, control, |_| {
+        Recorder::with_steps(road.n_steps())
+    });
+    let (outcome, rec) = lanes.pop().expect("one lane");
+    for s in &rec.samples {
+        obs.observe(s);
+    }
+    outcome
 }

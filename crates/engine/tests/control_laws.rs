@@ -333,7 +333,7 @@ fn skyhook_with_an_unbounded_c_max_is_the_ideal_skyhook_force() {
     }
     let worst = |c_max: f64| {
         let mut rec = quarter_sweep_model::Recorder::with_steps(road.n_steps());
-        let out = quarter_sweep_model::simulate_car(
+        let out = quarter_sweep_engine::simulate_car(
             &car.with(Param::CMax, c_max),
             ModelKind::LINEAR_SKYHOOK,
             &road,

@@ -3,10 +3,10 @@
 //! back end, for every model, both control timings and a recorded run.
 
 use quarter_sweep_analysis::{MetricAccumulator, MetricConfig, StepTarget};
+use quarter_sweep_engine::simulate_on;
 use quarter_sweep_engine::{run_metrics, run_metrics_on, run_recorded, Job, LaneResult};
 use quarter_sweep_model::{
-    simulate_on, Backend, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road,
-    RoadClass,
+    Backend, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
 
 fn cars() -> Vec<CarParams> {

@@ -1,8 +1,9 @@
 //! Lane independence and lane health.
 
+use quarter_sweep_engine::{simulate, simulate_on};
 use quarter_sweep_model::{
-    simulate, CarParams, ControlMode, Cutoff, Iso8608, LaneStatus, ModelKind, Observer, Param,
-    Road, RoadClass, Sample,
+    CarParams, ControlMode, Cutoff, Iso8608, LaneStatus, ModelKind, Observer, Param, Road,
+    RoadClass, Sample,
 };
 
 /// Folds every bit of every sample into a fingerprint, so two lanes compare bit for bit
@@ -142,7 +143,7 @@ fn non_finite_state_is_diverged() {
 /// visits the `powf` fallback for the softest cars) and a large step that kills lanes.
 #[test]
 fn every_backend_gives_the_portable_bits() {
-    use quarter_sweep_model::{simulate_on, Backend, LANES};
+    use quarter_sweep_model::{Backend, LANES};
     let roads = [
         random_road(4000),
         Road::Step {

@@ -4,18 +4,17 @@
 //! Lanes are gathered once per chunk straight from the cars' [`CarParams`]; a short
 //! chunk is padded with copies of its last car (whose outcomes are dropped), so a car's
 //! result is bit-identical whatever batch it is in and wherever it sits.
-//! [`simulate_laws`] is generic over the laws and the chunk observer: the sweep's own
-//! instantiations are compiled once, in the `quarter-sweep-engine` crate. [`simulate`],
-//! [`simulate_on`] and [`simulate_car`] take any per-lane [`Observer`] but call it through
-//! `dyn` ([`simulate_dyn_on`]), so their kernels are compiled once, here, and a test or
-//! an example that uses them does not compile every model's kernel again.
+//! [`simulate_laws`] is generic over the laws and the chunk observer; its instantiations
+//! are compiled once, in the `quarter-sweep-engine` crate (which also has `simulate`,
+//! `simulate_on` and `simulate_car` for any per-lane observer, called through `dyn`), and
+//! nowhere in this crate, which compiles no kernel.
 //! [`with_laws!`](crate::with_laws) maps a run-time [`ModelKind`] to its law types.
 
-use crate::lanes::{ChunkObserver, LaneOutcome, Observer, PerLane, LANES};
+use crate::lanes::{ChunkObserver, LaneOutcome, LANES};
 use crate::laws::{DamperLaw, SpringLaw};
 use crate::rk4::Kernel;
 use crate::simd::{dispatch_on, Backend};
-use crate::{CarParams, ControlMode, ModelKind, RoadProfile};
+use crate::{CarParams, ControlMode, RoadProfile};
 
 /// Calls the macro `$go!(SpringType, DamperType)` for a run-time [`ModelKind`]: the one
 /// place that maps model names to law types (a new law adds its line here).
@@ -116,103 +115,4 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver>(
         }
     }
     Some(out)
-}
-
-/// A chunk's per-lane observers, called through `dyn`: the one observer type of
-/// [`simulate_dyn_on`], so the kernel of every model is compiled once, in this crate,
-/// whatever observers the callers use.
-type DynLanes<'a> = PerLane<&'a mut dyn Observer>;
-
-/// Runs every car through the chunk kernel on `backend`, car `i` observed by
-/// `observers[i]`; `None` if this CPU cannot run `backend`. Not generic: the kernels are
-/// compiled here once (the sweep's own, faster instantiations are the engine crate's).
-#[inline(never)]
-pub fn simulate_dyn_on(
-    backend: Backend,
-    model: ModelKind,
-    cars: &[CarParams],
-    road: &RoadProfile,
-    control: ControlMode,
-    observers: &mut [&mut dyn Observer],
-) -> Option<Vec<LaneOutcome>> {
-    assert_eq!(cars.len(), observers.len(), "one observer per car");
-    let mut chunks = observers.chunks_mut(LANES);
-    // One short Vec per chunk of 8 cars (not in the time loop).
-    let make = |_, _| -> DynLanes<'_> {
-        PerLane(
-            chunks
-                .next()
-                .expect("one slice per chunk")
-                .iter_mut()
-                .map(|o| &mut **o as &mut dyn Observer)
-                .collect(),
-        )
-    };
-    macro_rules! go {
-        ($s:ty, $d:ty) => {
-            simulate_laws::<$s, $d, DynLanes>(backend, cars, road, control, make)
-        };
-    }
-    let out = crate::with_laws!(model, go)?;
-    Some(out.into_iter().flat_map(|(o, _)| o).collect())
-}
-
-/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`) on
-/// `backend`; `None` if this CPU cannot run it. Every back end gives the same bits.
-pub fn simulate_on<O: Observer>(
-    backend: Backend,
-    model: ModelKind,
-    cars: &[CarParams],
-    road: &RoadProfile,
-    control: ControlMode,
-    make_observer: impl FnMut(usize) -> O,
-) -> Option<Vec<(LaneOutcome, O)>> {
-    let mut observers: Vec<O> = (0..cars.len()).map(make_observer).collect();
-    let outcomes = {
-        let mut dyns: Vec<&mut dyn Observer> = observers
-            .iter_mut()
-            .map(|o| o as &mut dyn Observer)
-            .collect();
-        simulate_dyn_on(backend, model, cars, road, control, &mut dyns)?
-    };
-    Some(outcomes.into_iter().zip(observers).collect())
-}
-
-/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`),
-/// on the fastest back end.
-pub fn simulate<O: Observer>(
-    model: ModelKind,
-    cars: &[CarParams],
-    road: &RoadProfile,
-    control: ControlMode,
-    make_observer: impl FnMut(usize) -> O,
-) -> Vec<(LaneOutcome, O)> {
-    simulate_on(
-        Backend::detected(),
-        model,
-        cars,
-        road,
-        control,
-        make_observer,
-    )
-    .expect("the detected back end is available")
-}
-
-/// Simulates one car through the chunk kernel (padded with copies of itself). A failing
-/// lane stops at the step point where it failed; that point is not observed.
-pub fn simulate_car<O: Observer>(
-    car: &CarParams,
-    model: ModelKind,
-    road: &RoadProfile,
-    control: ControlMode,
-    obs: &mut O,
-) -> LaneOutcome {
-    let mut lanes = simulate(model, std::slice::from_ref(car), road, control, |_| {
-        crate::lanes::Recorder::with_steps(road.n_steps())
-    });
-    let (outcome, rec) = lanes.pop().expect("one lane");
-    for s in &rec.samples {
-        obs.observe(s);
-    }
-    outcome
 }

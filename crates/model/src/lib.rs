@@ -21,14 +21,13 @@
 //! # Example
 //!
 //! ```
-//! use quarter_sweep_model::{simulate, CarParams, ControlMode, ModelKind, Recorder, Road};
+//! use quarter_sweep_model::{simulate_car_scalar, CarParams, ControlMode, ModelKind, Recorder, Road};
 //!
+//! // The scalar reference path (the chunk kernel runs in `quarter-sweep-engine`).
 //! let road = Road::Step { amplitude_m: 0.05, t0_s: 0.0 }.profile(1e-3, 5000);
-//! let cars = [CarParams::default()];
-//! let lanes = simulate(ModelKind::AIR_SKYHOOK, &cars, &road, ControlMode::PerStep, |_| {
-//!     Recorder::with_steps(road.n_steps())
-//! });
-//! let (outcome, rec) = &lanes[0];
+//! let mut rec = Recorder::with_steps(road.n_steps());
+//! let car = CarParams::default();
+//! let outcome = simulate_car_scalar(&car, ModelKind::AIR_SKYHOOK, &road, ControlMode::PerStep, &mut rec);
 //! assert!(outcome.status.is_ok());
 //! // After 5 s the body has settled on the 5 cm step.
 //! let last = rec.samples.last().unwrap();
@@ -47,7 +46,7 @@ mod road;
 pub mod scalar;
 pub mod simd;
 
-pub use batch::{simulate, simulate_car, simulate_dyn_on, simulate_laws, simulate_on};
+pub use batch::simulate_laws;
 pub use fastmath::{
     eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX, SERIES_X_MAX,
     SERIES_X_MIN,
