@@ -1,9 +1,12 @@
 //! The kernel compiled in one place: one non-generic, `#[inline(never)]` entry point per
 //! model (spring x damper) and observer set, which `sweep run`, `sweep check`'s time
 //! estimate and the criterion benches all call, so a bench measures the code the binary
-//! runs and unrelated code elsewhere cannot change how the kernel is compiled.
+//! runs and unrelated code elsewhere cannot change how the kernel is compiled. The
+//! `metrics` entry points (the sweep's hot path) are compiled in their own crate,
+//! `quarter-sweep-engine-metrics`, re-exported here; the `observed` ones here, each crate
+//! in one codegen unit, so that the two build in parallel.
 //!
-//! - [`run_metrics`]: the metrics of every car ([`MetricChunk`]), on the fastest back end
+//! - [`run_metrics`]: the metrics of every car (`MetricChunk`), on the fastest back end
 //!   or a chosen one ([`run_metrics_on`]; every back end gives the same bits);
 //! - [`run_observed`]: the metrics of every car, and each car's samples handed to an
 //!   [`Observer`] of the caller's as they are simulated (a sink that streams them to
@@ -30,63 +33,21 @@
 //! assert!(lanes.iter().all(|l| l.outcome.status.is_ok() && l.metrics.is_some()));
 //! ```
 
-use quarter_sweep_analysis::{MetricChunk, MetricConfig, Metrics};
+use quarter_sweep_analysis::{MetricChunk, MetricConfig};
+use quarter_sweep_engine_metrics::collect_metrics;
+pub use quarter_sweep_engine_metrics::{run_metrics, run_metrics_on, Job, LaneResult};
 use quarter_sweep_model::{
     simulate_laws, Backend, CarParams, ControlMode, LaneOutcome, ModelKind, Observer, PerLane,
     Recorder, RoadProfile, Sample, LANES,
 };
-
-/// One batch to simulate: cars of one model on one road.
-#[derive(Clone, Copy, Debug)]
-pub struct Job<'a> {
-    /// The model.
-    pub model: ModelKind,
-    /// The cars, in run order.
-    pub cars: &'a [CarParams],
-    /// The road, shared by every car.
-    pub road: &'a RoadProfile,
-    /// Controller timing.
-    pub control: ControlMode,
-    /// What the metrics measure.
-    pub metrics: &'a MetricConfig,
-}
-
-/// What one car gave.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LaneResult {
-    /// Health and last step.
-    pub outcome: LaneOutcome,
-    /// The metrics, when the run is `ok` and its window held a sample.
-    pub metrics: Option<Metrics>,
-}
-
-/// Lane `lane` of a chunk: its outcome and, when `ok`, its metrics.
-fn lane_result(outcome: LaneOutcome, m: &MetricChunk, lane: usize) -> LaneResult {
-    let metrics = if outcome.status.is_ok() {
-        m.finish(lane)
-    } else {
-        None
-    };
-    LaneResult { outcome, metrics }
-}
-
-fn collect_metrics(chunks: Vec<(Vec<LaneOutcome>, MetricChunk)>) -> Vec<LaneResult> {
-    let mut out = Vec::new();
-    for (outcomes, m) in chunks {
-        for (lane, outcome) in outcomes.into_iter().enumerate() {
-            out.push(lane_result(outcome, &m, lane));
-        }
-    }
-    out
-}
 
 /// A chunk's observers: the metrics, and the caller's observer of each lane, called
 /// through `dyn` (once per lane and step point, beside a sample's conversion that costs
 /// more), so that one instantiation of the kernel serves every sink.
 type Observed<'o> = (MetricChunk, PerLane<&'o mut dyn Observer>);
 
-/// One `metrics` and one `observed` entry point per model, and the run-time dispatch.
-macro_rules! entry_points {
+/// One `observed` entry point per model, and the run-time dispatch.
+macro_rules! observed_entry_points {
     ($($model:ident: $s:ty, $d:ty;)+) => {
         mod entry {
             use super::*;
@@ -94,16 +55,6 @@ macro_rules! entry_points {
                 #[allow(non_snake_case)]
                 pub mod $model {
                     use super::*;
-                    /// The metrics of every car.
-                    #[inline(never)]
-                    pub fn metrics(backend: Backend, job: &Job) -> Option<Vec<LaneResult>> {
-                        let config = job.metrics;
-                        simulate_laws::<$s, $d, MetricChunk>(
-                            backend, job.cars, job.road, job.control,
-                            |_, _| MetricChunk::new(config),
-                        )
-                        .map(collect_metrics)
-                    }
                     /// The metrics of every car, car `i`'s samples handed to `observers[i]`.
                     #[inline(never)]
                     pub fn observed(
@@ -131,16 +82,6 @@ macro_rules! entry_points {
             )+
         }
 
-        /// [`run_metrics`] on a chosen back end; `None` if this CPU cannot run it.
-        pub fn run_metrics_on(backend: Backend, job: &Job) -> Option<Vec<LaneResult>> {
-            macro_rules! go {
-                ($ss:ty, $dd:ty) => {
-                    <($ss, $dd) as Entry>::metrics(backend, job)
-                };
-            }
-            quarter_sweep_model::with_laws!(job.model, go)
-        }
-
         /// [`run_observed`] on a chosen back end; `None` if this CPU cannot run it.
         pub fn run_observed_on(
             backend: Backend,
@@ -158,7 +99,6 @@ macro_rules! entry_points {
 
         /// Maps a law pair to its entry point (a type-level lookup, resolved at compile time).
         trait Entry {
-            fn metrics(backend: Backend, job: &Job) -> Option<Vec<LaneResult>>;
             fn observed(
                 backend: Backend,
                 job: &Job,
@@ -167,9 +107,6 @@ macro_rules! entry_points {
         }
         $(
             impl Entry for ($s, $d) {
-                fn metrics(backend: Backend, job: &Job) -> Option<Vec<LaneResult>> {
-                    entry::$model::metrics(backend, job)
-                }
                 fn observed(
                     backend: Backend,
                     job: &Job,
@@ -182,41 +119,7 @@ macro_rules! entry_points {
     };
 }
 
-use quarter_sweep_model::laws::{
-    Add, Air, Air2, Groundhook, Hybrid, Linear, Lqr, Passive, ShAdd, Skyhook, SkyhookOnOff,
-};
-
-entry_points! {
-    linear_passive: Linear, Passive;
-    linear_skyhook: Linear, Skyhook;
-    linear_skyhook_onoff: Linear, SkyhookOnOff;
-    linear_groundhook: Linear, Groundhook;
-    linear_hybrid: Linear, Hybrid;
-    linear_add: Linear, Add;
-    linear_sh_add: Linear, ShAdd;
-    linear_lqr: Linear, Lqr;
-    air_passive: Air, Passive;
-    air_skyhook: Air, Skyhook;
-    air_skyhook_onoff: Air, SkyhookOnOff;
-    air_groundhook: Air, Groundhook;
-    air_hybrid: Air, Hybrid;
-    air_add: Air, Add;
-    air_sh_add: Air, ShAdd;
-    air_lqr: Air, Lqr;
-    air2_passive: Air2, Passive;
-    air2_skyhook: Air2, Skyhook;
-    air2_skyhook_onoff: Air2, SkyhookOnOff;
-    air2_groundhook: Air2, Groundhook;
-    air2_hybrid: Air2, Hybrid;
-    air2_add: Air2, Add;
-    air2_sh_add: Air2, ShAdd;
-    air2_lqr: Air2, Lqr;
-}
-
-/// The metrics of every car of `job`, on the fastest back end this CPU runs.
-pub fn run_metrics(job: &Job) -> Vec<LaneResult> {
-    run_metrics_on(Backend::detected(), job).expect("the detected back end is available")
-}
+quarter_sweep_engine_metrics::for_each_model!(observed_entry_points);
 
 /// The metrics of every car of `job`, on the fastest back end, car `i`'s samples handed to
 /// `observers[i]` as they are simulated, in time order.
