@@ -82,13 +82,12 @@ macro_rules! observed_entry_points {
             )+
         }
 
-        /// [`run_observed`] on a chosen back end; `None` if this CPU cannot run it.
-        pub fn run_observed_on(
+        /// The `observed` entry point of `job.model`, on `backend`.
+        fn dispatch_observed(
             backend: Backend,
             job: &Job,
             observers: &mut [&mut dyn Observer],
         ) -> Option<Vec<LaneResult>> {
-            assert_eq!(observers.len(), job.cars.len(), "one observer per car");
             macro_rules! go {
                 ($ss:ty, $dd:ty) => {
                     <($ss, $dd) as Entry>::observed(backend, job, observers)
@@ -121,9 +120,24 @@ macro_rules! observed_entry_points {
 
 quarter_sweep_engine_metrics::for_each_model!(observed_entry_points);
 
+/// [`run_observed`] on a chosen back end; `None` if this CPU cannot run it.
+pub fn run_observed_on<O: Observer>(
+    backend: Backend,
+    job: &Job,
+    observers: &mut [O],
+) -> Option<Vec<LaneResult>> {
+    assert_eq!(observers.len(), job.cars.len(), "one observer per car");
+    // One short Vec per batch (not in the time loop): the kernel calls them through dyn.
+    let mut dyns: Vec<&mut dyn Observer> = observers
+        .iter_mut()
+        .map(|o| o as &mut dyn Observer)
+        .collect();
+    dispatch_observed(backend, job, &mut dyns)
+}
+
 /// The metrics of every car of `job`, on the fastest back end, car `i`'s samples handed to
 /// `observers[i]` as they are simulated, in time order.
-pub fn run_observed(job: &Job, observers: &mut [&mut dyn Observer]) -> Vec<LaneResult> {
+pub fn run_observed<O: Observer>(job: &Job, observers: &mut [O]) -> Vec<LaneResult> {
     run_observed_on(Backend::detected(), job, observers)
         .expect("the detected back end is available")
 }
@@ -132,12 +146,7 @@ pub fn run_observed(job: &Job, observers: &mut [&mut dyn Observer]) -> Vec<LaneR
 pub fn run_recorded_on(backend: Backend, job: &Job) -> Option<Vec<(LaneResult, Vec<Sample>)>> {
     let n = job.road.n_steps();
     let mut recorders: Vec<Recorder> = job.cars.iter().map(|_| Recorder::with_steps(n)).collect();
-    let mut observers: Vec<&mut dyn Observer> = recorders
-        .iter_mut()
-        .map(|r| r as &mut dyn Observer)
-        .collect();
-    let lanes = run_observed_on(backend, job, &mut observers)?;
-    drop(observers);
+    let lanes = run_observed_on(backend, job, &mut recorders)?;
     Some(
         lanes
             .into_iter()
@@ -152,17 +161,16 @@ pub fn run_recorded(job: &Job) -> Vec<(LaneResult, Vec<Sample>)> {
     run_recorded_on(Backend::detected(), job).expect("the detected back end is available")
 }
 
-/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`) on
-/// `backend`; `None` if this CPU cannot run it. Every back end gives the same bits.
-pub fn simulate_on<O: Observer>(
+/// The outcomes of `cars`, car `i` observed by `observers[i]`, on `backend` (the metrics
+/// are computed beside the observers and dropped).
+fn observe_on<O: Observer>(
     backend: Backend,
     model: ModelKind,
     cars: &[CarParams],
     road: &RoadProfile,
     control: ControlMode,
-    make_observer: impl FnMut(usize) -> O,
-) -> Option<Vec<(LaneOutcome, O)>> {
-    // The metrics are computed beside the observers and dropped.
+    observers: &mut [O],
+) -> Option<Vec<LaneOutcome>> {
     let config = MetricConfig {
         dt_s: road.dt_s(),
         warmup_steps: 0,
@@ -175,21 +183,23 @@ pub fn simulate_on<O: Observer>(
         control,
         metrics: &config,
     };
+    let lanes = run_observed_on(backend, &job, observers)?;
+    Some(lanes.into_iter().map(|l| l.outcome).collect())
+}
+
+/// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`) on
+/// `backend`; `None` if this CPU cannot run it. Every back end gives the same bits.
+pub fn simulate_on<O: Observer>(
+    backend: Backend,
+    model: ModelKind,
+    cars: &[CarParams],
+    road: &RoadProfile,
+    control: ControlMode,
+    make_observer: impl FnMut(usize) -> O,
+) -> Option<Vec<(LaneOutcome, O)>> {
     let mut observers: Vec<O> = (0..cars.len()).map(make_observer).collect();
-    let lanes = {
-        let mut dyns: Vec<&mut dyn Observer> = observers
-            .iter_mut()
-            .map(|o| o as &mut dyn Observer)
-            .collect();
-        run_observed_on(backend, &job, &mut dyns)?
-    };
-    Some(
-        lanes
-            .into_iter()
-            .map(|l| l.outcome)
-            .zip(observers)
-            .collect(),
-    )
+    let outcomes = observe_on(backend, model, cars, road, control, &mut observers)?;
+    Some(outcomes.into_iter().zip(observers).collect())
 }
 
 /// Runs every car with one per-lane [`Observer`] each (`make_observer(i)` for car `i`),
@@ -237,12 +247,9 @@ pub fn simulate_car<O: Observer>(
     control: ControlMode,
     obs: &mut O,
 ) -> LaneOutcome {
-    let mut lanes = simulate(model, std::slice::from_ref(car), road, control, |_| {
-        Recorder::with_steps(road.n_steps())
-    });
-    let (outcome, rec) = lanes.pop().expect("one lane");
-    for s in &rec.samples {
-        obs.observe(s);
-    }
-    outcome
+    let cars = std::slice::from_ref(car);
+    let observers = std::slice::from_mut(obs);
+    observe_on(Backend::detected(), model, cars, road, control, observers)
+        .expect("the detected back end is available")
+        .remove(0)
 }

@@ -269,44 +269,42 @@ impl ParquetConcat {
     pub fn append_batch(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
         let mut rest = batch.clone();
         while rest.num_rows() > 0 {
-            let encoder = self
-                .encoder
-                .as_mut()
-                .expect("append_batch needs a concatenation made by create_for");
-            let writer = self.writer.as_ref().expect("opened by create_for");
-            if encoder.in_progress.is_none() {
-                let columns = encoder
-                    .factory
-                    .create_column_writers(writer.flushed_row_groups().len())
-                    .map_err(|source| OutputError::Parquet {
-                        path: self.temp_path.clone(),
-                        source,
-                    })?;
-                encoder.in_progress = Some((columns, 0));
-            }
-            let (columns, rows) = encoder.in_progress.as_mut().expect("opened above");
-            let take = rest.num_rows().min(ROW_GROUP_ROWS - *rows);
-            let part = rest.slice(0, take);
-            let mut leaves = columns.iter_mut();
-            for (field, array) in part.schema().fields().iter().zip(part.columns()) {
-                for leaf in compute_leaves(field, array).map_err(|source| OutputError::Parquet {
-                    path: self.temp_path.clone(),
-                    source,
-                })? {
-                    let column = leaves.next().expect("one writer per leaf");
-                    column.write(&leaf).map_err(|source| OutputError::Parquet {
-                        path: self.temp_path.clone(),
-                        source,
-                    })?;
-                }
-            }
-            *rows += take;
-            rest = rest.slice(take, rest.num_rows() - take);
-            if *rows == ROW_GROUP_ROWS {
+            let (taken, full) = self.encode_rows(&rest).map_err(|e| self.parquet_err(e))?;
+            rest = rest.slice(taken, rest.num_rows() - taken);
+            if full {
                 self.flush_encoded()?;
             }
         }
         Ok(())
+    }
+
+    /// Encodes the leading rows of `batch` that fit in the row group in progress (opened
+    /// if none is): how many, and whether the row group is now full.
+    fn encode_rows(&mut self, batch: &RecordBatch) -> parquet::errors::Result<(usize, bool)> {
+        let encoder = self
+            .encoder
+            .as_mut()
+            .expect("append_batch needs a concatenation made by create_for");
+        let writer = self.writer.as_ref().expect("opened by create_for");
+        let (columns, rows) = match &mut encoder.in_progress {
+            Some(in_progress) => in_progress,
+            none => none.insert((
+                encoder
+                    .factory
+                    .create_column_writers(writer.flushed_row_groups().len())?,
+                0,
+            )),
+        };
+        let take = batch.num_rows().min(ROW_GROUP_ROWS - *rows);
+        let part = batch.slice(0, take);
+        let mut leaves = columns.iter_mut();
+        for (field, array) in part.schema().fields().iter().zip(part.columns()) {
+            for leaf in compute_leaves(field, array)? {
+                leaves.next().expect("one writer per leaf").write(&leaf)?;
+            }
+        }
+        *rows += take;
+        Ok((take, *rows == ROW_GROUP_ROWS))
     }
 
     /// Writes the row group being encoded by [`Self::append_batch`], if any.
@@ -314,21 +312,14 @@ impl ParquetConcat {
         let Some((columns, _)) = self.encoder.as_mut().and_then(|e| e.in_progress.take()) else {
             return Ok(());
         };
-        let temp = self.temp_path.clone();
-        let err = |source| OutputError::Parquet {
-            path: temp.clone(),
-            source,
-        };
         let writer = self.writer.as_mut().expect("opened by create_for");
-        let mut rg = writer.next_row_group().map_err(err)?;
-        for column in columns {
-            column
-                .close()
-                .and_then(|chunk| chunk.append_to_row_group(&mut rg))
-                .map_err(err)?;
-        }
-        rg.close().map_err(err)?;
-        Ok(())
+        let written = writer.next_row_group().and_then(|mut rg| {
+            for column in columns {
+                column.close()?.append_to_row_group(&mut rg)?;
+            }
+            rg.close().map(|_| ())
+        });
+        written.map_err(|e| self.parquet_err(e))
     }
 
     /// Appends every row group of the Parquet file `input` (read from `path`).

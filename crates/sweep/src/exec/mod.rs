@@ -201,6 +201,8 @@ pub(crate) struct Wave {
 /// realisations and [`RECORD_WAVE_POINTS`] recorded step points, and at least one batch.
 pub(crate) fn next_wave(plan: &Plan, batches: &[Batch], start: usize, wave_runs: u64) -> Wave {
     let points_per_run = plan.spec.simulation.n_steps as u64 + 1;
+    // Only short recorded runs hold their series in the wave; long ones spool.
+    let held = !spool::spools(plan.spec.simulation.n_steps);
     let mut wave = Wave {
         end: start,
         cases: Vec::new(),
@@ -211,7 +213,7 @@ pub(crate) fn next_wave(plan: &Plan, batches: &[Batch], start: usize, wave_runs:
     while wave.end < batches.len() {
         let b = &batches[wave.end];
         let group = &plan.groups[b.group];
-        let points = if group.record && !spool::spools(plan.spec.simulation.n_steps) {
+        let points = if group.record && held {
             b.len * points_per_run
         } else {
             0

@@ -13,7 +13,7 @@ use quarter_sweep_analysis::{
     ParquetConcat, ResultRow, ResultsSchema, StepTarget,
 };
 use quarter_sweep_engine::{run_metrics, run_observed, Job};
-use quarter_sweep_model::{LaneStatus, Observer, Road, RoadProfile, StatusCounts};
+use quarter_sweep_model::{LaneStatus, Road, RoadProfile, StatusCounts};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -92,12 +92,7 @@ pub(crate) fn run_batch(
         let mut recorders: Vec<SeriesRecorder> = (0..cars.len() as u64)
             .map(|i| SeriesRecorder::new(first + i, profile.n_steps(), spool))
             .collect();
-        let mut observers: Vec<&mut dyn Observer> = recorders
-            .iter_mut()
-            .map(|r| r as &mut dyn Observer)
-            .collect();
-        let lanes = run_observed(&job, &mut observers);
-        drop(observers);
+        let lanes = run_observed(&job, &mut recorders);
         for ((index, lane), recorder) in lanes.into_iter().enumerate().zip(recorders) {
             push(index, lane);
             series.push(recorder.finish());
