@@ -4,13 +4,21 @@
 # ///
 """The performance workload in numpy, batched over cars, beside `sweep run`.
 
-    python scripts/bench_numpy.py --sweep target/release/sweep [--threads 2] [--repeat 11] [--models ...]
+    python scripts/bench_numpy.py --sweep target/release/sweep [--threads 2] [--repeat 11] [--models ...] [--peers]
 
 For each model it runs `sweep run sweeps/bench/<model>.yaml` (4096 cars, 10,000 steps of
 1 ms on a sine road) `--repeat` times and reports the median whole-process rate (and the
 range), then simulates the same cars with the
 same physics in numpy (classic RK4, per-step control, same metric window), checks
 that the RMS figures agree, and prints car-steps per second of both and their ratio.
+
+With `--peers` it also runs, for `linear_passive` and `air_skyhook`, the two hand-written
+peers of `scripts/peers/` on the same cars: a C kernel (gcc -O3 -march=native -ffast-math,
+OpenMP) and a numba kernel (fastmath, prange), both over 32-car blocks with only the three
+seed RMS sums, timed in-process (no start-up, no I/O); it checks that their RMS figures
+agree with ours and prints each one's median rate and our ratio to it. The numba peer
+needs `pip install -r scripts/requirements-peers.txt`; without numba (or gcc) that peer is
+skipped with a note.
 
 `simulate()` is also used by the tests on small workloads, as an independent
 implementation of the equations of DESIGN.md section 1.
@@ -240,6 +248,52 @@ def compare(ours: pl.DataFrame, theirs: dict, rtol: float) -> float:
     return worst
 
 
+PEER_PARAMS = {"linear_passive": ("damping_n_s_per_m", "spring_stiffness_n_per_m"),
+               "air_skyhook": ("p0_pa", "zeta_sky")}
+PEER_METRICS = ("rms_acc_m_s2", "rms_disp_m", "rms_tire_force_n")
+
+
+def peer_rates(model: str, df: pl.DataFrame, threads: int, repeat: int, tmp: Path) -> list[tuple[str, float, float]]:
+    """(peer, median car-steps/s, max relative difference from `df`) of each peer that can
+    run here, on the cars of `df`."""
+    p1, p2 = (df[k].to_numpy().astype(np.float64) for k in PEER_PARAMS[model])
+    ours = np.stack([df[m].to_numpy() for m in PEER_METRICS], axis=1)
+    steps = df.height * 10_000
+    out = []
+
+    def worst(theirs):
+        return float(np.max(np.abs(theirs - ours) / np.abs(ours)))
+
+    exe = tmp / "quarter_car"
+    if not exe.exists():
+        cc = ["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp",
+              str(ROOT / "scripts" / "peers" / "quarter_car.c"), "-o", str(exe), "-lm"]
+        try:
+            subprocess.run(cc, check=True)
+        except (OSError, subprocess.CalledProcessError) as e:
+            print(f"  (C peer skipped: {' '.join(cc)} failed: {e})")
+    if exe.exists():
+        params, res = tmp / "params.f64", tmp / "out.f64"
+        np.stack([p1, p2], axis=1).astype("<f8").tofile(params)
+        walls = []
+        for _ in range(repeat):
+            run = subprocess.run([str(exe), model, str(params), str(res), str(threads)],
+                                 check=True, capture_output=True, text=True)
+            walls.append(float(run.stdout))
+        theirs = np.fromfile(res, dtype="<f8").reshape(-1, 3)
+        out.append(("C", steps / sorted(walls)[len(walls) // 2], worst(theirs)))
+    try:
+        sys.path.insert(0, str(ROOT / "scripts" / "peers"))
+        import numba_blocks
+    except ImportError as e:
+        print(f"  (numba peer skipped: {e}; pip install -r scripts/requirements-peers.txt)")
+    else:
+        runs = [numba_blocks.run(model, p1, p2, threads) for _ in range(repeat)]
+        walls = sorted(w for w, _ in runs)
+        out.append(("numba", steps / walls[len(walls) // 2], worst(runs[-1][1])))
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep", default=str(ROOT / "target" / "release" / "sweep"), help="the sweep binary")
@@ -247,7 +301,12 @@ def main() -> int:
     ap.add_argument("--models", nargs="*", default=SEED_MODELS, help=f"any of {' '.join(MODELS)}")
     ap.add_argument("--numpy-cars", type=int, default=4096, help="cars for the numpy run (a prefix of the grid)")
     ap.add_argument("--repeat", type=int, default=11, help="sweep runs per model; the median is reported")
+    ap.add_argument("--peers", action="store_true",
+                    help="also run the C and numba peers (scripts/peers/) for linear_passive and air_skyhook")
+    ap.add_argument("--peer-repeat", type=int, default=5, help="runs of each peer; the median is reported")
     args = ap.parse_args()
+    peer_threads = int(args.threads) or os.cpu_count() or 1
+    peer_dir = tempfile.TemporaryDirectory()
     print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
     for model in args.models:
         spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
@@ -273,6 +332,12 @@ def main() -> int:
         worst = compare(sub, theirs, 1e-9)
         numpy_rate = sub.height * n_steps / np_wall
         print(f"{model:<16}{ours:>20.3e}{spread:>22}{numpy_rate:>20.3e}{ours / numpy_rate:>8.1f}{worst:>14.1e}")
+        if args.peers and model in PEER_PARAMS:
+            for peer, rate, diff in peer_rates(model, df, peer_threads, max(1, args.peer_repeat), Path(peer_dir.name)):
+                if diff > 1e-9:
+                    raise AssertionError(f"the {peer} peer and sweep disagree on {model}: {diff:.3e}")
+                print(f"  {peer + ' peer, ' + str(peer_threads) + ' threads':<24}{rate:>12.3e} car-steps/s;"
+                      f" sweep / {peer} = {ours / rate:.2f} (max rel diff {diff:.1e})")
     return 0
 
 

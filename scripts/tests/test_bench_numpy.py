@@ -45,3 +45,56 @@ def test_numpy_and_sweep_agree(model, tmp_path):
     params = {**fixed, **bench_numpy.params_from_results(df)}
     theirs = bench_numpy.simulate(model, params, 2000, 1e-3, 500, 0.02, 1.5)
     assert bench_numpy.compare(df, theirs, 1e-9) < 1e-9
+
+
+# The peers of `bench_numpy.py --peers` (scripts/peers/): their physics is the sweep's, so
+# on the same cars their RMS figures agree with numpy's independent implementation.
+PEER_CARS = {
+    "linear_passive": ([900.0, 2500.0, 1200.0], [18000.0, 30000.0, 23390.0]),
+    "air_skyhook": ([0.5e6, 0.9e6, 0.7e6], [0.2, 1.0, 0.4]),
+}
+
+
+def numpy_reference(model, p1, p2):
+    import numpy as np
+
+    keys = bench_numpy.PEER_PARAMS[model]
+    params = {keys[0]: np.array(p1), keys[1]: np.array(p2)}
+    ref = bench_numpy.simulate(model, params, 10_000, 1e-3, 1000, 0.02, 1.5)
+    return np.stack([ref[m] for m in bench_numpy.PEER_METRICS], axis=1)
+
+
+@pytest.mark.parametrize("model", sorted(PEER_CARS))
+def test_c_peer_agrees_with_numpy(model, tmp_path):
+    import shutil
+
+    import numpy as np
+
+    if shutil.which("gcc") is None:
+        pytest.skip("no gcc")
+    exe = tmp_path / "quarter_car"
+    subprocess.run(["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp",
+                    str(ROOT / "scripts" / "peers" / "quarter_car.c"), "-o", str(exe), "-lm"], check=True)
+    p1, p2 = PEER_CARS[model]
+    params, out = tmp_path / "p.f64", tmp_path / "o.f64"
+    np.stack([p1, p2], axis=1).astype("<f8").tofile(params)
+    run = subprocess.run([str(exe), model, str(params), str(out), "2"], check=True, capture_output=True, text=True)
+    assert float(run.stdout) > 0.0
+    theirs = np.fromfile(out, dtype="<f8").reshape(-1, 3)
+    ref = numpy_reference(model, p1, p2)
+    assert np.max(np.abs(theirs - ref) / np.abs(ref)) < 1e-9
+
+
+@pytest.mark.parametrize("model", sorted(PEER_CARS))
+def test_numba_peer_agrees_with_numpy(model):
+    import numpy as np
+
+    pytest.importorskip("numba", reason="pip install -r scripts/requirements-peers.txt")
+    sys.path.insert(0, str(ROOT / "scripts" / "peers"))
+    import numba_blocks
+
+    p1, p2 = (np.array(v) for v in PEER_CARS[model])
+    wall, theirs = numba_blocks.run(model, p1, p2, 2)
+    assert wall > 0.0
+    ref = numpy_reference(model, p1, p2)
+    assert np.max(np.abs(theirs - ref) / np.abs(ref)) < 1e-9

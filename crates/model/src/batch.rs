@@ -83,8 +83,11 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver>(
     let mut out = Vec::with_capacity(n_chunks);
     let mut chunk = 0;
     while chunk < n_chunks {
-        if S::PAIRED && chunk + 1 < n_chunks {
-            // Two chunks side by side: their dependency chains overlap in the CPU.
+        if S::PAIRED && backend == Backend::Avx512 && chunk + 1 < n_chunks {
+            // Two chunks side by side: their dependency chains overlap in the CPU. Only
+            // with AVX-512's 32 registers: with AVX2's 16 the pair's state lives in memory
+            // and a lone chunk runs faster (measured, 2026-12-18, AMD EPYC Zen 3:
+            // linear_passive 4.6 % faster on one thread, linear_skyhook 1.6 %).
             let ((ca, la), (cb, lb)) = (chunk_cars(cars, chunk), chunk_cars(cars, chunk + 1));
             let mut oa = make_observer(chunk, la);
             let mut ob = make_observer(chunk + 1, lb);

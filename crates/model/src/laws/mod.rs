@@ -99,8 +99,9 @@ impl ExtraScalar for () {
 pub trait SpringLaw: 'static {
     /// Its name in specs and output.
     const KIND: SpringKind;
-    /// Whether two chunks step side by side (measured per law: the linear spring's short
-    /// dependency chains overlap; the air spring keeps too many values live for it).
+    /// Whether two chunks step side by side on AVX-512 (measured per law: the linear
+    /// spring's short dependency chains overlap; the air spring keeps too many values live
+    /// for it).
     const PAIRED: bool;
     /// Relative cost of one car-step against the linear spring's 1 (measured kernel
     /// throughput, README Performance): what shards balance.
