@@ -6,7 +6,7 @@
  *
  * MODEL is linear_passive or air_skyhook. PARAMS holds, per car, two little-endian f64:
  * (damping_n_s_per_m, spring_stiffness_n_per_m) for linear_passive, (p0_pa, zeta_sky) for
- * air_skyhook; every other parameter is the default of DESIGN.md section 1. The cars are
+ * air_skyhook; every other parameter at its default (README, "Spec reference"). The cars are
  * simulated in blocks of 32 (OpenMP over blocks, the compiler vectorising over the cars of
  * a block): classic RK4, dt = 1 ms, 10,000 steps on z = 0.02 sin(2 pi 1.5 t), skyhook
  * clipped and held for the step, the tire's force capped at the static load; only the
