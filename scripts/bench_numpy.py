@@ -253,9 +253,21 @@ PEER_PARAMS = {"linear_passive": ("damping_n_s_per_m", "spring_stiffness_n_per_m
 PEER_METRICS = ("rms_acc_m_s2", "rms_disp_m", "rms_tire_force_n")
 
 
-def peer_rates(model: str, df: pl.DataFrame, threads: int, repeat: int, tmp: Path) -> list[tuple[str, float, float]]:
+def build_c_peer(exe: Path) -> bool:
+    """Compiles scripts/peers/quarter_car.c to `exe`; False (with a note) where gcc fails."""
+    cc = ["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp",
+          str(ROOT / "scripts" / "peers" / "quarter_car.c"), "-o", str(exe), "-lm"]
+    try:
+        subprocess.run(cc, check=True)
+    except (OSError, subprocess.CalledProcessError) as e:
+        print(f"  (C peer skipped: {' '.join(cc)} failed: {e})")
+        return False
+    return True
+
+
+def peer_rates(model: str, df: pl.DataFrame, threads: int, repeat: int, exe: Path | None) -> list[tuple[str, float, float]]:
     """(peer, median car-steps/s, max relative difference from `df`) of each peer that can
-    run here, on the cars of `df`."""
+    run here, on the cars of `df`; `exe` is the built C peer (None: skip it)."""
     p1, p2 = (df[k].to_numpy().astype(np.float64) for k in PEER_PARAMS[model])
     ours = np.stack([df[m].to_numpy() for m in PEER_METRICS], axis=1)
     steps = df.height * 10_000
@@ -264,16 +276,8 @@ def peer_rates(model: str, df: pl.DataFrame, threads: int, repeat: int, tmp: Pat
     def worst(theirs):
         return float(np.max(np.abs(theirs - ours) / np.abs(ours)))
 
-    exe = tmp / "quarter_car"
-    if not exe.exists():
-        cc = ["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp",
-              str(ROOT / "scripts" / "peers" / "quarter_car.c"), "-o", str(exe), "-lm"]
-        try:
-            subprocess.run(cc, check=True)
-        except (OSError, subprocess.CalledProcessError) as e:
-            print(f"  (C peer skipped: {' '.join(cc)} failed: {e})")
-    if exe.exists():
-        params, res = tmp / "params.f64", tmp / "out.f64"
+    if exe is not None:
+        params, res = exe.parent / "params.f64", exe.parent / "out.f64"
         np.stack([p1, p2], axis=1).astype("<f8").tofile(params)
         walls = []
         for _ in range(repeat):
@@ -307,6 +311,8 @@ def main() -> int:
     args = ap.parse_args()
     peer_threads = int(args.threads) or os.cpu_count() or 1
     peer_dir = tempfile.TemporaryDirectory()
+    c_peer = Path(peer_dir.name) / "quarter_car"
+    c_peer = c_peer if args.peers and build_c_peer(c_peer) else None
     print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
     for model in args.models:
         spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
@@ -333,7 +339,7 @@ def main() -> int:
         numpy_rate = sub.height * n_steps / np_wall
         print(f"{model:<16}{ours:>20.3e}{spread:>22}{numpy_rate:>20.3e}{ours / numpy_rate:>8.1f}{worst:>14.1e}")
         if args.peers and model in PEER_PARAMS:
-            for peer, rate, diff in peer_rates(model, df, peer_threads, max(1, args.peer_repeat), Path(peer_dir.name)):
+            for peer, rate, diff in peer_rates(model, df, peer_threads, max(1, args.peer_repeat), c_peer):
                 if diff > 1e-9:
                     raise AssertionError(f"the {peer} peer and sweep disagree on {model}: {diff:.3e}")
                 print(f"  {peer + ' peer, ' + str(peer_threads) + ' threads':<24}{rate:>12.3e} car-steps/s;"

@@ -108,7 +108,9 @@ def run(model: str, p1: np.ndarray, p2: np.ndarray, threads: int) -> tuple[float
     air = {"linear_passive": False, "air_skyhook": True}[model]
     zh = AMP * np.sin(2 * math.pi * FREQ * np.arange(2 * N_STEPS + 1) * (DT / 2))
     numba.set_num_threads(threads)
-    kernel = _KERNELS.setdefault(air, _make_kernel(air))
+    if air not in _KERNELS:
+        _KERNELS[air] = _make_kernel(air)
+    kernel = _KERNELS[air]
     out = np.empty((len(p1), 3))
     kernel(p1[:1].copy(), p2[:1].copy(), zh, out[:1])  # compile
     t0 = time.perf_counter()

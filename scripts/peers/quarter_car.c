@@ -30,7 +30,6 @@ static const double C_MIN = 0.0, C_MAX = 10000.0, K_SKY_DESIGN = 23390.0;
 static const double AE[6] = {-531.0, -4.68, 10.6, -0.601, 0.00261, 0.0451};
 
 typedef struct {
-    int air;
     double c, k;            /* linear_passive */
     double p0, c_sky;       /* air_skyhook */
 } Car;
@@ -144,7 +143,6 @@ int main(int argc, char **argv) {
     fclose(f);
     Car *cars = malloc(sizeof(Car) * n);
     for (int i = 0; i < n; i++) {
-        cars[i].air = air;
         if (air) {
             cars[i].p0 = raw[2 * i];
             cars[i].c_sky = 2.0 * raw[2 * i + 1] * sqrt(K_SKY_DESIGN * MS);

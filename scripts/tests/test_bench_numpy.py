@@ -73,8 +73,7 @@ def test_c_peer_agrees_with_numpy(model, tmp_path):
     if shutil.which("gcc") is None:
         pytest.skip("no gcc")
     exe = tmp_path / "quarter_car"
-    subprocess.run(["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp",
-                    str(ROOT / "scripts" / "peers" / "quarter_car.c"), "-o", str(exe), "-lm"], check=True)
+    assert bench_numpy.build_c_peer(exe)
     p1, p2 = PEER_CARS[model]
     params, out = tmp_path / "p.f64", tmp_path / "o.f64"
     np.stack([p1, p2], axis=1).astype("<f8").tofile(params)
