@@ -220,10 +220,51 @@ mod kernel_flow {
             .iter()
             .map(|(g, w)| (g - w).abs() / scale)
             .fold(0.0, f64::max);
-        // Measured 5.4e-16.
+        // Measured 6.2e-16 (5.4e-16 with the 16-term series, before 2026-12-18).
         assert!(
             worst < 1e-14,
             "worst difference {worst:e} of the choked flow"
         );
+    }
+}
+
+mod kernel_series {
+    use quarter_sweep_model::laws::{chamber_series, reservoir_series, GAMMA, RESERVOIR_X_MAX};
+    use quarter_sweep_model::{SERIES_X_MAX, SERIES_X_MIN};
+
+    /// Relative difference from `powf`, in units of the double epsilon.
+    fn eps_off(got: f64, want: f64) -> f64 {
+        ((got - want) / want).abs() / f64::EPSILON
+    }
+
+    /// The worst relative difference from `powf` over a grid of `x` in `[lo, hi]`.
+    fn worst(series: impl Fn(f64, f64) -> f64, exponent: f64, lo: f64, hi: f64) -> f64 {
+        (0..=40_000)
+            .map(|i| lo + (hi - lo) * f64::from(i) / 40_000.0)
+            .map(|x| eps_off(series(exponent, x), (1.0 + x).powf(exponent)))
+            .fold(0.0, f64::max)
+    }
+
+    /// The kernel's shortened series (13 terms for the chambers and the orifice's
+    /// `r^(1/gamma)`, 8 for the reservoir near rest) stay within a few rounding errors of
+    /// `powf` over their domains: their truncation (below 5e-18) is under the rounding.
+    #[test]
+    fn the_air2_series_are_powf_to_a_few_rounding_errors() {
+        for n in [1.0, 1.1, 1.2, 1.381, 1.4, 1.5, 1.67, 1.0 / GAMMA] {
+            let w13 = worst(chamber_series, n, SERIES_X_MIN, SERIES_X_MAX);
+            let w8 = worst(reservoir_series, n, -RESERVOIR_X_MAX, RESERVOIR_X_MAX);
+            // Measured (2026-12-18) at most 1.0 epsilon for both: one rounding of the result.
+            assert!(w13 < 2.0, "13 terms, n = {n}: {w13} epsilons");
+            assert!(w8 < 2.0, "8 terms, n = {n}: {w8} epsilons");
+        }
+    }
+
+    /// The truncation matters where it should: the 8-term series is not accurate over the
+    /// chambers' whole domain (so the kernel must fall back to 13 terms there).
+    #[test]
+    fn the_reservoir_series_is_short_only_near_rest() {
+        let w = worst(reservoir_series, 1.4, SERIES_X_MIN, SERIES_X_MAX);
+        // Measured 2662 epsilons (2026-12-18).
+        assert!(w > 100.0, "{w} epsilons");
     }
 }

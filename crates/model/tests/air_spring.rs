@@ -80,3 +80,35 @@ fn no_stroke_when_unpressurised() {
     let k0 = s.stiffness_n_per_m(0.0);
     assert_eq!(s.stroke_m().is_some(), k0 > 0.0);
 }
+
+/// The stroke is remembered per thread by the spring's parameters: each spring keeps its
+/// own, across more springs than the memo holds (when it starts over).
+#[test]
+fn the_remembered_stroke_is_each_spring_s_own() {
+    use quarter_sweep_model::laws::STROKE_MEMO_SPRINGS;
+    let spring = |p0_pa: f64| {
+        AirSpring::new(AirSpringParams {
+            p0_pa,
+            ..AirSpringParams::default()
+        })
+    };
+    let (a, b) = (spring(0.5e6), spring(0.9e6));
+    let (first_a, first_b) = (a.stroke_m(), b.stroke_m());
+    assert_ne!(first_a, first_b);
+    // A fresh thread (an empty memo) searches again and finds the same.
+    let fresh = std::thread::spawn(move || (a.stroke_m(), b.stroke_m()))
+        .join()
+        .unwrap();
+    assert_eq!(fresh, (first_a, first_b));
+    for i in 0..=STROKE_MEMO_SPRINGS {
+        let s = spring(0.6e6 + i as f64);
+        let stroke = s.stroke_m();
+        assert!(stroke.is_some());
+        if i % 1000 == 0 {
+            assert_eq!(a.stroke_m(), first_a);
+            assert_eq!(b.stroke_m(), first_b);
+            assert_eq!(s.stroke_m(), stroke);
+        }
+    }
+    assert_eq!((a.stroke_m(), b.stroke_m()), (first_a, first_b));
+}

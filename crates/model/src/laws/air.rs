@@ -166,7 +166,35 @@ impl AirSpring {
     ///
     /// Found by marching outward from 0 in 1 mm steps (at most to `±h0`) and then bisecting
     /// the sign change to 1e-12 m.
+    ///
+    /// Remembered per thread (up to [`STROKE_MEMO_SPRINGS`] springs, by the bits of their
+    /// parameters): the search costs a few hundred `powf` calls, about 10 us, and a
+    /// sweep's chunks share few springs (a pressure x damping grid has one per pressure).
+    /// The same bits either way.
     pub fn stroke_m(&self) -> Option<(f64, f64)> {
+        type Key = [u64; 5];
+        thread_local! {
+            static MEMO: std::cell::RefCell<std::collections::HashMap<Key, Option<(f64, f64)>>> =
+                std::cell::RefCell::new(std::collections::HashMap::new());
+        }
+        let p = &self.params;
+        let key = [p.p0_pa, p.pa_pa, p.v0_m3, p.polytropic_n, p.h0_m].map(f64::to_bits);
+        if let Some(stroke) = MEMO.with_borrow(|m| m.get(&key).copied()) {
+            return stroke;
+        }
+        let stroke = self.search_stroke_m();
+        MEMO.with_borrow_mut(|m| {
+            if m.len() >= STROKE_MEMO_SPRINGS {
+                m.clear();
+            }
+            m.insert(key, stroke);
+        });
+        stroke
+    }
+
+    /// [`AirSpring::stroke_m`] searched: 1 mm steps out from rest to the first invalid
+    /// deformation, then bisection to 1e-12 m.
+    fn search_stroke_m(&self) -> Option<(f64, f64)> {
         let valid = |dh: f64| self.volume_m3(dh) > 0.0 && self.stiffness_n_per_m(dh) > 0.0;
         if !valid(0.0) {
             return None;
@@ -200,6 +228,9 @@ impl AirSpring {
         Some((edge(-1.0), edge(1.0)))
     }
 }
+
+/// Springs whose stroke each thread remembers ([`AirSpring::stroke_m`]).
+pub const STROKE_MEMO_SPRINGS: usize = 4096;
 
 /// The air spring as a law of the chunk kernel.
 #[derive(Clone, Copy, Debug)]

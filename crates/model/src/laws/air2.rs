@@ -42,11 +42,11 @@
 //! assert!(lin.bag_stiffness_n_per_m > lin.static_stiffness_n_per_m());
 //! ```
 
-use super::air::{binomial_lanes, effective_area};
+use super::air::effective_area;
 pub use super::air2_linear::Air2Linear;
 use super::{effective_area_m2, effective_area_slope_m, gather, AirSpring, AirSpringParams};
 use super::{Extra, ExtraScalar, SpringLaw, AE_AT_REST_M2};
-use crate::fastmath::{in_series_domain, BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
+use crate::fastmath::{BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
 use crate::{CarParams, Param, SpringKind};
@@ -298,13 +298,14 @@ impl ExtraScalar for f64 {
 pub struct Air2;
 
 /// Constants of an `air2` chunk. The three powers are binomial series
-/// ([`BinomialSeries`]): the chambers' `(rho / rho_0)^n` about 1, with `f64::powf` for a
-/// lane outside the series' domain, and the orifice's `r^(1/gamma)` about the centre of
-/// `r`'s range ([`GammaRanges`]), which never needs `powf`.
+/// ([`series_coeffs`]): the chambers' `(rho / rho_0)^n` about 1 (the reservoir's by a
+/// shorter series near rest), with `f64::powf` for a lane outside the series' domain, and
+/// the orifice's `r^(1/gamma)` about the centre of `r`'s range ([`GammaRanges`]), which
+/// never needs `powf`.
 #[derive(Clone, Copy, Debug)]
 pub struct Air2Lanes<W: Wide> {
     p0: W::V,
-    pa: W::V,
+    neg_pa: W::V,
     h0: W::V,
     rho0: W::V,
     static_force: W::V,
@@ -313,9 +314,12 @@ pub struct Air2Lanes<W: Wide> {
     total_over_res_mass: W::V,
     rest_mass: W::V,
     total_mass: W::V,
-    flow_coefficient: W::V,
-    series_n: [W::V; 16],
-    series_gamma: [W::V; 16],
+    /// `k^2 P0 rho_0`, `k` the flow coefficient: `k^2 p_u rho_u = flow_sq (p_u / P0)
+    /// (rho_u / rho_0)`.
+    flow_sq: W::V,
+    series_n: [W::V; CHAMBER_TERMS],
+    series_res: [W::V; RESERVOIR_TERMS],
+    series_gamma: [W::V; CHAMBER_TERMS],
     /// `r^(1/gamma)` by range reduction ([`GammaRanges`]): the lower edges of the upper
     /// three ranges, and each range's `1 / c` and `c^(1/gamma)`.
     gamma_edges: [W::V; 3],
@@ -362,33 +366,101 @@ impl Default for GammaRanges {
     }
 }
 
-/// `base^e` per lane: the series `c` of `(1 + x)^e` at `x = base - 1`, and `powf` for the
-/// lanes outside its domain (NaN fails both comparisons).
+/// Coefficients `C(e, 1) ..` of `(1 + x)^e` the chamber and orifice series keep: 13
+/// terms over the whole domain `[SERIES_X_MIN, SERIES_X_MAX]` (truncation below 5e-18 at
+/// |x| = 0.0875 for the exponents `n` in `[1, 1.67]` and `1 / gamma`, against 1e-22 for
+/// the 16 of [`BinomialSeries`]), 8 for the reservoir near its rest density (below 2e-18
+/// for |x| <= [`RESERVOIR_X_MAX`]).
+pub const CHAMBER_TERMS: usize = 13;
+/// Terms of the reservoir's short series.
+pub const RESERVOIR_TERMS: usize = 8;
+/// The reservoir's density stays within 2 % of rest unless it is small: outside, the
+/// 13-term series (or `powf`) takes over, lane by lane.
+pub const RESERVOIR_X_MAX: f64 = 0.02;
+
+/// The first `N` coefficients of the series of `(1 + x)^e`.
+pub fn series_coeffs<const N: usize>(exponent: f64) -> [f64; N] {
+    let c = BinomialSeries::new(exponent).coeffs;
+    std::array::from_fn(|k| c[k])
+}
+
+/// `1 + x P(x)`, `P` the 13 coefficients `c` (degree 12), by Estrin's scheme.
 #[inline(always)]
-fn power<W: Wide>(w: W, c: &[W::V; 16], base: W::V, exponent: impl Fn(usize) -> f64) -> W::V {
-    let x = w.sub(base, w.splat(1.0));
-    let pow = binomial_lanes(w, c, x);
-    let inside = w.and(
+fn series13<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::V {
+    let x2 = w.mul(x, x);
+    let x4 = w.mul(x2, x2);
+    let x8 = w.mul(x4, x4);
+    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
+    let q0 = w.fma(p(2), x2, p(0));
+    let q1 = w.fma(p(6), x2, p(4));
+    let q2 = w.fma(p(10), x2, p(8));
+    let r0 = w.fma(q1, x4, q0);
+    let r1 = w.fma(c[12], x4, q2);
+    let poly = w.fma(r1, x8, r0);
+    w.fma(x, poly, w.splat(1.0))
+}
+
+/// `1 + x P(x)`, `P` the 8 coefficients `c` (degree 7), by Estrin's scheme. (As two
+/// Horner chains in `x^2`, 2.6 % fewer instructions, the kernel ran 25 % slower: the
+/// reservoir's power is on the stage's chain too.)
+#[inline(always)]
+fn series8<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
+    let x2 = w.mul(x, x);
+    let x4 = w.mul(x2, x2);
+    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
+    let q0 = w.fma(p(2), x2, p(0));
+    let q1 = w.fma(p(6), x2, p(4));
+    let poly = w.fma(q1, x4, q0);
+    w.fma(x, poly, w.splat(1.0))
+}
+
+/// `(1 + x)^exponent` by the kernel's 13-term series, for `x` in `[SERIES_X_MIN,
+/// SERIES_X_MAX]`: the lanes' bits on one value (for tests of its accuracy).
+pub fn chamber_series(exponent: f64, x: f64) -> f64 {
+    let c = series_coeffs::<CHAMBER_TERMS>(exponent).map(|c| [c; LANES]);
+    series13(Portable, &c, [x; LANES])[0]
+}
+
+/// `(1 + x)^exponent` by the reservoir's 8-term series, for `|x| <=`
+/// [`RESERVOIR_X_MAX`]: the lanes' bits on one value.
+pub fn reservoir_series(exponent: f64, x: f64) -> f64 {
+    let c = series_coeffs::<RESERVOIR_TERMS>(exponent).map(|c| [c; LANES]);
+    series8(Portable, &c, [x; LANES])[0]
+}
+
+/// Lanes of `x` outside the series' domain (NaN included).
+#[inline(always)]
+fn outside_domain<W: Wide>(w: W, x: W::V) -> W::M {
+    w.not(w.and(
         w.ge(x, w.splat(SERIES_X_MIN)),
         w.le(x, w.splat(SERIES_X_MAX)),
-    );
-    let outside = w.not(inside);
-    if w.any(outside) {
-        let (xs, b) = (w.store(x), w.store(base));
-        let mut p = w.store(pow);
-        for i in 0..LANES {
-            if !in_series_domain(xs[i]) {
-                p[i] = b[i].powf(exponent(i));
-            }
+    ))
+}
+
+/// `pow` with `f64::powf(base, exponent(i))` in the lanes `out` (NaN stays NaN).
+#[inline(always)]
+fn powf_lanes<W: Wide>(
+    w: W,
+    pow: W::V,
+    out: W::M,
+    base: W::V,
+    exponent: impl Fn(usize) -> f64,
+) -> W::V {
+    let (out, b) = (w.bools(out), w.store(base));
+    let mut p = w.store(pow);
+    for i in 0..LANES {
+        if out[i] {
+            p[i] = b[i].powf(exponent(i));
         }
-        w.load(&p)
-    } else {
-        pow
     }
+    w.load(&p)
 }
 
 impl<W: Wide> Air2Lanes<W> {
     /// `(F_sp, dm_b/dt)` at `travel_m` with `m_b` in the bag.
+    ///
+    /// Each lane's value depends on that lane alone (a lane's series, its fallback, its
+    /// range of the pressure ratio), so a car gives the same bits in any chunk.
     #[inline(always)]
     fn force(&self, w: W, travel_m: W::V, m_b: W::V) -> (W::V, W::V) {
         let one = w.splat(1.0);
@@ -405,15 +477,32 @@ impl<W: Wide> Air2Lanes<W> {
             zero,
             w.fma(w.neg(m_b), self.inv_res_mass, self.total_over_res_mass),
         );
-        let n = &self.n;
-        let p_b = w.mul(self.p0, power(w, &self.series_n, ratio_b, |i| n[i]));
-        let p_r = w.mul(self.p0, power(w, &self.series_n, ratio_r, |i| n[i]));
-        let bag_up = w.ge(p_b, p_r);
-        let p_u = w.select(bag_up, p_b, p_r);
-        let p_d = w.select(bag_up, p_r, p_b);
-        let rho_u = w.mul(self.rho0, w.select(bag_up, ratio_b, ratio_r));
-        let r = w.div(p_d, p_u);
-        // psi(r)^2 p_u rho_u under one square root.
+        // (rho / rho_0)^n: the bag by the 13-term series, the reservoir by the 8-term
+        // one near rest; further out the 13-term series, then powf, lane by lane.
+        let (x_b, x_r) = (w.sub(ratio_b, one), w.sub(ratio_r, one));
+        let mut s_b = series13(w, &self.series_n, x_b);
+        let mut s_r = series8(w, &self.series_res, x_r);
+        let out_b = outside_domain(w, x_b);
+        let far_r = w.not(w.le(w.abs(x_r), w.splat(RESERVOIR_X_MAX)));
+        if w.any(w.or(out_b, far_r)) {
+            let n = &self.n;
+            if w.any(out_b) {
+                s_b = powf_lanes(w, s_b, out_b, ratio_b, |i| n[i]);
+            }
+            if w.any(far_r) {
+                let full = series13(w, &self.series_n, x_r);
+                let full = powf_lanes(w, full, outside_domain(w, x_r), ratio_r, |i| n[i]);
+                s_r = w.select(far_r, full, s_r);
+            }
+        }
+        // p_u >= p_d; the pressure ratio is that of the powers (P0 cancels).
+        let bag_up = w.ge(s_b, s_r);
+        let s_u = w.select(bag_up, s_b, s_r);
+        let s_d = w.select(bag_up, s_r, s_b);
+        // k^2 p_u rho_u = (k^2 P0 rho_0) s_u (rho_u / rho_0), off the ratio's chain.
+        let flow_sq = w.mul(self.flow_sq, w.mul(s_u, w.select(bag_up, ratio_b, ratio_r)));
+        let r = w.div(s_d, s_u);
+        // psi(r)^2 k^2 p_u rho_u under one square root.
         let lin = w.sub(one, r);
         let mut psi_sq = w.mul(self.linear_sq, w.mul(lin, lin));
         let nonlinear = w.le(r, w.splat(LINEAR_RATIO));
@@ -421,22 +510,30 @@ impl<W: Wide> Air2Lanes<W> {
             // r^(1/gamma) on [r*, 1] as c^(1/gamma) (r / c)^(1/gamma), c the centre of r's
             // range, so that r / c - 1 stays inside the series' domain: no powf.
             let (e, ic, sc) = (&self.gamma_edges, &self.gamma_inv_centre, &self.gamma_scale);
-            let (in1, in2, in3) = (w.ge(r, e[0]), w.ge(r, e[1]), w.ge(r, e[2]));
-            let pick =
-                |v: &[W::V; 4]| w.select(in3, v[3], w.select(in2, v[2], w.select(in1, v[1], v[0])));
-            let x = w.fma(r, pick(ic), w.splat(-1.0));
-            let t = w.mul(pick(sc), binomial_lanes(w, &self.series_gamma, x));
-            let phi_sq = w.mul(t, w.sub(t, r));
-            let choked = w.lt(r, self.choked_ratio);
-            let phi_sq = w.select(choked, self.choked_sq, phi_sq);
+            let in3 = w.ge(r, e[2]);
+            let phi_sq = if w.any(w.not(in3)) {
+                let (in1, in2) = (w.ge(r, e[0]), w.ge(r, e[1]));
+                let pick = |v: &[W::V; 4]| {
+                    w.select(in3, v[3], w.select(in2, v[2], w.select(in1, v[1], v[0])))
+                };
+                let x = w.fma(r, pick(ic), w.splat(-1.0));
+                let t = w.mul(pick(sc), series13(w, &self.series_gamma, x));
+                let phi_sq = w.mul(t, w.sub(t, r));
+                let choked = w.lt(r, self.choked_ratio);
+                w.select(choked, self.choked_sq, phi_sq)
+            } else {
+                // Every lane in the top range (above the choking ratio): the same values
+                // as the general branch, without its selections.
+                let x = w.fma(r, ic[3], w.splat(-1.0));
+                let t = w.mul(sc[3], series13(w, &self.series_gamma, x));
+                w.mul(t, w.sub(t, r))
+            };
             psi_sq = w.select(nonlinear, phi_sq, psi_sq);
         }
-        let mdot = w.mul(
-            self.flow_coefficient,
-            w.sqrt(w.mul(w.mul(p_u, rho_u), psi_sq)),
-        );
+        let mdot = w.sqrt(w.mul(flow_sq, psi_sq));
         let dm_b = w.select(bag_up, w.neg(mdot), mdot);
-        let gauge = w.sub(p_b, self.pa);
+        // p_b - Pa = P0 s_b - Pa.
+        let gauge = w.fma(self.p0, s_b, self.neg_pa);
         (w.fma(w.neg(ae), gauge, self.static_force), dm_b)
     }
 }
@@ -467,7 +564,7 @@ impl SpringLaw for Air2 {
         let mut ok = [true; LANES];
         let mut min_travel = [0.0; LANES];
         let mut max_travel = [0.0; LANES];
-        let mut series = [[0.0; LANES]; 16];
+        let mut series = [[0.0; LANES]; CHAMBER_TERMS];
         for i in 0..LANES {
             match springs[i].stroke_m() {
                 Some((lo, hi)) => {
@@ -476,19 +573,19 @@ impl SpringLaw for Air2 {
                 }
                 None => ok[i] = false,
             }
-            let c = BinomialSeries::new(springs[i].params.polytropic_n).coeffs;
-            for k in 0..16 {
+            let c: [f64; CHAMBER_TERMS] = series_coeffs(springs[i].params.polytropic_n);
+            for k in 0..CHAMBER_TERMS {
                 series[k][i] = c[k];
             }
         }
-        let gamma_series = BinomialSeries::new(1.0 / GAMMA).coeffs;
+        let gamma_series: [f64; CHAMBER_TERMS] = series_coeffs(1.0 / GAMMA);
         let gamma = GammaRanges::new();
         let each = |f: &dyn Fn(&Air2Spring) -> f64| w.load(&springs.map(|s| f(&s)));
         let phi_lin = flow_ratio_function_slope();
         let phi_star = flow_function(choked_ratio());
         let lanes = Air2Lanes {
             p0: gather(w, cars, |c| c[Param::P0]),
-            pa: gather(w, cars, |c| c[Param::Pa]),
+            neg_pa: gather(w, cars, |c| -c[Param::Pa]),
             h0: gather(w, cars, |c| c[Param::H0]),
             rho0: each(&|s| s.rho0_kg_m3),
             static_force: each(&|s| s.static_force_n),
@@ -496,8 +593,11 @@ impl SpringLaw for Air2 {
             total_over_res_mass: each(&|s| s.total_mass_kg() / (s.rho0_kg_m3 * s.reservoir_m3)),
             rest_mass: each(&|s| s.rest_bag_mass_kg()),
             total_mass: each(&|s| s.total_mass_kg()),
-            flow_coefficient: each(&|s| s.flow_coefficient_m2),
+            flow_sq: each(&|s| {
+                s.flow_coefficient_m2 * s.flow_coefficient_m2 * s.params.p0_pa * s.rho0_kg_m3
+            }),
             series_n: series.map(|c| w.load(&c)),
+            series_res: std::array::from_fn(|k| w.load(&series[k])),
             series_gamma: gamma_series.map(|c| w.splat(c)),
             gamma_edges: gamma.edges.map(|e| w.splat(e)),
             gamma_inv_centre: gamma.centres.map(|c| w.splat(1.0 / c)),

@@ -32,10 +32,12 @@ mod tire;
 pub use add::Add;
 pub use air::{
     effective_area_m2, effective_area_slope_m, Air, AirSpring, AirSpringParams, AE_AT_REST_M2,
+    STROKE_MEMO_SPRINGS,
 };
 pub use air2::{
-    choked_ratio, flow_function, flow_ratio_function, orifice_mass_flow_kg_s, Air2, Air2Linear,
-    Air2Spring, BagMass, GammaRanges, GAMMA, GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO,
+    chamber_series, choked_ratio, flow_function, flow_ratio_function, orifice_mass_flow_kg_s,
+    reservoir_series, Air2, Air2Linear, Air2Spring, BagMass, GammaRanges, CHAMBER_TERMS, GAMMA,
+    GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO, RESERVOIR_TERMS, RESERVOIR_X_MAX,
 };
 pub use groundhook::{c_gnd_n_s_per_m, Groundhook};
 pub use hybrid::Hybrid;
