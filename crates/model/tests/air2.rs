@@ -246,7 +246,7 @@ mod kernel_series {
     }
 
     /// The kernel's shortened series (13 terms for the chambers and the orifice's
-    /// `r^(1/gamma)`, 8 for the reservoir near rest) stay within a few rounding errors of
+    /// `r^(1/gamma)`, 8 for the reservoir near rest) stay within two epsilons (relative) of
     /// `powf` over their domains: their truncation (below 5e-18) is under the rounding.
     #[test]
     fn the_air2_series_are_powf_to_a_few_rounding_errors() {

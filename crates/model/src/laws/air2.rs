@@ -401,8 +401,8 @@ fn series13<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::V {
 }
 
 /// `1 + x P(x)`, `P` the 8 coefficients `c` (degree 7), by Estrin's scheme. (As two
-/// Horner chains in `x^2`, 2.6 % fewer instructions, the kernel ran 25 % slower: the
-/// reservoir's power is on the stage's chain too.)
+/// Horner chains in `x^2`, fewer instructions and a longer chain, the kernel ran 1.25x
+/// slower, measured: the reservoir's power is on the stage's chain too.)
 #[inline(always)]
 fn series8<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
     let x2 = w.mul(x, x);
