@@ -220,7 +220,8 @@ mod kernel_flow {
             .iter()
             .map(|(g, w)| (g - w).abs() / scale)
             .fold(0.0, f64::max);
-        // Measured 6.2e-16 (5.4e-16 with the 16-term series, before 2026-12-18).
+        // Measured 5.2e-16 with the orifice series G (6.2e-16 with r^(1/gamma), 5.4e-16 with
+        // the 16-term series, both before it on 2026-12-18).
         assert!(
             worst < 1e-14,
             "worst difference {worst:e} of the choked flow"
@@ -229,7 +230,10 @@ mod kernel_flow {
 }
 
 mod kernel_series {
-    use quarter_sweep_model::laws::{chamber_series, reservoir_series, GAMMA, RESERVOIR_X_MAX};
+    use quarter_sweep_model::laws::{
+        chamber_series, choked_ratio, flow_function, orifice_series, orifice_series_coeffs,
+        reservoir_series, GammaRanges, GAMMA, LINEAR_RATIO, RESERVOIR_X_MAX,
+    };
     use quarter_sweep_model::{SERIES_X_MAX, SERIES_X_MIN};
 
     /// Relative difference from `powf`, in units of the double epsilon.
@@ -245,12 +249,12 @@ mod kernel_series {
             .fold(0.0, f64::max)
     }
 
-    /// The kernel's shortened series (13 terms for the chambers and the orifice's
-    /// `r^(1/gamma)`, 8 for the reservoir near rest) stay within two epsilons (relative) of
-    /// `powf` over their domains: their truncation (below 5e-18) is under the rounding.
+    /// The kernel's shortened series (13 terms for the chambers, 8 for the reservoir near
+    /// rest) stay within two epsilons (relative) of `powf` over their domains: their
+    /// truncation (below 5e-18) is under the rounding.
     #[test]
     fn the_air2_series_are_powf_to_a_few_rounding_errors() {
-        for n in [1.0, 1.1, 1.2, 1.381, 1.4, 1.5, 1.67, 1.0 / GAMMA] {
+        for n in [1.0, 1.1, 1.2, 1.381, 1.4, 1.5, 1.67] {
             let w13 = worst(chamber_series, n, SERIES_X_MIN, SERIES_X_MAX);
             let w8 = worst(reservoir_series, n, -RESERVOIR_X_MAX, RESERVOIR_X_MAX);
             // Measured (2026-12-18) at most 1.0 epsilon for both: one rounding of the result.
@@ -266,5 +270,55 @@ mod kernel_series {
         let w = worst(reservoir_series, 1.4, SERIES_X_MIN, SERIES_X_MAX);
         // Measured 2662 epsilons (2026-12-18).
         assert!(w > 100.0, "{w} epsilons");
+    }
+
+    /// `G(r) = phi(r) / sqrt(1 - r)` without the textbook form's cancellation as `r -> 1`:
+    /// `r^(2/gamma) - r^((gamma+1)/gamma) = r^(2/gamma) (1 - r^(2/7))`, and `1 - r^(2/7) =
+    /// -expm1((2/7) ln r)`; `1 - r` is exact for `r` in `[0.5, 1]`.
+    fn g_reference(r: f64) -> f64 {
+        let a = 2.0 / GAMMA;
+        let b = (GAMMA + 1.0) / GAMMA;
+        (r.powf(a) * -((b - a) * r.ln()).exp_m1() / (1.0 - r)).sqrt()
+    }
+
+    /// The orifice's series (the kernel's `G`, range by range) is the flow function: within
+    /// a few roundings of [`g_reference`] from the choking ratio to the linear ratio, and
+    /// that reference is `phi(r) / sqrt(1 - r)` of the scalar law.
+    #[test]
+    fn the_orifice_series_is_the_flow_function() {
+        let r_star = choked_ratio();
+        let rs = (0..=40_000).map(|i| r_star + (LINEAR_RATIO - r_star) * f64::from(i) / 40_000.0);
+        let mut worst = 0.0f64;
+        for r in rs {
+            worst = worst.max(eps_off(orifice_series(r), g_reference(r)));
+            let textbook = flow_function(r) / (1.0 - r).sqrt();
+            // The textbook form loses up to 2e-14 to its subtraction near 0.995.
+            assert!(
+                ((g_reference(r) - textbook) / textbook).abs() < 1e-13,
+                "r = {r}"
+            );
+        }
+        // Measured 3.3 epsilons (2026-12-18): the roundings of the reference and the series.
+        assert!(worst < 8.0, "G on [r*, 0.995]: {worst} epsilons");
+    }
+
+    /// Each range's series starts at `G(c)` and follows the shape of `G`: its slope at the
+    /// centre against a central difference of the reference.
+    #[test]
+    fn the_orifice_coefficients_are_g_and_its_slope_at_each_centre() {
+        for c in GammaRanges::new().centres {
+            let g = orifice_series_coeffs(c);
+            assert!(eps_off(g[0], g_reference(c)) < 4.0, "G({c}) = {}", g[0]);
+            // dG/dx = c dG/dr; h = 1e-5 leaves a truncation near 1e-10.
+            let h = 1e-5;
+            let slope = c * (g_reference(c + h) - g_reference(c - h)) / (2.0 * h);
+            assert!(
+                ((g[1] - slope) / slope).abs() < 1e-8,
+                "c = {c}: {} against {slope}",
+                g[1]
+            );
+        }
+        // gamma enters as 1.4.
+        assert_eq!(GAMMA, 1.4);
     }
 }

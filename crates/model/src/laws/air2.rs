@@ -297,11 +297,11 @@ impl ExtraScalar for f64 {
 #[derive(Clone, Copy, Debug)]
 pub struct Air2;
 
-/// Constants of an `air2` chunk. The three powers are binomial series
-/// ([`series_coeffs`]): the chambers' `(rho / rho_0)^n` about 1 (the reservoir's by a
-/// shorter series near rest), with `f64::powf` for a lane outside the series' domain, and
-/// the orifice's `r^(1/gamma)` about the centre of `r`'s range ([`GammaRanges`]), which
-/// never needs `powf`.
+/// Constants of an `air2` chunk. The chambers' powers `(rho / rho_0)^n` are binomial
+/// series about 1 ([`series_coeffs`]; the reservoir's a shorter one near rest), with
+/// `f64::powf` for a lane outside the series' domain; the orifice law is one square root
+/// times the series of its analytic part `G(r)` ([`orifice_series_coeffs`]) about the
+/// centre of `r`'s range ([`GammaRanges`]), which never needs `powf`.
 #[derive(Clone, Copy, Debug)]
 pub struct Air2Lanes<W: Wide> {
     p0: W::V,
@@ -319,15 +319,15 @@ pub struct Air2Lanes<W: Wide> {
     flow_sq: W::V,
     series_n: [W::V; CHAMBER_TERMS],
     series_res: [W::V; RESERVOIR_TERMS],
-    series_gamma: [W::V; CHAMBER_TERMS],
-    /// `r^(1/gamma)` by range reduction ([`GammaRanges`]): the lower edges of the upper
-    /// three ranges, and each range's `1 / c` and `c^(1/gamma)`.
-    gamma_edges: [W::V; 3],
-    gamma_inv_centre: [W::V; 4],
-    gamma_scale: [W::V; 4],
-    /// `(phi(0.995) / 0.005)^2` and `phi(r*)^2`.
-    linear_sq: W::V,
-    choked_sq: W::V,
+    /// The orifice's `G(r)` by range reduction ([`GammaRanges`]): the lower edges of the
+    /// upper three ranges, each range's `1 / c`, and the top range's series.
+    ratio_edges: [W::V; 3],
+    ratio_inv_centre: [W::V; 4],
+    orifice_top: [W::V; ORIFICE_TERMS],
+    /// `phi(0.995) / 0.005` and `phi(r*)`: `psi`'s linear slope and choked value.
+    linear_slope: W::V,
+    choked_phi: W::V,
+    linear_ratio: W::V,
     choked_ratio: W::V,
     min_travel: W::V,
     max_travel: W::V,
@@ -336,8 +336,8 @@ pub struct Air2Lanes<W: Wide> {
 
 /// Four ranges of the pressure ratio that cover `[r*, 1]`, each `[c (1 + SERIES_X_MIN),
 /// c (1 + SERIES_X_MAX)]` about its centre `c`, the top one ending at 1: on range `k`,
-/// `r / c_k - 1` is inside the binomial series' domain, so `r^(1/gamma) = c_k^(1/gamma)
-/// (1 + x)^(1/gamma)` needs no `powf`.
+/// `x = r / c_k - 1` is inside the series' domain, where the orifice's
+/// [`orifice_series_coeffs`] about `c_k` hold (the powers of `r` have the same domain).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GammaRanges {
     /// The centres `c_0 < ... < c_3`.
@@ -366,9 +366,9 @@ impl Default for GammaRanges {
     }
 }
 
-/// Coefficients `C(e, 1) ..` of `(1 + x)^e` the chamber and orifice series keep: 13
-/// terms over the whole domain `[SERIES_X_MIN, SERIES_X_MAX]` (truncation below 5e-18 at
-/// |x| = 0.0875 for the exponents `n` in `[1, 1.67]` and `1 / gamma`, against 1e-22 for
+/// Coefficients `C(e, 1) ..` of `(1 + x)^e` the chamber series keep: 13 terms over the
+/// whole domain `[SERIES_X_MIN, SERIES_X_MAX]` (truncation below 5e-18 at |x| = 0.0875
+/// for the exponents `n` in `[1, 1.67]`, against 1e-22 for
 /// the 16 of [`BinomialSeries`]), 8 for the reservoir near its rest density (below 2e-18
 /// for |x| <= [`RESERVOIR_X_MAX`]).
 pub const CHAMBER_TERMS: usize = 13;
@@ -412,6 +412,78 @@ fn series8<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
     let q1 = w.fma(p(6), x2, p(4));
     let poly = w.fma(q1, x4, q0);
     w.fma(x, poly, w.splat(1.0))
+}
+
+/// Coefficients of the orifice's series: degree 13 (truncation below 4e-18 over the
+/// domain, against `G` of about 0.5; degree 12 would leave 5e-17).
+pub const ORIFICE_TERMS: usize = 14;
+
+/// The Taylor coefficients in `x = r / c - 1` about `r = c` of the analytic part of the
+/// orifice law, `G(r) = phi(r) / sqrt(1 - r) = sqrt((r^(2/gamma) - r^((gamma+1)/gamma))
+/// / (1 - r))`: the singular `sqrt(1 - r)` is left to the kernel's one square root.
+///
+/// The numerator's binomial series `N(x)` vanishes at `r = 1`, `x0 = (1 - c) / c`, so
+/// `N = (x0 - x) Q` with `Q_k = x0 Q_{k+1} - N_{k+1}`, taken downward from 400 terms (each
+/// step scales the error by `x0 < 1`; upward, it would grow by `1 / x0`); `G^2 = Q / c`
+/// and `G` by the series' square root. `G` is analytic on the disc `|x| < 1` (its nearest
+/// singularity is `r = 0`), so the truncation falls like that of the chambers' powers.
+pub fn orifice_series_coeffs(centre: f64) -> [f64; ORIFICE_TERMS] {
+    const K: usize = 400;
+    let (a, b) = (2.0 / GAMMA, (GAMMA + 1.0) / GAMMA);
+    let (ca, cb) = (centre.powf(a), centre.powf(b));
+    // N_j = c^a C(a, j) - c^b C(b, j).
+    let mut numerator = [0.0; K];
+    let (mut binom_a, mut binom_b) = (1.0, 1.0);
+    for (j, n) in numerator.iter_mut().enumerate() {
+        *n = ca * binom_a - cb * binom_b;
+        let (jf, next) = (j as f64, (j + 1) as f64);
+        binom_a *= (a - jf) / next;
+        binom_b *= (b - jf) / next;
+    }
+    let x0 = (1.0 - centre) / centre;
+    let mut q = [0.0; K];
+    for k in (0..K - 1).rev() {
+        q[k] = x0 * q[k + 1] - numerator[k + 1];
+    }
+    let p: [f64; ORIFICE_TERMS] = std::array::from_fn(|k| q[k] / centre);
+    let mut g = [0.0; ORIFICE_TERMS];
+    g[0] = p[0].sqrt();
+    for k in 1..ORIFICE_TERMS {
+        let cross: f64 = (1..k).map(|j| g[j] * g[k - j]).sum();
+        g[k] = (p[k] - cross) / (2.0 * g[0]);
+    }
+    g
+}
+
+/// [`orifice_series_coeffs`] of the four ranges of [`GammaRanges`], computed once.
+fn orifice_table() -> &'static [[f64; ORIFICE_TERMS]; 4] {
+    static TABLE: std::sync::OnceLock<[[f64; ORIFICE_TERMS]; 4]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| GammaRanges::new().centres.map(orifice_series_coeffs))
+}
+
+/// The degree-13 polynomial with coefficients `c`, by Estrin's scheme.
+#[inline(always)]
+fn poly14<W: Wide>(w: W, c: &[W::V; ORIFICE_TERMS], x: W::V) -> W::V {
+    let x2 = w.mul(x, x);
+    let x4 = w.mul(x2, x2);
+    let x8 = w.mul(x4, x4);
+    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
+    let q0 = w.fma(p(2), x2, p(0));
+    let q1 = w.fma(p(6), x2, p(4));
+    let q2 = w.fma(p(10), x2, p(8));
+    let r0 = w.fma(q1, x4, q0);
+    let r1 = w.fma(p(12), x4, q2);
+    w.fma(r1, x8, r0)
+}
+
+/// The kernel's `G(r)` ([`orifice_series_coeffs`]) for `r` in `[r*, 1]`, on the range
+/// the kernel takes: the lanes' bits on one value (for tests of its accuracy).
+pub fn orifice_series(r: f64) -> f64 {
+    let ranges = GammaRanges::new();
+    let k = ranges.edges.iter().filter(|e| r >= **e).count();
+    let c = orifice_table()[k].map(|c| [c; LANES]);
+    let x = r.mul_add(1.0 / ranges.centres[k], -1.0);
+    poly14(Portable, &c, [x; LANES])[0]
 }
 
 /// `(1 + x)^exponent` by the kernel's 13-term series, for `x` in `[SERIES_X_MIN,
@@ -499,38 +571,50 @@ impl<W: Wide> Air2Lanes<W> {
         let bag_up = w.ge(s_b, s_r);
         let s_u = w.select(bag_up, s_b, s_r);
         let s_d = w.select(bag_up, s_r, s_b);
-        // k^2 p_u rho_u = (k^2 P0 rho_0) s_u (rho_u / rho_0), off the ratio's chain.
-        let flow_sq = w.mul(self.flow_sq, w.mul(s_u, w.select(bag_up, ratio_b, ratio_r)));
+        let ratio_u = w.select(bag_up, ratio_b, ratio_r);
+        // mdot = k sqrt(p_u rho_u) psi(r). Below the linear ratio psi(r) = sqrt(1 - r)
+        // G(r), G analytic ([`orifice_series_coeffs`]), and k^2 p_u rho_u (1 - r) =
+        // flow_sq (rho_u / rho_0) (s_u - s_d): the square root waits for the powers only,
+        // beside the ratio's division and G's series. In the linear region the root is of
+        // k^2 p_u rho_u, times phi(0.995) (1 - r) / 0.005; choked, times phi(r*). The
+        // linear region is told by a product, not by r, so the root need not wait for it.
+        let linear = w.gt(s_d, w.mul(self.linear_ratio, s_u));
+        let root_arg = w.select(linear, s_u, w.sub(s_u, s_d));
+        let mut root = w.sqrt(w.mul(self.flow_sq, w.mul(ratio_u, root_arg)));
         let r = w.div(s_d, s_u);
-        // psi(r)^2 k^2 p_u rho_u under one square root.
-        let lin = w.sub(one, r);
-        let mut psi_sq = w.mul(self.linear_sq, w.mul(lin, lin));
-        let nonlinear = w.le(r, w.splat(LINEAR_RATIO));
-        if w.any(nonlinear) {
-            // r^(1/gamma) on [r*, 1] as c^(1/gamma) (r / c)^(1/gamma), c the centre of r's
-            // range, so that r / c - 1 stays inside the series' domain: no powf.
-            let (e, ic, sc) = (&self.gamma_edges, &self.gamma_inv_centre, &self.gamma_scale);
+        let lin = w.mul(self.linear_slope, w.sub(one, r));
+        let factor = if w.any(w.not(linear)) {
+            // G on [r*, 1] about the centre c of r's range: r / c - 1 stays inside the
+            // series' domain.
+            let (e, ic) = (&self.ratio_edges, &self.ratio_inv_centre);
             let in3 = w.ge(r, e[2]);
-            let phi_sq = if w.any(w.not(in3)) {
+            let g = if w.any(w.not(in3)) {
                 let (in1, in2) = (w.ge(r, e[0]), w.ge(r, e[1]));
-                let pick = |v: &[W::V; 4]| {
+                let pick = |v: [W::V; 4]| {
                     w.select(in3, v[3], w.select(in2, v[2], w.select(in1, v[1], v[0])))
                 };
-                let x = w.fma(r, pick(ic), w.splat(-1.0));
-                let t = w.mul(pick(sc), series13(w, &self.series_gamma, x));
-                let phi_sq = w.mul(t, w.sub(t, r));
+                let table = orifice_table();
+                let coeffs = std::array::from_fn(|j| pick(table.map(|c| w.splat(c[j]))));
+                let g = poly14(w, &coeffs, w.fma(r, pick(*ic), w.splat(-1.0)));
+                // A choked lane (never in the top range) takes the root of k^2 p_u rho_u.
                 let choked = w.lt(r, self.choked_ratio);
-                w.select(choked, self.choked_sq, phi_sq)
+                if w.any(choked) {
+                    let full = w.sqrt(w.mul(self.flow_sq, w.mul(ratio_u, s_u)));
+                    root = w.select(choked, full, root);
+                    w.select(choked, self.choked_phi, g)
+                } else {
+                    g
+                }
             } else {
-                // Every lane in the top range (above the choking ratio): the same values
-                // as the general branch, without its selections.
-                let x = w.fma(r, ic[3], w.splat(-1.0));
-                let t = w.mul(sc[3], series13(w, &self.series_gamma, x));
-                w.mul(t, w.sub(t, r))
+                // Every lane in the top range: the same values as the general branch,
+                // without its selections.
+                poly14(w, &self.orifice_top, w.fma(r, ic[3], w.splat(-1.0)))
             };
-            psi_sq = w.select(nonlinear, phi_sq, psi_sq);
-        }
-        let mdot = w.sqrt(w.mul(flow_sq, psi_sq));
+            w.select(linear, lin, g)
+        } else {
+            lin
+        };
+        let mdot = w.mul(root, factor);
         let dm_b = w.select(bag_up, w.neg(mdot), mdot);
         // p_b - Pa = P0 s_b - Pa.
         let gauge = w.fma(self.p0, s_b, self.neg_pa);
@@ -578,11 +662,8 @@ impl SpringLaw for Air2 {
                 series[k][i] = c[k];
             }
         }
-        let gamma_series: [f64; CHAMBER_TERMS] = series_coeffs(1.0 / GAMMA);
-        let gamma = GammaRanges::new();
+        let ranges = GammaRanges::new();
         let each = |f: &dyn Fn(&Air2Spring) -> f64| w.load(&springs.map(|s| f(&s)));
-        let phi_lin = flow_ratio_function_slope();
-        let phi_star = flow_function(choked_ratio());
         let lanes = Air2Lanes {
             p0: gather(w, cars, |c| c[Param::P0]),
             neg_pa: gather(w, cars, |c| -c[Param::Pa]),
@@ -598,12 +679,12 @@ impl SpringLaw for Air2 {
             }),
             series_n: series.map(|c| w.load(&c)),
             series_res: std::array::from_fn(|k| w.load(&series[k])),
-            series_gamma: gamma_series.map(|c| w.splat(c)),
-            gamma_edges: gamma.edges.map(|e| w.splat(e)),
-            gamma_inv_centre: gamma.centres.map(|c| w.splat(1.0 / c)),
-            gamma_scale: gamma.centres.map(|c| w.splat(c.powf(1.0 / GAMMA))),
-            linear_sq: w.splat(phi_lin * phi_lin),
-            choked_sq: w.splat(phi_star * phi_star),
+            ratio_edges: ranges.edges.map(|e| w.splat(e)),
+            ratio_inv_centre: ranges.centres.map(|c| w.splat(1.0 / c)),
+            orifice_top: orifice_table()[3].map(|c| w.splat(c)),
+            linear_slope: w.splat(flow_ratio_function_slope()),
+            choked_phi: w.splat(flow_function(choked_ratio())),
+            linear_ratio: w.splat(LINEAR_RATIO),
             choked_ratio: w.splat(choked_ratio()),
             min_travel: w.load(&min_travel),
             max_travel: w.load(&max_travel),
