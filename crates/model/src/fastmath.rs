@@ -88,3 +88,13 @@ pub fn pow_near_one(r: f64, exponent: f64) -> f64 {
 pub fn in_series_domain(x: f64) -> bool {
     (SERIES_X_MIN..=SERIES_X_MAX).contains(&x)
 }
+
+/// The lanes of `x` outside the series' domain (NaN included): the lane form of
+/// [`in_series_domain`], negated.
+#[inline(always)]
+pub(crate) fn outside_series_domain<W: crate::simd::Wide>(w: W, x: W::V) -> W::M {
+    w.not(w.and(
+        w.ge(x, w.splat(SERIES_X_MIN)),
+        w.le(x, w.splat(SERIES_X_MAX)),
+    ))
+}

@@ -23,7 +23,7 @@
 //! interval around `dh = 0` (about -0.12 m to +0.09 m at the seed values).
 
 use super::{gather, SpringLaw};
-use crate::fastmath::{in_series_domain, BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
+use crate::fastmath::{in_series_domain, outside_series_domain, BinomialSeries};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, Param, SpringKind};
@@ -427,11 +427,7 @@ impl SpringLaw for Air {
         let mut pow = l.series(w, x);
         // Lanes outside the series' domain (far outside the stroke, or a dead lane) take
         // f64::powf; NaN fails both comparisons.
-        let inside = w.and(
-            w.ge(x, w.splat(SERIES_X_MIN)),
-            w.le(x, w.splat(SERIES_X_MAX)),
-        );
-        let outside = w.not(inside);
+        let outside = outside_series_domain(w, x);
         if w.any(outside) {
             let (xs, vol) = (w.store(x), w.store(volume));
             let mut p = w.store(pow);

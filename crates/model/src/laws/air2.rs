@@ -46,7 +46,7 @@ use super::air::effective_area;
 pub use super::air2_linear::Air2Linear;
 use super::{effective_area_m2, effective_area_slope_m, gather, AirSpring, AirSpringParams};
 use super::{Extra, ExtraScalar, SpringLaw, AE_AT_REST_M2};
-use crate::fastmath::{BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
+use crate::fastmath::{outside_series_domain, BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
 use crate::{CarParams, Param, SpringKind};
@@ -500,15 +500,6 @@ pub fn reservoir_series(exponent: f64, x: f64) -> f64 {
     series8(Portable, &c, [x; LANES])[0]
 }
 
-/// Lanes of `x` outside the series' domain (NaN included).
-#[inline(always)]
-fn outside_domain<W: Wide>(w: W, x: W::V) -> W::M {
-    w.not(w.and(
-        w.ge(x, w.splat(SERIES_X_MIN)),
-        w.le(x, w.splat(SERIES_X_MAX)),
-    ))
-}
-
 /// `pow` with `f64::powf(base, exponent(i))` in the lanes `out` (NaN stays NaN).
 #[inline(always)]
 fn powf_lanes<W: Wide>(
@@ -554,7 +545,7 @@ impl<W: Wide> Air2Lanes<W> {
         let (x_b, x_r) = (w.sub(ratio_b, one), w.sub(ratio_r, one));
         let mut s_b = series13(w, &self.series_n, x_b);
         let mut s_r = series8(w, &self.series_res, x_r);
-        let out_b = outside_domain(w, x_b);
+        let out_b = outside_series_domain(w, x_b);
         let far_r = w.not(w.le(w.abs(x_r), w.splat(RESERVOIR_X_MAX)));
         if w.any(w.or(out_b, far_r)) {
             let n = &self.n;
@@ -563,7 +554,7 @@ impl<W: Wide> Air2Lanes<W> {
             }
             if w.any(far_r) {
                 let full = series13(w, &self.series_n, x_r);
-                let full = powf_lanes(w, full, outside_domain(w, x_r), ratio_r, |i| n[i]);
+                let full = powf_lanes(w, full, outside_series_domain(w, x_r), ratio_r, |i| n[i]);
                 s_r = w.select(far_r, full, s_r);
             }
         }
