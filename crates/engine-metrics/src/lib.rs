@@ -27,7 +27,7 @@
 
 use quarter_sweep_analysis::{MetricChunk, MetricConfig, Metrics};
 use quarter_sweep_model::{
-    simulate_laws, Backend, CarParams, ControlMode, LaneOutcome, ModelKind, RoadProfile,
+    simulate_laws, Backend, CarParams, ControlMode, Hot, LaneOutcome, ModelKind, RoadProfile,
 };
 
 #[doc(hidden)]
@@ -124,7 +124,7 @@ macro_rules! metrics_entry_points {
                 #[inline(never)]
                 pub fn $model(backend: Backend, job: &Job) -> Option<Vec<LaneResult>> {
                     let config = job.metrics;
-                    simulate_laws::<$s, $d, MetricChunk>(
+                    simulate_laws::<$s, $d, MetricChunk, Hot>(
                         backend, job.cars, job.road, job.control,
                         |_, _| MetricChunk::new(config),
                     )

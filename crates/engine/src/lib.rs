@@ -4,7 +4,9 @@
 //! runs and unrelated code elsewhere cannot change how the kernel is compiled. The
 //! `metrics` entry points (the sweep's hot path) are compiled in their own crate,
 //! `quarter-sweep-engine-metrics`, re-exported here; the `observed` ones here, each crate
-//! in one codegen unit, so that the two build in parallel.
+//! in one codegen unit, so that the two build in parallel. The `observed` ones use the
+//! kernel's [`Compact`] build (one time loop for both control timings, one chunk at a
+//! time: half the code, the same bits), since their observers cost more than the step.
 //!
 //! - [`run_metrics`]: the metrics of every car (`MetricChunk`), on the fastest back end
 //!   or a chosen one ([`run_metrics_on`]; every back end gives the same bits);
@@ -37,8 +39,8 @@ use quarter_sweep_analysis::{MetricChunk, MetricConfig};
 use quarter_sweep_engine_metrics::collect_metrics;
 pub use quarter_sweep_engine_metrics::{run_metrics, run_metrics_on, Job, LaneResult};
 use quarter_sweep_model::{
-    simulate_laws, Backend, CarParams, ControlMode, LaneOutcome, ModelKind, Observer, PerLane,
-    Recorder, RoadProfile, Sample, LANES,
+    simulate_laws, Backend, CarParams, Compact, ControlMode, LaneOutcome, ModelKind, Observer,
+    PerLane, Recorder, RoadProfile, Sample, LANES,
 };
 
 /// A chunk's observers: the metrics, and the caller's observer of each lane, called
@@ -65,7 +67,7 @@ macro_rules! observed_entry_points {
                         let config = job.metrics;
                         // simulate_laws asks for the chunks' observers in chunk order.
                         let mut chunks = observers.chunks_mut(LANES);
-                        simulate_laws::<$s, $d, Observed<'_>>(
+                        simulate_laws::<$s, $d, Observed<'_>, Compact>(
                             backend, job.cars, job.road, job.control,
                             |_, lanes| {
                                 let chunk = chunks.next().expect("one observer per car");

@@ -12,8 +12,8 @@
 
 use crate::lanes::{ChunkObserver, LaneOutcome, LANES};
 use crate::laws::{DamperLaw, SpringLaw};
-use crate::rk4::Kernel;
-use crate::simd::{dispatch_on, Backend};
+use crate::rk4::{Kernel, KernelBuild};
+use crate::simd::{dispatch_avx512, dispatch_on, Backend};
 use crate::{CarParams, ControlMode, RoadProfile};
 
 /// Calls the macro `$go!(SpringType, DamperType)` for a run-time [`ModelKind`]: the one
@@ -68,8 +68,10 @@ fn chunk_cars(cars: &[CarParams], chunk: usize) -> ([CarParams; LANES], usize) {
 
 /// Runs `cars` as `S` x `D` on `road` in chunks, with one [`ChunkObserver`] per chunk:
 /// `make_observer(chunk, lanes)` gets the chunk index and its number of real cars. `None`
-/// if this CPU cannot run `backend`. Every back end gives the same bits.
-pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver>(
+/// if this CPU cannot run `backend`. `B` picks the [`Hot`](crate::Hot) or the
+/// [`Compact`](crate::Compact) build of the kernel. Every back end and both builds give
+/// the same bits.
+pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver, B: KernelBuild>(
     backend: Backend,
     cars: &[CarParams],
     road: &RoadProfile,
@@ -83,7 +85,7 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver>(
     let mut out = Vec::with_capacity(n_chunks);
     let mut chunk = 0;
     while chunk < n_chunks {
-        if S::PAIRED && backend == Backend::Avx512 && chunk + 1 < n_chunks {
+        if !B::COMPACT && S::PAIRED && backend == Backend::Avx512 && chunk + 1 < n_chunks {
             // Two chunks side by side: their dependency chains overlap in the CPU. Only
             // with AVX-512's 32 registers: with AVX2's 16 the pair's state lives in memory
             // and a lone chunk runs faster (measured, 2026-12-18, AMD EPYC Zen 3:
@@ -91,21 +93,21 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver>(
             let ((ca, la), (cb, lb)) = (chunk_cars(cars, chunk), chunk_cars(cars, chunk + 1));
             let mut oa = make_observer(chunk, la);
             let mut ob = make_observer(chunk + 1, lb);
-            let kernel = Kernel::<S, D, C, 2> {
+            let kernel = Kernel::<S, D, C, B, 2> {
                 cars: [&ca, &cb],
                 road,
                 control,
                 obs: [&mut oa, &mut ob],
                 laws: std::marker::PhantomData,
             };
-            let [ra, rb] = dispatch_on(backend, kernel).ok()?;
+            let [ra, rb] = dispatch_avx512(kernel).ok()?;
             out.push((ra[..la].to_vec(), oa));
             out.push((rb[..lb].to_vec(), ob));
             chunk += 2;
         } else {
             let (c, lanes) = chunk_cars(cars, chunk);
             let mut obs = make_observer(chunk, lanes);
-            let kernel = Kernel::<S, D, C, 1> {
+            let kernel = Kernel::<S, D, C, B, 1> {
                 cars: [&c],
                 road,
                 control,

@@ -63,6 +63,7 @@ pub use laws::{
 pub use registry::{
     Applies, CarParams, Order, Param, ParamDef, Range, Relation, Section, RELATIONS,
 };
+pub use rk4::{Compact, Hot, KernelBuild};
 pub use road::{
     Cutoff, Iso8608, Road, RoadClass, RoadKind, RoadProfile, ISO8608_N0_CYCLES_PER_M,
     SEED_CUTOFF_HZ,

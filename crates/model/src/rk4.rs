@@ -176,7 +176,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
 
     /// Observes step point `k` and, unless it is the last, advances the state to `k + 1`.
     #[inline(always)]
-    fn step<const PER_STAGE: bool>(&mut self, w: W, k: usize, n: usize, z: &[f64], dt: f64) {
+    fn step<T: Timing>(&mut self, w: W, k: usize, n: usize, z: &[f64], dt: f64, timing: T) {
         // A passive damper has no valve (and no lag); a constant once inlined.
         let semi_active = D::KIND != crate::DamperKind::Passive;
         if !self.running {
@@ -242,7 +242,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         // The stage's command and coefficient: the step's (held), or the law's at the
         // stage state, through the lag.
         let coeff = |y: &ChunkState<W, S>, f_sp: W::V, c_prev: W::V, z: f64| {
-            if PER_STAGE {
+            if timing.per_stage() {
                 let u = D::command(w, damper, &sensors(y, f_sp, c_prev, z)).0;
                 (lagged(u), u)
             } else {
@@ -316,21 +316,70 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
     }
 }
 
+/// How a time loop knows whether the damper's law is evaluated in every RK4 stage
+/// ([`ControlMode::PerStage`]) or once per step: a constant, one loop per timing (the
+/// sweep's hot path), or a flag read at run time, one loop for both (half the code).
+pub(crate) trait Timing: Copy {
+    /// Whether the law is evaluated in every stage.
+    fn per_stage(self) -> bool;
+}
+
+/// The timing as a constant.
+#[derive(Clone, Copy)]
+struct FixedTiming<const PER_STAGE: bool>;
+
+impl<const PER_STAGE: bool> Timing for FixedTiming<PER_STAGE> {
+    #[inline(always)]
+    fn per_stage(self) -> bool {
+        PER_STAGE
+    }
+}
+
+/// The timing read at run time (a branch taken the same way at every step).
+#[derive(Clone, Copy)]
+struct RunTimeTiming(bool);
+
+impl Timing for RunTimeTiming {
+    #[inline(always)]
+    fn per_stage(self) -> bool {
+        self.0
+    }
+}
+
+/// Which instantiation of the kernel an entry point compiles: [`Hot`] or [`Compact`].
+/// Both give the same bits.
+pub trait KernelBuild {
+    /// Whether this is [`Compact`].
+    const COMPACT: bool;
+}
+
+/// The sweep's hot path: one time loop per control timing, and on AVX-512 two chunks side
+/// by side for a spring that gains by it.
+#[derive(Debug)]
+pub enum Hot {}
+
+/// Half the code or less, for entry points whose cost is elsewhere (the observed runs, whose
+/// observers cost more than the step): one time loop for both timings, one chunk at a time.
+#[derive(Debug)]
+pub enum Compact {}
+
+impl KernelBuild for Hot {
+    const COMPACT: bool = false;
+}
+
+impl KernelBuild for Compact {
+    const COMPACT: bool = true;
+}
+
 /// The time loop over `K` chunks: the `K` chunks advance together step by step; their
 /// computations are independent, so the CPU overlaps one chunk's dependency chain with
 /// the other's.
 #[inline(always)]
-fn time_loop<
-    W: Wide,
-    S: SpringLaw,
-    D: DamperLaw,
-    O: ChunkObserver,
-    const K: usize,
-    const PER_STAGE: bool,
->(
+fn time_loop<W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver, const K: usize, T: Timing>(
     w: W,
     chunks: &mut [Chunk<'_, W, S, D, O>; K],
     road: &RoadProfile,
+    timing: T,
 ) {
     let n = road.n_steps();
     let z = road.half_step_m();
@@ -338,7 +387,7 @@ fn time_loop<
     let dt = road.dt_s();
     for k in 0..=n {
         for c in chunks.iter_mut() {
-            c.step::<PER_STAGE>(w, k, n, z, dt);
+            c.step(w, k, n, z, dt, timing);
         }
         if chunks.iter().all(|c| !c.running) {
             break;
@@ -351,16 +400,16 @@ fn time_loop<
 
 /// The whole simulation of `K` chunks of one spring x damper as a [`WideOp`], compiled
 /// once per back end.
-pub(crate) struct Kernel<'c, 'o, S, D, O, const K: usize> {
+pub(crate) struct Kernel<'c, 'o, S, D, O, B, const K: usize> {
     pub cars: [&'c [CarParams; LANES]; K],
     pub road: &'c RoadProfile,
     pub control: ControlMode,
     pub obs: [&'o mut O; K],
-    pub laws: std::marker::PhantomData<(S, D)>,
+    pub laws: std::marker::PhantomData<(S, D, B)>,
 }
 
-impl<S: SpringLaw, D: DamperLaw, O: ChunkObserver, const K: usize> WideOp
-    for Kernel<'_, '_, S, D, O, K>
+impl<S: SpringLaw, D: DamperLaw, O: ChunkObserver, B: KernelBuild, const K: usize> WideOp
+    for Kernel<'_, '_, S, D, O, B, K>
 {
     type Output = [[LaneOutcome; LANES]; K];
 
@@ -383,10 +432,13 @@ impl<S: SpringLaw, D: DamperLaw, O: ChunkObserver, const K: usize> WideOp
             )
         });
         // A passive damper ignores the state: one time loop serves both timings.
-        if control == ControlMode::PerStage && D::KIND != crate::DamperKind::Passive {
-            time_loop::<W, S, D, O, K, true>(w, &mut chunks, road);
+        let per_stage = control == ControlMode::PerStage && D::KIND != crate::DamperKind::Passive;
+        if B::COMPACT {
+            time_loop(w, &mut chunks, road, RunTimeTiming(per_stage));
+        } else if per_stage {
+            time_loop(w, &mut chunks, road, FixedTiming::<true>);
         } else {
-            time_loop::<W, S, D, O, K, false>(w, &mut chunks, road);
+            time_loop(w, &mut chunks, road, FixedTiming::<false>);
         }
         chunks.map(|c| c.outcome)
     }

@@ -179,6 +179,16 @@ pub fn dispatch_on<Op: WideOp>(backend: Backend, op: Op) -> Result<Op::Output, O
     }
 }
 
+/// [`dispatch_on`] for AVX-512 alone: for the paired kernels, which no other back end runs
+/// (so that they are not compiled for the others, where they would be dead code).
+pub(crate) fn dispatch_avx512<Op: WideOp>(op: Op) -> Result<Op::Output, Op> {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v4) = pulp::x86::V4::try_new() {
+        return Ok(Simd::vectorize(v4, OnSimd(Packed::<_, 1>(v4), op)));
+    }
+    Err(op)
+}
+
 /// Enters `pulp`'s target-feature context, then runs the op with the concrete back end.
 struct OnSimd<W, Op>(W, Op);
 
