@@ -3,7 +3,8 @@
 //! They call the engine's entry points, the same compiled kernel `sweep run` calls.
 //!
 //! `cargo bench --bench throughput` measures; `cargo test` runs each bench once as a smoke
-//! test (criterion's test mode), never as a timing gate.
+//! test (criterion's test mode, no `--bench` argument), never as a timing gate, on a
+//! workload 320 times smaller (the full one took 24 s of the test command).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use quarter_sweep_analysis::MetricConfig;
@@ -20,9 +21,20 @@ const CARS: usize = 4096;
 const STEPS: usize = 10_000;
 const BATCH: usize = 64;
 
-/// A P0 x zeta_sky grid of cars, split into batches (built outside the timed closure).
-fn batches() -> Vec<Vec<CarParams>> {
-    let cars: Vec<CarParams> = (0..CARS)
+/// Under `cargo test` (criterion's test mode: no `--bench` argument) a smoke workload:
+/// 128 cars (two batches, so both threads work) and 1000 steps.
+fn workload() -> (usize, usize) {
+    if std::env::args().any(|a| a == "--bench") {
+        (CARS, STEPS)
+    } else {
+        (2 * BATCH, 1000)
+    }
+}
+
+/// `cars` cars of a P0 x zeta_sky grid, split into batches (built outside the timed
+/// closure).
+fn batches(cars: usize) -> Vec<Vec<CarParams>> {
+    let cars: Vec<CarParams> = (0..cars)
         .map(|i| {
             CarParams::default()
                 .with(Param::P0, 0.5e6 + 0.4e6 * (i % 64) as f64 / 63.0)
@@ -56,19 +68,20 @@ fn run(batches: &[Vec<CarParams>], model: ModelKind, road: &RoadProfile) -> f64 
 }
 
 fn models(c: &mut Criterion) {
+    let (cars, steps) = workload();
     let road = Road::Sine {
         amplitude_m: 0.02,
         frequency_hz: 1.5,
     }
-    .profile(1e-3, STEPS);
-    let batches = batches();
+    .profile(1e-3, steps);
+    let batches = batches(cars);
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         let mut group = c.benchmark_group(format!("car_steps/{threads}_threads"));
-        group.throughput(Throughput::Elements((CARS * STEPS) as u64));
+        group.throughput(Throughput::Elements((cars * steps) as u64));
         group.sample_size(10);
         for model in ModelKind::ALL {
             group.bench_with_input(
