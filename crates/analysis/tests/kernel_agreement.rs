@@ -4,9 +4,9 @@
 use quarter_sweep_analysis::{MetricAccumulator, MetricConfig, Metrics, StepTarget};
 use quarter_sweep_engine::simulate_car;
 use quarter_sweep_model::{
-    simulate_car_scalar, simulate_car_scalar_kernel_order, CarParams, ControlMode, Cutoff, Iso8608,
-    ModelKind, Param, Road, RoadClass,
+    CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
+use quarter_sweep_reference::{simulate_car_scalar, simulate_car_scalar_kernel_order};
 
 fn roads() -> Vec<(Road, Option<StepTarget>)> {
     vec![

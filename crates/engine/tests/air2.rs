@@ -6,9 +6,10 @@
 use quarter_sweep_analysis::{LinearAir2QuarterCar, MetricAccumulator, MetricConfig, Metrics};
 use quarter_sweep_engine::{run_metrics, run_recorded, Job};
 use quarter_sweep_model::{
-    simulate_car_scalar, CarParams, ControlMode, Cutoff, Iso8608, LaneStatus, ModelKind, Param,
-    Road, RoadClass, RoadProfile,
+    CarParams, ControlMode, Cutoff, Iso8608, LaneStatus, ModelKind, Param, Road, RoadClass,
+    RoadProfile,
 };
+use quarter_sweep_reference::simulate_car_scalar;
 
 const BILATERAL: f64 = 1.0;
 
@@ -490,7 +491,7 @@ mod lanes {
                 };
                 for (car, lane) in cars.iter().zip(run_metrics(&job)) {
                     let mut acc = MetricAccumulator::new(&config);
-                    let outcome = quarter_sweep_model::simulate_car_scalar_kernel_order(
+                    let outcome = quarter_sweep_reference::simulate_car_scalar_kernel_order(
                         car,
                         model,
                         road,

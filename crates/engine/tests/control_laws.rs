@@ -386,7 +386,7 @@ fn an_lqr_car_without_a_gain_is_diverged_not_passive() {
             "{model}"
         );
         let mut rec = quarter_sweep_model::Recorder::with_steps(road.n_steps());
-        let scalar = quarter_sweep_model::simulate_car_scalar(
+        let scalar = quarter_sweep_reference::simulate_car_scalar(
             &bad,
             model,
             &road,

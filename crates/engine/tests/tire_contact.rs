@@ -6,8 +6,9 @@
 use quarter_sweep_analysis::{MetricAccumulator, MetricConfig, StepTarget};
 use quarter_sweep_engine::{run_metrics, run_recorded, Job};
 use quarter_sweep_model::{
-    simulate_car_scalar, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
+    CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
+use quarter_sweep_reference::simulate_car_scalar;
 
 const BILATERAL: f64 = 1.0;
 

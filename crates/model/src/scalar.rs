@@ -14,7 +14,7 @@ use crate::laws::{
 use crate::{CarParams, ControlMode, ModelKind, Param, RoadProfile};
 
 /// Simulates one car on the scalar path (see the module doc).
-pub fn simulate_car_scalar<O: Observer>(
+pub fn simulate_car_scalar<O: Observer + ?Sized>(
     car: &CarParams,
     model: ModelKind,
     road: &RoadProfile,
@@ -29,7 +29,7 @@ pub fn simulate_car_scalar<O: Observer>(
 /// instead of `powf`). For the on/off damper laws, whose switch turns a 1e-16 difference
 /// in force into a different switching sequence: the laws and the vector code stay under
 /// test, the series is tested against `powf` on its own.
-pub fn simulate_car_scalar_kernel_order<O: Observer>(
+pub fn simulate_car_scalar_kernel_order<O: Observer + ?Sized>(
     car: &CarParams,
     model: ModelKind,
     road: &RoadProfile,
@@ -39,7 +39,7 @@ pub fn simulate_car_scalar_kernel_order<O: Observer>(
     simulate(car, model, road, control, obs, true)
 }
 
-fn simulate<O: Observer>(
+fn simulate<O: Observer + ?Sized>(
     car: &CarParams,
     model: ModelKind,
     road: &RoadProfile,
@@ -47,13 +47,12 @@ fn simulate<O: Observer>(
     obs: &mut O,
     kernel_order: bool,
 ) -> LaneOutcome {
+    // The timing is read at run time (one loop per law pair, half the code of a loop per
+    // timing): this path is the reference, not the hot one.
+    let per_stage = control == ControlMode::PerStage;
     macro_rules! go {
         ($s:ty, $d:ty) => {
-            if control == ControlMode::PerStage {
-                run::<$s, $d, O, true>(car, road, obs, kernel_order)
-            } else {
-                run::<$s, $d, O, false>(car, road, obs, kernel_order)
-            }
+            run::<$s, $d, O>(car, road, obs, kernel_order, per_stage)
         };
     }
     crate::with_laws!(model, go)
@@ -81,11 +80,12 @@ fn axpy(y: [f64; 4], h: f64, d: [f64; 4]) -> [f64; 4] {
     std::array::from_fn(|i| h.mul_add(d[i], y[i]))
 }
 
-fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
+fn run<S: SpringLaw, D: DamperLaw, O: Observer + ?Sized>(
     car: &CarParams,
     road: &RoadProfile,
     obs: &mut O,
     kernel_order: bool,
+    per_stage: bool,
 ) -> LaneOutcome {
     let spring = if kernel_order {
         S::scalar_kernel_order(car)
@@ -174,7 +174,7 @@ fn run<S: SpringLaw, D: DamperLaw, O: Observer, const PER_STAGE: bool>(
             break;
         }
         let stage_c = |y: &[f64; 4], f_sp: f64, c_prev: f64, z: f64| {
-            if PER_STAGE {
+            if per_stage {
                 let u = command(y, f_sp, c_prev, z).0;
                 (lagged(u), u)
             } else {
