@@ -346,9 +346,16 @@ impl Timing for RunTimeTiming {
     }
 }
 
-/// Which instantiation of the kernel an entry point compiles: [`Hot`] or [`Compact`].
-/// Both give the same bits.
-pub trait KernelBuild {
+mod sealed {
+    /// Only this module's two builds implement [`super::KernelBuild`].
+    pub trait Sealed {}
+    impl Sealed for super::Hot {}
+    impl Sealed for super::Compact {}
+}
+
+/// Which instantiation of the kernel an entry point compiles: [`Hot`] or [`Compact`]
+/// (sealed: there are these two). Both give the same bits.
+pub trait KernelBuild: sealed::Sealed {
     /// Whether this is [`Compact`].
     const COMPACT: bool;
 }
