@@ -2,10 +2,9 @@
 //!
 //! They call the engine's entry points, the same compiled kernel `sweep run` calls.
 //!
-//! `cargo bench --bench throughput` measures; `cargo test --release --bench throughput`
-//! (CI; `cargo test --workspace` does not build it) runs each bench once as a smoke test
-//! (criterion's test mode, no `--bench` argument), never as a timing gate, on a workload
-//! 320 times smaller (the full one took 24 s).
+//! `cargo bench --bench throughput` measures; `cargo test` runs each bench once as a smoke
+//! test (criterion's test mode, no `--bench` argument), never as a timing gate, on a
+//! workload 320 times smaller (the full one took 24 s of the test command).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use quarter_sweep_analysis::MetricConfig;
