@@ -36,6 +36,8 @@ mod report;
 mod sensitivity;
 
 pub use claims::{evaluate, Claim, ClaimKind, Claims, Reading, Verdict};
+#[doc(hidden)]
+pub use claims_where::air_stiffness_side;
 pub use data::{Column, Results, Table};
 pub use plot::{
     decimate_min_max, fit_title, label, pareto_front, plot, road_label, PlotKind, PlotRequest,

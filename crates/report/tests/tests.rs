@@ -2,5 +2,6 @@
 //! instantiated once, and the topics' tests run side by side.
 
 mod claims;
+mod claims_where;
 mod decimate;
 mod labels;
