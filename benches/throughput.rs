@@ -1,4 +1,5 @@
-//! Throughput benches: car-steps per second per model, 1 vs 2 threads, road generation.
+//! Throughput benches: car-steps per second per model, 1 vs 2 threads, the portable back
+//! end (the fallback of CPUs without AVX2 + FMA), road generation.
 //!
 //! They call the engine's entry points, the same compiled kernel `sweep run` calls.
 //!
@@ -8,9 +9,10 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use quarter_sweep_analysis::MetricConfig;
-use quarter_sweep_engine::{run_metrics, Job};
+use quarter_sweep_engine::{run_metrics_on, Job};
 use quarter_sweep_model::{
-    CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass, RoadProfile,
+    Backend, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
+    RoadProfile,
 };
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -44,7 +46,7 @@ fn batches(cars: usize) -> Vec<Vec<CarParams>> {
     cars.chunks(BATCH).map(<[CarParams]>::to_vec).collect()
 }
 
-fn run(batches: &[Vec<CarParams>], model: ModelKind, road: &RoadProfile) -> f64 {
+fn run(backend: Backend, batches: &[Vec<CarParams>], model: ModelKind, road: &RoadProfile) -> f64 {
     let config = MetricConfig {
         dt_s: 1e-3,
         warmup_steps: 0,
@@ -53,13 +55,17 @@ fn run(batches: &[Vec<CarParams>], model: ModelKind, road: &RoadProfile) -> f64 
     batches
         .par_iter()
         .map(|cars| {
-            run_metrics(&Job {
-                model,
-                cars,
-                road,
-                control: ControlMode::PerStep,
-                metrics: &config,
-            })
+            run_metrics_on(
+                backend,
+                &Job {
+                    model,
+                    cars,
+                    road,
+                    control: ControlMode::PerStep,
+                    metrics: &config,
+                },
+            )
+            .expect("the back end runs on this CPU")
             .iter()
             .filter_map(|l| l.metrics.map(|m| m.rms_acc_m_s2))
             .sum::<f64>()
@@ -87,11 +93,55 @@ fn models(c: &mut Criterion) {
             group.bench_with_input(
                 BenchmarkId::from_parameter(model.name()),
                 &model,
-                |b, &m| b.iter(|| pool.install(|| black_box(run(&batches, m, &road)))),
+                |b, &m| {
+                    b.iter(|| {
+                        pool.install(|| black_box(run(Backend::detected(), &batches, m, &road)))
+                    })
+                },
             );
         }
         group.finish();
     }
+}
+
+/// The portable back end on one thread, for the five models of `sweeps/bench/`, on a
+/// workload 40 times smaller (512 cars, 2000 steps): it runs where AVX2 + FMA do not
+/// (`f64::mul_add` is a libm call there).
+fn portable(c: &mut Criterion) {
+    let (cars, steps) = if std::env::args().any(|a| a == "--bench") {
+        (8 * BATCH, 2000)
+    } else {
+        workload()
+    };
+    let road = Road::Sine {
+        amplitude_m: 0.02,
+        frequency_hz: 1.5,
+    }
+    .profile(1e-3, steps);
+    let batches = batches(cars);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut group = c.benchmark_group("portable/1_thread");
+    group.throughput(Throughput::Elements((cars * steps) as u64));
+    group.sample_size(10);
+    for model in [
+        ModelKind::LINEAR_PASSIVE,
+        ModelKind::LINEAR_SKYHOOK,
+        ModelKind::AIR_PASSIVE,
+        ModelKind::AIR_SKYHOOK,
+        ModelKind::AIR2_PASSIVE,
+    ] {
+        group.bench_with_input(
+            BenchmarkId::from_parameter(model.name()),
+            &model,
+            |b, &m| {
+                b.iter(|| pool.install(|| black_box(run(Backend::Portable, &batches, m, &road))))
+            },
+        );
+    }
+    group.finish();
 }
 
 fn road_generation(c: &mut Criterion) {
@@ -109,5 +159,5 @@ fn road_generation(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, models, road_generation);
+criterion_group!(benches, models, portable, road_generation);
 criterion_main!(benches);

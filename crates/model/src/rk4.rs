@@ -360,8 +360,9 @@ pub trait KernelBuild: sealed::Sealed {
     const COMPACT: bool;
 }
 
-/// The sweep's hot path: one time loop per control timing, and on AVX-512 two chunks side
-/// by side for a spring that gains by it.
+/// The sweep's hot path: one time loop per control timing (on the SIMD back ends; the
+/// portable one has one loop, [`Wide::ONE_TIME_LOOP`]), and on AVX-512 two chunks side by
+/// side for a spring that gains by it.
 #[derive(Debug)]
 pub enum Hot {}
 
@@ -440,7 +441,7 @@ impl<S: SpringLaw, D: DamperLaw, O: ChunkObserver, B: KernelBuild, const K: usiz
         });
         // A passive damper ignores the state: one time loop serves both timings.
         let per_stage = control == ControlMode::PerStage && D::KIND != crate::DamperKind::Passive;
-        if B::COMPACT {
+        if B::COMPACT || W::ONE_TIME_LOOP {
             time_loop(w, &mut chunks, road, RunTimeTiming(per_stage));
         } else if per_stage {
             time_loop(w, &mut chunks, road, FixedTiming::<true>);

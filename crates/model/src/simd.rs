@@ -41,6 +41,11 @@ pub type Lanes = [f64; LANES];
 pub trait Wide: Copy {
     /// Eight `f64` values.
     type V: Copy;
+    /// Whether the sweep's hot path (the [`Hot`](crate::Hot) kernel build) compiles one
+    /// time loop for both control timings on this back end, as [`Compact`](crate::Compact)
+    /// does everywhere: true for [`Portable`], whose step costs so much more than the
+    /// timing's branch that a second loop would only be compiled code.
+    const ONE_TIME_LOOP: bool = false;
     /// Eight booleans.
     type M: Copy;
     /// All lanes `x`.
@@ -330,6 +335,7 @@ fn each(f: impl Fn(usize) -> f64) -> Lanes {
 
 impl Wide for Portable {
     type V = Lanes;
+    const ONE_TIME_LOOP: bool = true;
     type M = [bool; LANES];
     #[inline(always)]
     fn splat(self, x: f64) -> Lanes {
