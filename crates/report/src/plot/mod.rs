@@ -247,8 +247,8 @@ fn render(figure: &Figure, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportErro
         })?;
     }
     let tmp = temp_name(&req.out);
-    // The backends open their file by name: whatever is at the temporary name (a killed
-    // run's leftover, or a planted link) goes first, so nothing is written through it.
+    // Whatever is at the temporary name (a killed run's leftover, or a planted link) goes
+    // first, so nothing is written through it (the SVG backend opens its file by name).
     match std::fs::remove_file(&tmp) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             return Err(ReportError::Io {
@@ -260,9 +260,23 @@ fn render(figure: &Figure, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportErro
     }
     match ext.as_deref() {
         Some("png") => {
-            let root = BitMapBackend::new(&tmp, req.size).into_drawing_area();
-            figure.draw(&root).map_err(draw_err)?;
-            root.present().map_err(|e| draw_err(err(e)))?;
+            let (width, height) = req.size;
+            let mut rgb = vec![0u8; width as usize * height as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, req.size).into_drawing_area();
+                figure.draw(&root).map_err(draw_err)?;
+                root.present().map_err(|e| draw_err(err(e)))?;
+            }
+            let png = encode_png(&rgb, req.size).map_err(|e| draw_err(err(e)))?;
+            std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&tmp)
+                .and_then(|mut f| std::io::Write::write_all(&mut f, &png))
+                .map_err(|source| ReportError::Io {
+                    path: tmp.clone(),
+                    source,
+                })?;
         }
         Some("svg") => {
             let root = SVGBackend::new(&tmp, req.size).into_drawing_area();
@@ -283,6 +297,24 @@ fn render(figure: &Figure, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportErro
         written.push(csv);
     }
     Ok(written)
+}
+
+/// An RGB8 image as PNG bytes, with the settings plotters' own PNG writer (the `image`
+/// crate's encoder) used: fast deflate, adaptive filtering starting from Sub. The `png`
+/// crate, which that encoder wraps, is called directly so that `image` and its decoders
+/// are not compiled (16 s of the cold build); the figures' bytes are the same.
+fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_filter(png::FilterType::Sub);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(bytes)
 }
 
 /// `dir/.name.partial`: written first, renamed into place.
