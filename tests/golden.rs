@@ -8,8 +8,8 @@
 //! window is the whole run, every such row of the spec as written whose wheel kept a
 //! margin of contact at every sample (`min_contact_force_n > 0.1 W`: the RK4 stages
 //! between samples must not touch zero either) must equal its bilateral twin in every
-//! column. The
-//! `step` and `bump` lines are the spec as written (their window ignores the warm-up):
+//! column (for a large spec with neither `step` nor `bump` roads, the rows of one shard of
+//! eight: see [`GROUNDED_SHARD_ABOVE_RUNS`]). The `step` and `bump` lines are the spec as written (their window ignores the warm-up):
 //! they changed once, when that window became `[0, duration_s]` (issue 12). A spec that
 //! sets `tire:` itself (written since) is pinned as written.
 //!
@@ -126,16 +126,14 @@ fn specs(root: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// The output files of a run directory: the results table and, if any, the time series,
-/// wherever the layout of the day puts them.
-fn outputs(dir: &Path) -> (PathBuf, Option<PathBuf>) {
-    let results = dir.join("results.parquet");
-    let series = [
-        quarter_sweep_io::Layout::new(dir, None).timeseries(),
-        dir.join("timeseries.parquet"),
-    ]
-    .into_iter()
-    .find(|p| p.exists());
+/// The output files of a run directory (of the whole sweep or of shard `shard`): the
+/// results table and, if any, the time series, wherever the layout of the day puts them.
+fn outputs(dir: &Path, shard: Option<(u64, u64)>) -> (PathBuf, Option<PathBuf>) {
+    let layout = quarter_sweep_io::Layout::new(dir, shard);
+    let results = layout.results();
+    let series = [layout.timeseries(), dir.join("timeseries.parquet")]
+        .into_iter()
+        .find(|p| p.exists());
     (results, series)
 }
 
@@ -164,10 +162,15 @@ fn no_warmup(text: &str) -> String {
     format!("{}0.0{}", &text[..at], &text[end..])
 }
 
-/// The digests of one run directory; returns them and the results table.
-fn run_digests(spec: &Path, dir: &Path) -> (Digests, RecordBatch) {
-    run_ok(spec, dir, &[]);
-    let (results, series) = outputs(dir);
+/// The digests of one run directory (of the whole sweep, or of shard `(k, n)`); returns
+/// them and the results table.
+fn run_digests(spec: &Path, dir: &Path, shard: Option<(u64, u64)>) -> (Digests, RecordBatch) {
+    let arg = shard.map(|(k, n)| format!("{k}/{n}"));
+    match &arg {
+        Some(arg) => run_ok(spec, dir, &["--shard", arg]),
+        None => run_ok(spec, dir, &[]),
+    }
+    let (results, series) = outputs(dir, shard);
     let t = concat(&read_parquet(&results).0);
     let roads = road_of_rows(&t);
     let mut d = BTreeMap::new();
@@ -235,6 +238,15 @@ fn grounded_rows_equal(spec: &str, uni: &RecordBatch, bi: &RecordBatch) -> usize
     compared
 }
 
+/// A spec without `step` or `bump` roads and with more runs than this compares its
+/// grounded rows on shard [`GROUNDED_SHARD`] of the whole-run twins (its digests still come
+/// from every run): sensitivity.yaml (4608 of its 36,864 runs) and bench/million.yaml,
+/// whose two twins were half this test's time.
+const GROUNDED_SHARD_ABOVE_RUNS: usize = 10_000;
+
+/// Shard 1 of 8 (`--shard 1/8`).
+const GROUNDED_SHARD: (u64, u64) = (1, 8);
+
 #[test]
 fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -248,18 +260,26 @@ fn every_spec_in_sweeps_gives_the_bits_it_gave_before_the_refactor() {
         let dir = scratch.path().join(name.replace('/', "_"));
         let text = std::fs::read_to_string(root.join(&spec)).unwrap();
         let stem = name.replace('/', "_");
-        let variant = |what: &str, text: String| {
+        let variant = |what: &str, text: String, shard: Option<(u64, u64)>| {
             let spec = scratch.spec(&format!("{stem}.{what}.yaml"), text);
-            run_digests(&spec, &dir.with_extension(what))
+            run_digests(&spec, &dir.with_extension(what), shard)
         };
-        let (written, uni) = variant("whole", no_warmup(&text));
-        let seed_tire = if sets_tire(&text) {
+        let (written, seed_tire) = if sets_tire(&text) {
             // A spec written after the unilateral tire (rough_roads.yaml): as written.
-            variant("as-written", text.clone()).0
+            let written = variant("whole", no_warmup(&text), None).0;
+            (written, variant("as-written", text.clone(), None).0)
         } else {
-            let (_, bi) = variant("whole-bilateral", bilateral(&no_warmup(&text)));
+            let (seed_tire, as_written) = variant("bilateral", bilateral(&text), None);
+            // The whole-run twins serve the step and bump digests and the grounded rows; a
+            // large spec without step or bump roads compares one shard of its runs.
+            let roads = road_of_rows(&as_written);
+            let stationary = roads.iter().all(|r| r == "sine" || r == "iso8608");
+            let shard =
+                (stationary && roads.len() > GROUNDED_SHARD_ABOVE_RUNS).then_some(GROUNDED_SHARD);
+            let (written, uni) = variant("whole", no_warmup(&text), shard);
+            let (_, bi) = variant("whole-bilateral", bilateral(&no_warmup(&text)), shard);
             grounded += grounded_rows_equal(&name, &uni, &bi);
-            variant("bilateral", bilateral(&text)).0
+            (written, seed_tire)
         };
         let mut d = BTreeMap::new();
         for (k, v) in written {
