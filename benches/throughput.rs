@@ -23,11 +23,12 @@ const CARS: usize = 4096;
 const STEPS: usize = 10_000;
 const BATCH: usize = 64;
 
-/// Under `cargo test` (criterion's test mode: no `--bench` argument) a smoke workload:
-/// 128 cars (two batches, so both threads work) and 1000 steps.
-fn workload() -> (usize, usize) {
+/// `(cars, steps)`: `bench`'s under `cargo bench`; under `cargo test` (criterion's test
+/// mode: no `--bench` argument) a smoke workload: 128 cars (two batches, so both threads
+/// work) and 1000 steps.
+fn workload(bench: (usize, usize)) -> (usize, usize) {
     if std::env::args().any(|a| a == "--bench") {
-        (CARS, STEPS)
+        bench
     } else {
         (2 * BATCH, 1000)
     }
@@ -74,7 +75,7 @@ fn run(backend: Backend, batches: &[Vec<CarParams>], model: ModelKind, road: &Ro
 }
 
 fn models(c: &mut Criterion) {
-    let (cars, steps) = workload();
+    let (cars, steps) = workload((CARS, STEPS));
     let road = Road::Sine {
         amplitude_m: 0.02,
         frequency_hz: 1.5,
@@ -108,11 +109,7 @@ fn models(c: &mut Criterion) {
 /// workload 40 times smaller (512 cars, 2000 steps): it runs where AVX2 + FMA do not
 /// (`f64::mul_add` is a libm call there).
 fn portable(c: &mut Criterion) {
-    let (cars, steps) = if std::env::args().any(|a| a == "--bench") {
-        (8 * BATCH, 2000)
-    } else {
-        workload()
-    };
+    let (cars, steps) = workload((8 * BATCH, 2000));
     let road = Road::Sine {
         amplitude_m: 0.02,
         frequency_hz: 1.5,

@@ -9,8 +9,8 @@
 //! margin of contact at every sample (`min_contact_force_n > 0.1 W`: the RK4 stages
 //! between samples must not touch zero either) must equal its bilateral twin in every
 //! column (for a large spec with neither `step` nor `bump` roads, the rows of one shard of
-//! eight: see [`GROUNDED_SHARD_ABOVE_RUNS`]). The `step` and `bump` lines are the spec as written (their window ignores the warm-up):
-//! they changed once, when that window became `[0, duration_s]` (issue 12). A spec that
+//! eight: see [`GROUNDED_SHARD_ABOVE_RUNS`]). The `step` and `bump` lines are the spec as
+//! written (their window ignores the warm-up): they changed once, when that window became `[0, duration_s]` (issue 12). A spec that
 //! sets `tire:` itself (written since) is pinned as written.
 //!
 //! `tests/golden/digests.txt` holds one line per (spec, file, road kind, column): an

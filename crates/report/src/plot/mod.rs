@@ -268,10 +268,7 @@ fn render(figure: &Figure, req: &PlotRequest) -> Result<Vec<PathBuf>, ReportErro
                 root.present().map_err(|e| draw_err(err(e)))?;
             }
             let png = encode_png(&rgb, req.size).map_err(|e| draw_err(err(e)))?;
-            std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&tmp)
+            quarter_sweep_io::create_temp(&tmp)
                 .and_then(|mut f| std::io::Write::write_all(&mut f, &png))
                 .map_err(|source| ReportError::Io {
                     path: tmp.clone(),
