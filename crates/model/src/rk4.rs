@@ -29,7 +29,9 @@ use crate::simd::{Wide, WideOp};
 use crate::{CarParams, ControlMode, Param, RoadProfile};
 
 struct Masses<V> {
-    inv_ms: V,
+    /// `-1 / m_s`: `a_s = F_susp * (-1 / m_s)` has the bits of `-F_susp / m_s` (a sign
+    /// flip is exact) without a sign flip per stage.
+    neg_inv_ms: V,
     inv_mu: V,
     tire: TireLanes<V>,
 }
@@ -92,7 +94,7 @@ fn derivatives<W: Wide, S: SpringLaw>(
     // Spring plus damper force on the body, downwards, in one fused multiply-add.
     let f_susp = w.fma(c, w.sub(y.v_s, y.v_u), f_sp);
     let f_t = m.tire.force(w, y.x_u, z);
-    let a_s = w.mul(w.neg(f_susp), m.inv_ms);
+    let a_s = w.mul(f_susp, m.neg_inv_ms);
     let a_u = w.mul(w.sub(f_susp, f_t), m.inv_mu);
     let d = State {
         x_s: y.v_s,
@@ -130,7 +132,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
         let (spring, alive) = S::lanes(w, cars);
         let damper = D::lanes::<W, S>(w, cars);
         let masses = Masses {
-            inv_ms: gather(w, cars, |c| 1.0 / c[Param::SprungMass]),
+            neg_inv_ms: gather(w, cars, |c| -1.0 / c[Param::SprungMass]),
             inv_mu: gather(w, cars, |c| 1.0 / c[Param::UnsprungMass]),
             tire: TireLanes::gather(w, cars),
         };
@@ -193,7 +195,7 @@ impl<'a, W: Wide, S: SpringLaw, D: DamperLaw, O: ChunkObserver> Chunk<'a, W, S, 
             travel_m: w.sub(y.x_s, y.x_u),
             tire_deflection_m: w.sub(y.x_u, w.splat(z)),
             a_s: if D::USES_ACCELERATION {
-                w.mul(w.neg(w.fma(c_prev, w.sub(y.v_s, y.v_u), f_sp)), m.inv_ms)
+                w.mul(w.fma(c_prev, w.sub(y.v_s, y.v_u), f_sp), m.neg_inv_ms)
             } else {
                 w.splat(0.0)
             },

@@ -73,14 +73,15 @@ pub fn static_load_n(car: &CarParams) -> f64 {
 }
 
 /// The scalar dynamic tire force, N: `min(k_u (x_u - z), cap)`, with the lane form's
-/// operand order (the linear force where it is NaN).
+/// operand order (the cap where the linear force is NaN: the wheel's NaN state itself
+/// ends the run as `diverged`).
 #[inline(always)]
 pub fn tire_force_scalar(ku: f64, x_u_m: f64, z_m: f64, cap_n: f64) -> f64 {
     let f = ku * (x_u_m - z_m);
-    if cap_n < f {
-        cap_n
-    } else {
+    if f < cap_n {
         f
+    } else {
+        cap_n
     }
 }
 
@@ -106,9 +107,12 @@ impl<V: Copy> TireLanes<V> {
         }
     }
 
-    /// The dynamic tire force of eight wheels at heights `x_u` on a road at `z`.
+    /// The dynamic tire force of eight wheels at heights `x_u` on a road at `z`. The
+    /// cap is `min`'s second operand, which x86 can read from memory (the cap stays
+    /// spilled on AVX2; the first operand must be in a register), and which `min` gives
+    /// where the force is NaN ([`tire_force_scalar`]).
     #[inline(always)]
     pub fn force<W: Wide<V = V>>(&self, w: W, x_u: V, z: f64) -> V {
-        w.min(self.cap, w.mul(self.ku, w.sub(x_u, w.splat(z))))
+        w.min(w.mul(self.ku, w.sub(x_u, w.splat(z))), self.cap)
     }
 }
