@@ -28,6 +28,10 @@ use crate::laws::{gather, lag_factors, DamperLaw, Extra, Sensors, SpringLaw, Tir
 use crate::simd::{Wide, WideOp};
 use crate::{CarParams, ControlMode, Param, RoadProfile};
 
+/// 64 bytes at a 64-byte boundary: see [`Kernel`]'s `run`.
+#[repr(C, align(64))]
+struct FrameAlign([u8; 64]);
+
 struct Masses<V> {
     /// `-1 / m_s`: `a_s = F_susp * (-1 / m_s)` has the bits of `-F_susp / m_s` (a sign
     /// flip is exact) without a sign flip per stage.
@@ -432,6 +436,15 @@ impl<S: SpringLaw, D: DamperLaw, O: ChunkObserver, B: KernelBuild, const K: usiz
             obs,
             ..
         } = self;
+        // A 64-byte-aligned local in memory makes LLVM realign this frame (the kernel
+        // is inlined into it): its ymm and zmm spills then go to aligned slots. On the
+        // ABI's 16-byte alignment they were unaligned, at offsets that moved with the
+        // callers' stack depth, so a 32-byte slot could straddle two cache lines.
+        // Measured: 7-14 % faster on four of the five bench models (README,
+        // Performance), the same bits.
+        // (A `let`: `&FrameAlign([0; 64])` alone would be promoted to a static.)
+        let frame_align = FrameAlign([0; 64]);
+        std::hint::black_box(&frame_align);
         let mut obs = obs.into_iter();
         let mut chunks: [Chunk<'_, W, S, D, O>; K] = std::array::from_fn(|j| {
             Chunk::new(
