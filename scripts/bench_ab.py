@@ -39,19 +39,10 @@ import numpy as np
 import polars as pl
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+from bench_numpy import workload  # noqa: E402  (the bench spec of a model)
+
 SEED_MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook", "air2_passive"]
-
-
-def workload(model: str) -> Path:
-    """The bench spec of a model: sweeps/bench/MODEL.yaml, or bench_numpy's for a law
-    without one."""
-    spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
-    if spec.exists():
-        return spec
-    sys.path.insert(0, str(ROOT / "scripts"))
-    from bench_numpy import bench_spec  # numpy is in scripts/requirements.txt
-
-    return bench_spec(model)
 
 
 def timed_run(binary: str, spec: Path, threads: str, out: Path) -> float:
@@ -88,7 +79,7 @@ def differing_columns(a: Path, b: Path) -> list[str]:
 def pairs(a: str, b: str, spec_a: Path, spec_b: Path, threads: str, n: int, compare: bool):
     """`n` wall ratios A / B (per result row), and the first pair's differing columns
     (None when not compared)."""
-    ratios, differ = [], None
+    ratios, differ, rows_per_b_row = [], None, None
     for i in range(n):
         with tempfile.TemporaryDirectory() as tmp:
             out_a, out_b = Path(tmp) / "a", Path(tmp) / "b"
@@ -96,11 +87,14 @@ def pairs(a: str, b: str, spec_a: Path, spec_b: Path, threads: str, n: int, comp
             walls = {}
             for binary, spec, out in order if i % 2 == 0 else order[::-1]:
                 walls[out] = timed_run(binary, spec, threads, out)
-            rows_a = pl.scan_parquet(out_a / "results.parquet").select(pl.len()).collect().item()
-            rows_b = pl.scan_parquet(out_b / "results.parquet").select(pl.len()).collect().item()
-            ratios.append((walls[out_a] / rows_a) / (walls[out_b] / rows_b))
-            if compare and i == 0:
-                differ = differing_columns(out_a / "results.parquet", out_b / "results.parquet")
+            if i == 0:
+                # The same specs give the same rows every time: counted and compared once.
+                rows = [pl.scan_parquet(o / "results.parquet").select(pl.len()).collect().item()
+                        for o in (out_a, out_b)]
+                rows_per_b_row = rows[0] / rows[1]
+                if compare:
+                    differ = differing_columns(out_a / "results.parquet", out_b / "results.parquet")
+            ratios.append(walls[out_a] / walls[out_b] / rows_per_b_row)
     return ratios, differ
 
 
@@ -120,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         if not os.access(binary, os.X_OK):
             ap.error(f"{binary}: not an executable file")
     jobs = [(str(args.spec), args.spec, args.spec)] if args.spec else [
-        (m if not args.b_model else f"{m} / {args.b_model}", workload(m), workload(args.b_model or m))
+        (m if not args.b_model else f"{m} / {args.b_model}", workload(m)[0], workload(args.b_model or m)[0])
         for m in args.models
     ]
     print(f"{'workload':<32}{'threads':>8}{'pairs':>6}{'A/B median':>12}{'min':>8}{'max':>8}  results")

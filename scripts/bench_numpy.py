@@ -233,6 +233,15 @@ def bench_spec(model: str) -> Path:
     return path
 
 
+def workload(model: str) -> tuple[Path, dict]:
+    """A model's bench spec, sweeps/bench/MODEL.yaml or else [`bench_spec`]'s, and the spec
+    values that are not swept (so not columns of the results)."""
+    spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
+    if spec.exists():
+        return spec, {}
+    return bench_spec(model), {"c_min_n_s_per_m": 300.0}
+
+
 def params_from_results(df: pl.DataFrame) -> dict:
     """Per-car parameters from the swept columns of a results table."""
     return {k: df[k].to_numpy() for k in DEFAULTS if k in df.columns}
@@ -315,10 +324,7 @@ def main() -> int:
     c_peer = c_peer if args.peers and build_c_peer(c_peer) else None
     print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
     for model in args.models:
-        spec = ROOT / "sweeps" / "bench" / f"{model}.yaml"
-        fixed = {}  # spec values that are not swept, so not columns of the results
-        if not spec.exists():
-            spec, fixed = bench_spec(model), {"c_min_n_s_per_m": 300.0}
+        spec, fixed = workload(model)
         walls = []
         for _ in range(max(1, args.repeat)):
             with tempfile.TemporaryDirectory() as tmp:

@@ -63,3 +63,11 @@ def test_the_results_check_compares_bits(tmp_path):
     assert bench_ab.differing_columns(a, extra) == ["y"]
     short = write(tmp_path / "short.parquet", x=[1.0], s=["ok"])
     assert bench_ab.differing_columns(a, short) == ["(rows: 4 against 1)"]
+
+
+def test_a_bench_workload_runs_by_its_model_name(capsys):
+    # sweeps/bench/linear_passive.yaml, the shortest of the five (about 0.5 s a run).
+    sweep = sweep_binary()
+    assert bench_ab.main([sweep, sweep, "--models", "linear_passive", "--threads", "2", "--pairs", "1"]) == 0
+    fields = capsys.readouterr().out.splitlines()[1].split()
+    assert fields[0] == "linear_passive" and fields[-1] == "identical"
