@@ -2,7 +2,7 @@
 //! the per-lane one: crates/engine/tests/entry_points.rs.)
 
 use quarter_sweep_analysis::{MetricAccumulator, MetricConfig, Metrics, StepTarget};
-use quarter_sweep_engine::simulate_car;
+use quarter_sweep_engine::simulate;
 use quarter_sweep_model::{
     CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
@@ -116,16 +116,20 @@ fn chunk_kernel_agrees_with_scalar_path_within_1e_12() {
             warmup_steps: 1000,
             step,
         };
+        let cars = cars();
         for model in ModelKind::ALL {
             for control in [ControlMode::PerStep, ControlMode::PerStage] {
-                for car in cars() {
-                    let mut fast = MetricAccumulator::new(&config);
+                // The cars side by side in one chunk (a car gives the same bits in any
+                // chunk: crates/engine/tests/lanes.rs).
+                let lanes = simulate(model, &cars, &profile, control, |_| {
+                    MetricAccumulator::new(&config)
+                });
+                for (car, (a, fast)) in cars.iter().zip(lanes) {
                     let mut slow = MetricAccumulator::new(&config);
-                    let a = simulate_car(&car, model, &profile, control, &mut fast);
                     let b = if on_off(model) {
-                        simulate_car_scalar_kernel_order(&car, model, &profile, control, &mut slow)
+                        simulate_car_scalar_kernel_order(car, model, &profile, control, &mut slow)
                     } else {
-                        simulate_car_scalar(&car, model, &profile, control, &mut slow)
+                        simulate_car_scalar(car, model, &profile, control, &mut slow)
                     };
                     assert_eq!(a.status, b.status, "{model} {road:?}");
                     if !a.status.is_ok() {

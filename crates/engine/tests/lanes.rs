@@ -63,20 +63,25 @@ fn random_road(n_steps: usize) -> quarter_sweep_model::RoadProfile {
 fn a_car_is_bit_identical_alone_or_anywhere_in_a_batch_of_1000() {
     let road = random_road(1000);
     let probe = CarParams::default();
+    // The probe at three places of one batch (lanes 0, 5 and 7 of chunks 0, 54 and 124),
+    // every other car different.
+    let positions = [0, 437, 999];
+    let mut cars: Vec<_> = (0..1000).map(varied_car).collect();
+    for position in positions {
+        cars[position] = probe;
+    }
     for model in ModelKind::ALL {
         for control in [ControlMode::PerStep, ControlMode::PerStage] {
             let alone = simulate(model, &[probe], &road, control, |_| Fingerprint::default());
-            for position in [0, 437, 999] {
-                let mut cars: Vec<_> = (0..1000).map(varied_car).collect();
-                cars[position] = probe;
-                let lanes = simulate(model, &cars, &road, control, |_| Fingerprint::default());
+            let lanes = simulate(model, &cars, &road, control, |_| Fingerprint::default());
+            for position in positions {
                 assert_eq!(
                     lanes[position], alone[0],
                     "{model} {control:?} at {position}"
                 );
                 assert_eq!(lanes[position].1.count, 1001);
-                // The neighbours really are different cars.
-                assert_ne!(lanes[(position + 1) % 1000].1, alone[0].1);
+                // The neighbours in its chunk really are different cars.
+                assert_ne!(lanes[position ^ 1].1, alone[0].1);
             }
         }
     }

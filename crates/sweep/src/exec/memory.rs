@@ -3,13 +3,13 @@
 //! by the same waves and workers as [`super::run`], so the rows are the bits of
 //! `results.parquet`; nothing is written and nothing is checkpointed.
 
+use super::concat::concat_batches;
 use super::publish::{arrow_err, count_statuses};
 use super::{build_pool, footer_pairs, next_wave, simulate_wave, wave_runs, Shard, Wave};
 use crate::error::RunError;
 use crate::plan::Plan;
 use arrow_array::RecordBatch;
 use arrow_schema::{Schema, SchemaRef};
-use arrow_select::concat::concat_batches;
 use quarter_sweep_analysis::{timeseries_schema, ResultRow, ResultsSchema};
 use quarter_sweep_model::{LaneStatus, StatusCounts};
 use std::collections::HashMap;

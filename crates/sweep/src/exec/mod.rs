@@ -1,6 +1,7 @@
 //! Running a plan: batches over a rayon pool, rows streamed to Parquet in run order
 //! ([`publish`] writes them).
 
+mod concat;
 mod dataset;
 mod memory;
 pub(crate) mod publish;

@@ -1,13 +1,13 @@
 //! Writing a run's output: a batch's rows as Arrow columns, a wave sealed as a part
 //! (or, for a one-wave sweep, published directly), and the parts merged into `DIR`.
 
+use super::concat::concat_batches;
 use super::spool::{append_series, Series, SeriesRecorder, Spool};
 use super::RunSummary;
 use crate::checkpoint::{Checkpoint, Identity, Part};
 use crate::error::RunError;
 use crate::plan::{Batch, Plan};
 use arrow_array::RecordBatch;
-use arrow_select::concat::concat_batches;
 use quarter_sweep_analysis::{
     footer_metadata, timeseries_schema, AtomicParquetWriter, MetricConfig, OutputError,
     ParquetConcat, ResultRow, ResultsSchema, StepTarget,
