@@ -1,12 +1,12 @@
 //! The rows of several record batches as one, for the one write of a wave.
 //!
 //! `arrow_select::concat::concat_batches` does the same, but arrow-select is built at
-//! `opt-level = 0` (see the workspace `Cargo.toml`: it is a quarter of the cold build's
-//! compiling otherwise, and nothing else of it runs on the sweep's path), which made a
-//! wave's concatenation a fifth of a 1,000,000-run sweep's time. Arrow's own
-//! `MutableArrayData` (arrow-data, fully optimised) copies the columns instead: the same
-//! values, dictionaries concatenated rather than merged (the Parquet writer builds its
-//! own dictionary pages from the values).
+//! `opt-level = 0` (see the workspace `Cargo.toml`: at 1 it was a twelfth of the cold
+//! build's CPU time, and nothing else of it runs on the sweep's path), where it would run
+//! unoptimised code on every wave. Arrow's own `MutableArrayData` (arrow-data, built
+//! optimised) copies the columns instead: the same values and nulls, dictionaries
+//! concatenated rather than merged (the Parquet writer builds its own dictionary pages from
+//! the values), checked against arrow-select's below.
 
 use arrow_array::{make_array, ArrayRef, RecordBatch, RecordBatchOptions};
 use arrow_data::transform::MutableArrayData;
