@@ -44,9 +44,14 @@
 
 use super::air::effective_area;
 pub use super::air2_linear::Air2Linear;
+pub use super::air2_series::{
+    chamber_series, orifice_series, orifice_series_coeffs, reservoir_series, series_coeffs,
+    GammaRanges, CHAMBER_TERMS, ORIFICE_TERMS, RESERVOIR_TERMS, RESERVOIR_X_MAX,
+};
+use super::air2_series::{orifice_table, poly14, powf_lanes, series13, series8};
 use super::{effective_area_m2, effective_area_slope_m, gather, AirSpring, AirSpringParams};
 use super::{Extra, ExtraScalar, SpringLaw, AE_AT_REST_M2};
-use crate::fastmath::{outside_series_domain, BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
+use crate::fastmath::outside_series_domain;
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
 use crate::{CarParams, Param, SpringKind};
@@ -332,191 +337,6 @@ pub struct Air2Lanes<W: Wide> {
     min_travel: W::V,
     max_travel: W::V,
     n: [f64; LANES],
-}
-
-/// Four ranges of the pressure ratio that cover `[r*, 1]`, each `[c (1 + SERIES_X_MIN),
-/// c (1 + SERIES_X_MAX)]` about its centre `c`, the top one ending at 1: on range `k`,
-/// `x = r / c_k - 1` is inside the series' domain, where the orifice's
-/// [`orifice_series_coeffs`] about `c_k` hold (the powers of `r` have the same domain).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GammaRanges {
-    /// The centres `c_0 < ... < c_3`.
-    pub centres: [f64; 4],
-    /// The lower edges of ranges 1-3 (range 0 takes everything below).
-    pub edges: [f64; 3],
-}
-
-impl GammaRanges {
-    /// The ranges, built down from 1.
-    pub fn new() -> Self {
-        let mut centres = [0.0; 4];
-        let mut upper = 1.0;
-        for k in (0..4).rev() {
-            centres[k] = upper / (1.0 + SERIES_X_MAX);
-            upper = centres[k] * (1.0 + SERIES_X_MIN);
-        }
-        let edges = [1, 2, 3].map(|k| centres[k] * (1.0 + SERIES_X_MIN));
-        Self { centres, edges }
-    }
-}
-
-impl Default for GammaRanges {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-/// Coefficients `C(e, 1) ..` of `(1 + x)^e` the chamber series keep: 13 terms over the
-/// whole domain `[SERIES_X_MIN, SERIES_X_MAX]` (truncation below 5e-18 at |x| = 0.0875
-/// for the exponents `n` in `[1, 1.67]`, against 1e-22 for
-/// the 16 of [`BinomialSeries`]), 8 for the reservoir near its rest density (below 2e-18
-/// for |x| <= [`RESERVOIR_X_MAX`]).
-pub const CHAMBER_TERMS: usize = 13;
-/// Terms of the reservoir's short series.
-pub const RESERVOIR_TERMS: usize = 8;
-/// The reservoir's density stays within 2 % of rest unless it is small: outside, the
-/// 13-term series (or `powf`) takes over, lane by lane.
-pub const RESERVOIR_X_MAX: f64 = 0.02;
-
-/// The first `N` coefficients of the series of `(1 + x)^e`.
-pub fn series_coeffs<const N: usize>(exponent: f64) -> [f64; N] {
-    let c = BinomialSeries::new(exponent).coeffs;
-    std::array::from_fn(|k| c[k])
-}
-
-/// `1 + x P(x)`, `P` the 13 coefficients `c` (degree 12), by Estrin's scheme.
-#[inline(always)]
-fn series13<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::V {
-    let x2 = w.mul(x, x);
-    let x4 = w.mul(x2, x2);
-    let x8 = w.mul(x4, x4);
-    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-    let q0 = w.fma(p(2), x2, p(0));
-    let q1 = w.fma(p(6), x2, p(4));
-    let q2 = w.fma(p(10), x2, p(8));
-    let r0 = w.fma(q1, x4, q0);
-    let r1 = w.fma(c[12], x4, q2);
-    let poly = w.fma(r1, x8, r0);
-    w.fma(x, poly, w.splat(1.0))
-}
-
-/// `1 + x P(x)`, `P` the 8 coefficients `c` (degree 7), by Estrin's scheme. (As two
-/// Horner chains in `x^2`, fewer instructions and a longer chain, the kernel ran 1.25x
-/// slower, measured: the reservoir's power is on the stage's chain too.)
-#[inline(always)]
-fn series8<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
-    let x2 = w.mul(x, x);
-    let x4 = w.mul(x2, x2);
-    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-    let q0 = w.fma(p(2), x2, p(0));
-    let q1 = w.fma(p(6), x2, p(4));
-    let poly = w.fma(q1, x4, q0);
-    w.fma(x, poly, w.splat(1.0))
-}
-
-/// Coefficients of the orifice's series: degree 13 (truncation below 4e-18 over the
-/// domain, against `G` of about 0.5; degree 12 would leave 5e-17).
-pub const ORIFICE_TERMS: usize = 14;
-
-/// The Taylor coefficients in `x = r / c - 1` about `r = c` of the analytic part of the
-/// orifice law, `G(r) = phi(r) / sqrt(1 - r) = sqrt((r^(2/gamma) - r^((gamma+1)/gamma))
-/// / (1 - r))`: the singular `sqrt(1 - r)` is left to the kernel's one square root.
-///
-/// The numerator's binomial series `N(x)` vanishes at `r = 1`, `x0 = (1 - c) / c`, so
-/// `N = (x0 - x) Q` with `Q_k = x0 Q_{k+1} - N_{k+1}`, taken downward from 400 terms (each
-/// step scales the error by `x0 < 1`; upward, it would grow by `1 / x0`); `G^2 = Q / c`
-/// and `G` by the series' square root. `G` is analytic on the disc `|x| < 1` (its nearest
-/// singularity is `r = 0`), so the truncation falls like that of the chambers' powers.
-pub fn orifice_series_coeffs(centre: f64) -> [f64; ORIFICE_TERMS] {
-    const K: usize = 400;
-    let (a, b) = (2.0 / GAMMA, (GAMMA + 1.0) / GAMMA);
-    let (ca, cb) = (centre.powf(a), centre.powf(b));
-    // N_j = c^a C(a, j) - c^b C(b, j).
-    let mut numerator = [0.0; K];
-    let (mut binom_a, mut binom_b) = (1.0, 1.0);
-    for (j, n) in numerator.iter_mut().enumerate() {
-        *n = ca * binom_a - cb * binom_b;
-        let (jf, next) = (j as f64, (j + 1) as f64);
-        binom_a *= (a - jf) / next;
-        binom_b *= (b - jf) / next;
-    }
-    let x0 = (1.0 - centre) / centre;
-    let mut q = [0.0; K];
-    for k in (0..K - 1).rev() {
-        q[k] = x0 * q[k + 1] - numerator[k + 1];
-    }
-    let p: [f64; ORIFICE_TERMS] = std::array::from_fn(|k| q[k] / centre);
-    let mut g = [0.0; ORIFICE_TERMS];
-    g[0] = p[0].sqrt();
-    for k in 1..ORIFICE_TERMS {
-        let cross: f64 = (1..k).map(|j| g[j] * g[k - j]).sum();
-        g[k] = (p[k] - cross) / (2.0 * g[0]);
-    }
-    g
-}
-
-/// [`orifice_series_coeffs`] of the four ranges of [`GammaRanges`], computed once.
-fn orifice_table() -> &'static [[f64; ORIFICE_TERMS]; 4] {
-    static TABLE: std::sync::OnceLock<[[f64; ORIFICE_TERMS]; 4]> = std::sync::OnceLock::new();
-    TABLE.get_or_init(|| GammaRanges::new().centres.map(orifice_series_coeffs))
-}
-
-/// The degree-13 polynomial with coefficients `c`, by Estrin's scheme.
-#[inline(always)]
-fn poly14<W: Wide>(w: W, c: &[W::V; ORIFICE_TERMS], x: W::V) -> W::V {
-    let x2 = w.mul(x, x);
-    let x4 = w.mul(x2, x2);
-    let x8 = w.mul(x4, x4);
-    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-    let q0 = w.fma(p(2), x2, p(0));
-    let q1 = w.fma(p(6), x2, p(4));
-    let q2 = w.fma(p(10), x2, p(8));
-    let r0 = w.fma(q1, x4, q0);
-    let r1 = w.fma(p(12), x4, q2);
-    w.fma(r1, x8, r0)
-}
-
-/// The kernel's `G(r)` ([`orifice_series_coeffs`]) for `r` in `[r*, 1]`, on the range
-/// the kernel takes: the lanes' bits on one value (for tests of its accuracy).
-pub fn orifice_series(r: f64) -> f64 {
-    let ranges = GammaRanges::new();
-    let k = ranges.edges.iter().filter(|e| r >= **e).count();
-    let c = orifice_table()[k].map(|c| [c; LANES]);
-    let x = r.mul_add(1.0 / ranges.centres[k], -1.0);
-    poly14(Portable, &c, [x; LANES])[0]
-}
-
-/// `(1 + x)^exponent` by the kernel's 13-term series, for `x` in `[SERIES_X_MIN,
-/// SERIES_X_MAX]`: the lanes' bits on one value (for tests of its accuracy).
-pub fn chamber_series(exponent: f64, x: f64) -> f64 {
-    let c = series_coeffs::<CHAMBER_TERMS>(exponent).map(|c| [c; LANES]);
-    series13(Portable, &c, [x; LANES])[0]
-}
-
-/// `(1 + x)^exponent` by the reservoir's 8-term series, for `|x| <=`
-/// [`RESERVOIR_X_MAX`]: the lanes' bits on one value.
-pub fn reservoir_series(exponent: f64, x: f64) -> f64 {
-    let c = series_coeffs::<RESERVOIR_TERMS>(exponent).map(|c| [c; LANES]);
-    series8(Portable, &c, [x; LANES])[0]
-}
-
-/// `pow` with `f64::powf(base, exponent(i))` in the lanes `out` (NaN stays NaN).
-#[inline(always)]
-fn powf_lanes<W: Wide>(
-    w: W,
-    pow: W::V,
-    out: W::M,
-    base: W::V,
-    exponent: impl Fn(usize) -> f64,
-) -> W::V {
-    let (out, b) = (w.bools(out), w.store(base));
-    let mut p = w.store(pow);
-    for i in 0..LANES {
-        if out[i] {
-            p[i] = b[i].powf(exponent(i));
-        }
-    }
-    w.load(&p)
 }
 
 impl<W: Wide> Air2Lanes<W> {

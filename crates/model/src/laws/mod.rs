@@ -19,6 +19,7 @@ mod add;
 mod air;
 mod air2;
 mod air2_linear;
+mod air2_series;
 mod groundhook;
 mod hybrid;
 mod linear;

@@ -6,18 +6,15 @@ mod dataset;
 mod memory;
 pub(crate) mod publish;
 pub(crate) mod spool;
-
 pub use dataset::{check_output_dir, Shard};
 pub use memory::{plan_table, run_tables, TableOptions, Tables};
-
-use dataset::{foreign_dataset, published_is, relative_to_cwd};
-
-use publish::{part_counts, run_batch, test_pause, BatchOutput, Output};
 
 use crate::checkpoint::{Checkpoint, Identity};
 use crate::error::RunError;
 use crate::plan::{Batch, Plan};
+use dataset::{foreign_dataset, published_is, relative_to_cwd};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use publish::{part_counts, run_batch, test_pause, BatchOutput, Output};
 use quarter_sweep_analysis::{footer_metadata, ResultsSchema};
 use quarter_sweep_model::{LaneStatus, RoadProfile, StatusCounts};
 use rayon::prelude::*;
@@ -263,8 +260,7 @@ pub fn resume_checkpoint(
 }
 
 /// The key-value metadata every results file of `plan` carries in its footer: the spec
-/// text, the spec file (relative to the working directory when below it) and the tool
-/// version.
+/// text, the spec file (relative to the working directory when below it) and the tool version.
 pub(crate) fn footer_pairs(plan: &Plan) -> Vec<(String, String)> {
     vec![
         (
