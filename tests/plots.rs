@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 
 mod report;
 
+use report::heat_map_cells_carry_their_spread;
+
 /// The smoke sweep (every model and road kind, swept p0 and zeta, one recorded run).
 fn smoke(scratch: &Scratch) -> PathBuf {
     let out = scratch.path().join("out");

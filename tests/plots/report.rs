@@ -274,7 +274,7 @@ fn report_tables_equal_the_parquet_values() {
 /// Each of the heat map's 2 x 2 cells (air_skyhook's ok runs at one p0_pa and zeta_sky:
 /// 2 replicates and 3 deterministic roads) writes `±sd` of its runs' rms_acc, the sd
 /// computed here from the Parquet file; the title says so (issue 17).
-fn heat_map_cells_carry_their_spread(out: &Path, svg: &str) {
+pub(super) fn heat_map_cells_carry_their_spread(out: &Path, svg: &str) {
     assert!(svg.contains("mean ±sd of the ok runs per cell"), "title");
     let (batches, _) = read_parquet(&out.join("results.parquet"));
     let b = crate::util::concat(&batches);
