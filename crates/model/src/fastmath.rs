@@ -98,3 +98,83 @@ pub(crate) fn outside_series_domain<W: crate::simd::Wide>(w: W, x: W::V) -> W::M
         w.le(x, w.splat(SERIES_X_MAX)),
     ))
 }
+
+/// `sum_k c[k] x^k` (`N` coefficients, `1 <= N <= 16`) in eight lanes by Estrin's scheme,
+/// the one order every lane series of the kernel uses: neighbours pair as
+/// `c[k] + c[k + 1] x`, those pairs pair with `x^2`, then `x^4` and `x^8`, and a block
+/// without an upper half is carried up a level unchanged. The chain is four levels deep
+/// where Horner's would be `N - 1`. For `N = 16` it has the bits of [`eval_series`]'s
+/// polynomial.
+///
+/// Every index is a constant once inlined and `c` is read in place, so the coefficients
+/// stay memory operands of the multiply-adds. (A version that copied `c` to a local array
+/// and reduced it level by level gave the same bits and ran the `air` kernels 1.5-1.7x
+/// slower.)
+#[inline(always)]
+pub(crate) fn estrin_lanes<W: crate::simd::Wide, const N: usize>(
+    w: W,
+    c: &[W::V; N],
+    x: W::V,
+) -> W::V {
+    const {
+        assert!(
+            N >= 1 && N <= 16,
+            "Estrin's scheme here takes 1 to 16 terms"
+        )
+    };
+    let x2 = w.mul(x, x);
+    let x4 = w.mul(x2, x2);
+    let x8 = w.mul(x4, x4);
+    if 8 < N {
+        w.fma(
+            estrin3(w, c, 8, [x, x2, x4]),
+            x8,
+            estrin3(w, c, 0, [x, x2, x4]),
+        )
+    } else {
+        estrin3(w, c, 0, [x, x2, x4])
+    }
+}
+
+/// [`estrin_lanes`]'s block of the 8 coefficients from `lo` (4, 2 below): an upper half
+/// past the end is left out. Functions, not closures, so that they are always inlined.
+#[inline(always)]
+fn estrin3<W: crate::simd::Wide, const N: usize>(
+    w: W,
+    c: &[W::V; N],
+    lo: usize,
+    [x, x2, x4]: [W::V; 3],
+) -> W::V {
+    if lo + 4 < N {
+        w.fma(
+            estrin2(w, c, lo + 4, [x, x2]),
+            x4,
+            estrin2(w, c, lo, [x, x2]),
+        )
+    } else {
+        estrin2(w, c, lo, [x, x2])
+    }
+}
+
+#[inline(always)]
+fn estrin2<W: crate::simd::Wide, const N: usize>(
+    w: W,
+    c: &[W::V; N],
+    lo: usize,
+    [x, x2]: [W::V; 2],
+) -> W::V {
+    if lo + 2 < N {
+        w.fma(estrin1(w, c, lo + 2, x), x2, estrin1(w, c, lo, x))
+    } else {
+        estrin1(w, c, lo, x)
+    }
+}
+
+#[inline(always)]
+fn estrin1<W: crate::simd::Wide, const N: usize>(w: W, c: &[W::V; N], lo: usize, x: W::V) -> W::V {
+    if lo + 1 < N {
+        w.fma(c[lo + 1], x, c[lo])
+    } else {
+        c[lo]
+    }
+}

@@ -23,7 +23,7 @@
 //! interval around `dh = 0` (about -0.12 m to +0.09 m at the seed values).
 
 use super::{gather, SpringLaw};
-use crate::fastmath::{in_series_domain, outside_series_domain, BinomialSeries};
+use crate::fastmath::{estrin_lanes, in_series_domain, outside_series_domain, BinomialSeries};
 use crate::lanes::LANES;
 use crate::simd::Wide;
 use crate::{CarParams, Param, SpringKind};
@@ -267,18 +267,7 @@ impl<W: Wide> AirLanes<W> {
 /// [`crate::eval_series`] (the same bits as [`BinomialSeries::eval`]).
 #[inline(always)]
 pub(super) fn binomial_lanes<W: Wide>(w: W, c: &[W::V; 16], x: W::V) -> W::V {
-    let x2 = w.mul(x, x);
-    let x4 = w.mul(x2, x2);
-    let x8 = w.mul(x4, x4);
-    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-    let q0 = w.fma(p(2), x2, p(0));
-    let q1 = w.fma(p(6), x2, p(4));
-    let q2 = w.fma(p(10), x2, p(8));
-    let q3 = w.fma(p(14), x2, p(12));
-    let r0 = w.fma(q1, x4, q0);
-    let r1 = w.fma(q3, x4, q2);
-    let poly = w.fma(r1, x8, r0);
-    w.fma(x, poly, w.splat(1.0))
+    w.fma(x, estrin_lanes(w, c, x), w.splat(1.0))
 }
 
 /// `A_e(dh)` of seed eq. 5 in the same order as [`effective_area_m2`].

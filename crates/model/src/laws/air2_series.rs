@@ -17,7 +17,7 @@
 //! ```
 
 use super::air2::GAMMA;
-use crate::fastmath::{BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
+use crate::fastmath::{estrin_lanes, BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
 
@@ -74,17 +74,7 @@ pub fn series_coeffs<const N: usize>(exponent: f64) -> [f64; N] {
 /// `1 + x P(x)`, `P` the 13 coefficients `c` (degree 12), by Estrin's scheme.
 #[inline(always)]
 pub(super) fn series13<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::V {
-    let x2 = w.mul(x, x);
-    let x4 = w.mul(x2, x2);
-    let x8 = w.mul(x4, x4);
-    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-    let q0 = w.fma(p(2), x2, p(0));
-    let q1 = w.fma(p(6), x2, p(4));
-    let q2 = w.fma(p(10), x2, p(8));
-    let r0 = w.fma(q1, x4, q0);
-    let r1 = w.fma(c[12], x4, q2);
-    let poly = w.fma(r1, x8, r0);
-    w.fma(x, poly, w.splat(1.0))
+    w.fma(x, estrin_lanes(w, c, x), w.splat(1.0))
 }
 
 /// `1 + x P(x)`, `P` the 8 coefficients `c` (degree 7), by Estrin's scheme. (As two
@@ -92,13 +82,7 @@ pub(super) fn series13<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::
 /// slower, measured: the reservoir's power is on the stage's chain too.)
 #[inline(always)]
 pub(super) fn series8<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
-    let x2 = w.mul(x, x);
-    let x4 = w.mul(x2, x2);
-    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-    let q0 = w.fma(p(2), x2, p(0));
-    let q1 = w.fma(p(6), x2, p(4));
-    let poly = w.fma(q1, x4, q0);
-    w.fma(x, poly, w.splat(1.0))
+    w.fma(x, estrin_lanes(w, c, x), w.splat(1.0))
 }
 
 /// Coefficients of the orifice's series: degree 13 (truncation below 4e-18 over the
@@ -151,16 +135,7 @@ pub(super) fn orifice_table() -> &'static [[f64; ORIFICE_TERMS]; 4] {
 /// The degree-13 polynomial with coefficients `c`, by Estrin's scheme.
 #[inline(always)]
 pub(super) fn poly14<W: Wide>(w: W, c: &[W::V; ORIFICE_TERMS], x: W::V) -> W::V {
-    let x2 = w.mul(x, x);
-    let x4 = w.mul(x2, x2);
-    let x8 = w.mul(x4, x4);
-    let p = |k: usize| w.fma(c[k + 1], x, c[k]);
-    let q0 = w.fma(p(2), x2, p(0));
-    let q1 = w.fma(p(6), x2, p(4));
-    let q2 = w.fma(p(10), x2, p(8));
-    let r0 = w.fma(q1, x4, q0);
-    let r1 = w.fma(p(12), x4, q2);
-    w.fma(r1, x8, r0)
+    estrin_lanes(w, c, x)
 }
 
 /// The kernel's `G(r)` ([`orifice_series_coeffs`]) for `r` in `[r*, 1]`, on the range
