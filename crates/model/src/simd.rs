@@ -169,10 +169,7 @@ pub fn dispatch<Op: WideOp>(op: Op) -> Op::Output {
 pub fn dispatch_on<Op: WideOp>(backend: Backend, op: Op) -> Result<Op::Output, Op> {
     match backend {
         #[cfg(target_arch = "x86_64")]
-        Backend::Avx512 => match pulp::x86::V4::try_new() {
-            Some(v4) => Ok(Simd::vectorize(v4, OnSimd(Packed::<_, 1>(v4), op))),
-            None => Err(op),
-        },
+        Backend::Avx512 => dispatch_avx512(op),
         #[cfg(target_arch = "x86_64")]
         Backend::Avx2Fma => match pulp::x86::V3::try_new() {
             Some(v3) => Ok(Simd::vectorize(v3, OnSimd(Packed::<_, 2>(v3), op))),
@@ -184,8 +181,9 @@ pub fn dispatch_on<Op: WideOp>(backend: Backend, op: Op) -> Result<Op::Output, O
     }
 }
 
-/// [`dispatch_on`] for AVX-512 alone: for the paired kernels, which no other back end runs
-/// (so that they are not compiled for the others, where they would be dead code).
+/// [`dispatch_on`] for AVX-512 alone (its AVX-512 arm): the paired kernels call it, since
+/// no other back end runs them (so they are not compiled for the others, where they would
+/// be dead code).
 pub(crate) fn dispatch_avx512<Op: WideOp>(op: Op) -> Result<Op::Output, Op> {
     #[cfg(target_arch = "x86_64")]
     if let Some(v4) = pulp::x86::V4::try_new() {
