@@ -178,3 +178,104 @@ fn estrin1<W: crate::simd::Wide, const N: usize>(w: W, c: &[W::V; N], lo: usize,
         c[lo]
     }
 }
+
+/// Longest series [`economise`] takes.
+pub const ECONOMISE_MAX_TERMS: usize = 40;
+
+/// Chebyshev economisation: the `N` monomial coefficients of a polynomial close to the
+/// best (minimax) one of its degree for `sum_k taylor[k] x^k` on `[lo, hi]`. The long series is expanded in the Chebyshev polynomials of the interval
+/// and cut after `T_{N-1}`; its error is then spread evenly over the interval instead of
+/// growing towards the ends as a truncated Taylor series' does. On the air springs'
+/// domain (`|x| < 0.09`, the nearest singularity at `x = -1`) each term then gains 1.4
+/// decimal digits instead of the Taylor series' 1.06: full double accuracy for 3-4 terms
+/// fewer, which is what the `air2` kernel's series need.
+///
+/// Every step is a plain `f64` recurrence (the shift to the interval's centre, the scaling
+/// to `[-1, 1]`, Horner's rule in the Chebyshev basis and back), with no linear solve; the
+/// coefficients are those of a smooth function, so no step cancels.
+///
+/// ```
+/// use quarter_sweep_model::economise;
+///
+/// // exp(x) on [-0.1, 0.1]: 7 terms of the Taylor series leave 2e-11 at the ends, 7
+/// // economised ones 3e-13 (2e-11 / 2^6).
+/// let taylor: Vec<f64> = (0..20).scan(1.0, |f, k| { let t = *f; *f /= f64::from(k + 1); Some(t) }).collect();
+/// let p: [f64; 7] = economise(&taylor, -0.1, 0.1);
+/// let eval = |x: f64| p.iter().rev().fold(0.0, |s, c| s * x + c);
+/// assert!((eval(0.1) - 0.1f64.exp()).abs() < 1e-12);
+/// ```
+pub fn economise<const N: usize>(taylor: &[f64], lo: f64, hi: f64) -> [f64; N] {
+    const M: usize = ECONOMISE_MAX_TERMS;
+    let len = taylor.len();
+    assert!(
+        (1..=len).contains(&N) && len <= M && lo < hi,
+        "economise takes 1 <= N <= {len} <= {M} terms and lo < hi"
+    );
+    let (mid, half) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
+    // q(t) = p(mid + half t), t in [-1, 1].
+    let mut q = [0.0; M];
+    q[..len].copy_from_slice(taylor);
+    taylor_shift(&mut q[..len], mid);
+    let mut scale = 1.0;
+    for v in &mut q[..len] {
+        *v *= scale;
+        scale *= half;
+    }
+    // q's Chebyshev coefficients, by Horner's rule with t T_0 = T_1 and t T_k = (T_{k-1} +
+    // T_{k+1}) / 2.
+    let mut cheb = [0.0; M + 1];
+    for j in (0..len).rev() {
+        let mut next = [0.0; M + 1];
+        for k in 0..len {
+            let c = cheb[k];
+            if k == 0 {
+                next[1] += c;
+            } else {
+                next[k - 1] += c / 2.0;
+                next[k + 1] += c / 2.0;
+            }
+        }
+        next[0] += q[j];
+        cheb = next;
+    }
+    // Back to monomials in t, from the first N (T_{k+1} = 2 t T_k - T_{k-1}).
+    let mut out = [0.0; N];
+    let (mut prev, mut cur) = ([0.0; M], [0.0; M]);
+    prev[0] = 1.0;
+    cur[1] = 1.0;
+    out[0] = cheb[0];
+    for k in 1..N {
+        for i in 0..=k {
+            out[i] += cheb[k] * cur[i];
+        }
+        if k + 1 == N {
+            break;
+        }
+        let mut next = [0.0; M];
+        for i in 0..=k {
+            next[i + 1] += 2.0 * cur[i];
+            next[i] -= prev[i];
+        }
+        prev = cur;
+        cur = next;
+    }
+    // t = (x - mid) / half.
+    let mut scale = 1.0;
+    for v in &mut out {
+        *v *= scale;
+        scale /= half;
+    }
+    taylor_shift(&mut out, -mid);
+    out
+}
+
+/// The coefficients of `p(x + s)` from those of `p(x)`, in place (repeated synthetic
+/// division).
+fn taylor_shift(c: &mut [f64], s: f64) {
+    let n = c.len();
+    for i in 0..n {
+        for j in (i..n.saturating_sub(1)).rev() {
+            c[j] = s.mul_add(c[j + 1], c[j]);
+        }
+    }
+}

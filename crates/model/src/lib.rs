@@ -48,8 +48,8 @@ pub mod simd;
 
 pub use batch::simulate_laws;
 pub use fastmath::{
-    eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX, SERIES_X_MAX,
-    SERIES_X_MIN,
+    economise, eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX,
+    SERIES_X_MAX, SERIES_X_MIN,
 };
 pub use kinds::{ControlMode, DamperKind, ModelKind, SpringKind, GRAVITY_M_S2};
 pub use lanes::{

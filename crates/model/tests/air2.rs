@@ -249,26 +249,27 @@ mod kernel_series {
             .fold(0.0, f64::max)
     }
 
-    /// The kernel's shortened series (13 terms for the chambers, 8 for the reservoir near
+    /// The kernel's economised series (10 terms for the chambers, 7 for the reservoir near
     /// rest) stay within two epsilons (relative) of `powf` over their domains: their
-    /// truncation (below 5e-18) is under the rounding.
+    /// truncation (below 1e-17) is under the rounding.
     #[test]
     fn the_air2_series_are_powf_to_a_few_rounding_errors() {
         for n in [1.0, 1.1, 1.2, 1.381, 1.4, 1.5, 1.67] {
             let w13 = worst(chamber_series, n, SERIES_X_MIN, SERIES_X_MAX);
             let w8 = worst(reservoir_series, n, -RESERVOIR_X_MAX, RESERVOIR_X_MAX);
-            // Measured (2026-12-18) at most 1.0 epsilon for both: one rounding of the result.
-            assert!(w13 < 2.0, "13 terms, n = {n}: {w13} epsilons");
-            assert!(w8 < 2.0, "8 terms, n = {n}: {w8} epsilons");
+            // Measured (2026-12-24) at most 1.0 epsilon for both: one rounding of the result
+            // (9 and 6 terms gave 1.85 and 1.97).
+            assert!(w13 < 2.0, "chambers, n = {n}: {w13} epsilons");
+            assert!(w8 < 2.0, "reservoir, n = {n}: {w8} epsilons");
         }
     }
 
-    /// The truncation matters where it should: the 8-term series is not accurate over the
-    /// chambers' whole domain (so the kernel must fall back to 13 terms there).
+    /// The truncation matters where it should: the reservoir's series is not accurate over
+    /// the chambers' whole domain (so the kernel must fall back to the chambers' there).
     #[test]
     fn the_reservoir_series_is_short_only_near_rest() {
         let w = worst(reservoir_series, 1.4, SERIES_X_MIN, SERIES_X_MAX);
-        // Measured 2662 epsilons (2026-12-18).
+        // Measured 37,922 epsilons (2026-12-24; 2662 with the 8 Taylor terms before).
         assert!(w > 100.0, "{w} epsilons");
     }
 
@@ -298,7 +299,8 @@ mod kernel_series {
                 "r = {r}"
             );
         }
-        // Measured 3.3 epsilons (2026-12-18): the roundings of the reference and the series.
+        // Measured 4.0 epsilons (2026-12-24; 3.3 with the Taylor series of degree 13): the
+        // roundings of the reference and the series, and the economised degree 9's 1 epsilon.
         assert!(worst < 8.0, "G on [r*, 0.995]: {worst} epsilons");
     }
 

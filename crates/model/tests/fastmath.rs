@@ -1,8 +1,8 @@
 //! The binomial-series power against `f64::powf` over its whole domain.
 
 use quarter_sweep_model::{
-    eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX, SERIES_X_MAX,
-    SERIES_X_MIN,
+    economise, eval_series, in_series_domain, pow_near_one, BinomialSeries, SERIES_EXPONENT_MAX,
+    SERIES_X_MAX, SERIES_X_MIN,
 };
 
 /// Distance in units in the last place between two finite doubles of the same sign.
@@ -113,5 +113,69 @@ fn eval_series_is_the_series_with_any_coefficient_source() {
             eval_series(x, |k| s.coeffs[k]).to_bits(),
             s.eval(x).to_bits()
         );
+    }
+}
+
+/// Chebyshev economisation ([`economise`]) against closed forms.
+mod economisation {
+    use super::economise;
+
+    fn horner(c: &[f64], x: f64) -> f64 {
+        c.iter().rev().fold(0.0, |s, c| s.mul_add(x, *c))
+    }
+
+    /// A polynomial of lower degree than the terms kept is its own economisation.
+    #[test]
+    fn a_short_polynomial_comes_back_unchanged() {
+        let p = [0.5, -2.0, 3.0, 0.25, 0.0, 0.0, 0.0, 0.0];
+        let e: [f64; 5] = economise(&p, -0.3, 0.2);
+        for (got, want) in e.iter().zip(&p) {
+            assert!((got - want).abs() < 1e-13, "{e:?}");
+        }
+    }
+
+    /// `exp(x)` on `[-h, h]` from 20 Taylor terms cut to 7: the error is the Chebyshev
+    /// series' first dropped term, about `h^7 / (7! 2^6)` (the economisation of `x^7`),
+    /// the same sign-alternating size at the ends and inside, 64 times below the
+    /// truncated Taylor series' `h^7 / 7!` at the ends.
+    #[test]
+    fn exp_is_economised_to_the_chebyshev_bound() {
+        let taylor: Vec<f64> = (0..20)
+            .scan(1.0, |f, k| {
+                let t = *f;
+                *f /= f64::from(k + 1);
+                Some(t)
+            })
+            .collect();
+        let h = 0.1;
+        let e: [f64; 7] = economise(&taylor, -h, h);
+        let bound = h.powi(7) / 5040.0 / 64.0;
+        let worst = (0..=1000)
+            .map(|i| -h + 2.0 * h * f64::from(i) / 1000.0)
+            .map(|x| (horner(&e, x) - x.exp()).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1.1 * bound && worst > 0.9 * bound,
+            "{worst:e} against {bound:e}"
+        );
+        let taylor_end = (horner(&taylor[..7], h) - h.exp()).abs();
+        assert!(taylor_end > 50.0 * worst, "{taylor_end:e}");
+    }
+
+    /// The interval need not be centred on 0: `1 / (1 - x)` on `[0.1, 0.3]` (its Taylor
+    /// series about 0 converges there), against the closed form.
+    #[test]
+    fn an_off_centre_interval_is_economised_about_its_own_centre() {
+        let taylor = [1.0; 40];
+        let e: [f64; 12] = economise(&taylor, 0.1, 0.3);
+        let worst = (0..=1000)
+            .map(|i| 0.1 + 0.2 * f64::from(i) / 1000.0)
+            .map(|x| (horner(&e, x) - 1.0 / (1.0 - x)).abs())
+            .fold(0.0, f64::max);
+        // The Chebyshev coefficients of 1/(1 - x) on [0.1, 0.3] fall as rho^-k, rho = 8
+        // + sqrt(63) = 15.9 (the pole at 1 is 8 half-widths from the centre 0.2): after 12
+        // terms about 2 rho^-12 / (1 - 0.2) = 9e-15 (measured 1.0e-14, 2026-12-24); the 40
+        // Taylor terms themselves leave 0.3^40 = 1e-21.
+        assert!(worst < 3e-14, "{worst:e}");
     }
 }

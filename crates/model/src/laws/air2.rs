@@ -45,10 +45,11 @@
 use super::air::effective_area;
 pub use super::air2_linear::Air2Linear;
 pub use super::air2_series::{
-    chamber_series, orifice_series, orifice_series_coeffs, reservoir_series, series_coeffs,
-    GammaRanges, CHAMBER_TERMS, ORIFICE_TERMS, RESERVOIR_TERMS, RESERVOIR_X_MAX,
+    chamber_coeffs, chamber_series, orifice_series, orifice_series_coeffs, power_coeffs,
+    reservoir_coeffs, reservoir_series, GammaRanges, CHAMBER_TERMS, ORIFICE_TERMS, RESERVOIR_TERMS,
+    RESERVOIR_X_MAX,
 };
-use super::air2_series::{orifice_table, poly14, powf_lanes, series13, series8};
+use super::air2_series::{chamber_power, orifice_poly, orifice_table, powf_lanes, reservoir_power};
 use super::{effective_area_m2, effective_area_slope_m, gather, AirSpring, AirSpringParams};
 use super::{Extra, ExtraScalar, SpringLaw, AE_AT_REST_M2};
 use crate::fastmath::outside_series_domain;
@@ -302,8 +303,9 @@ impl ExtraScalar for f64 {
 #[derive(Clone, Copy, Debug)]
 pub struct Air2;
 
-/// Constants of an `air2` chunk. The chambers' powers `(rho / rho_0)^n` are binomial
-/// series about 1 ([`series_coeffs`]; the reservoir's a shorter one near rest), with
+/// Constants of an `air2` chunk. The chambers' powers `(rho / rho_0)^n` are economised
+/// binomial series about 1 ([`chamber_coeffs`]; the reservoir's a shorter one near rest,
+/// [`reservoir_coeffs`]), with
 /// `f64::powf` for a lane outside the series' domain; the orifice law is one square root
 /// times the series of its analytic part `G(r)` ([`orifice_series_coeffs`]) about the
 /// centre of `r`'s range ([`GammaRanges`]), which never needs `powf`.
@@ -360,11 +362,11 @@ impl<W: Wide> Air2Lanes<W> {
             zero,
             w.fma(w.neg(m_b), self.inv_res_mass, self.total_over_res_mass),
         );
-        // (rho / rho_0)^n: the bag by the 13-term series, the reservoir by the 8-term
-        // one near rest; further out the 13-term series, then powf, lane by lane.
+        // (rho / rho_0)^n: the bag by the chambers' series, the reservoir by its short
+        // one near rest; further out the chambers' series, then powf, lane by lane.
         let (x_b, x_r) = (w.sub(ratio_b, one), w.sub(ratio_r, one));
-        let mut s_b = series13(w, &self.series_n, x_b);
-        let mut s_r = series8(w, &self.series_res, x_r);
+        let mut s_b = chamber_power(w, &self.series_n, x_b);
+        let mut s_r = reservoir_power(w, &self.series_res, x_r);
         let out_b = outside_series_domain(w, x_b);
         let far_r = w.not(w.le(w.abs(x_r), w.splat(RESERVOIR_X_MAX)));
         if w.any(w.or(out_b, far_r)) {
@@ -373,7 +375,7 @@ impl<W: Wide> Air2Lanes<W> {
                 s_b = powf_lanes(w, s_b, out_b, ratio_b, |i| n[i]);
             }
             if w.any(far_r) {
-                let full = series13(w, &self.series_n, x_r);
+                let full = chamber_power(w, &self.series_n, x_r);
                 let full = powf_lanes(w, full, outside_series_domain(w, x_r), ratio_r, |i| n[i]);
                 s_r = w.select(far_r, full, s_r);
             }
@@ -406,7 +408,7 @@ impl<W: Wide> Air2Lanes<W> {
                 };
                 let table = orifice_table();
                 let coeffs = std::array::from_fn(|j| pick(table.map(|c| w.splat(c[j]))));
-                let g = poly14(w, &coeffs, w.fma(r, pick(*ic), w.splat(-1.0)));
+                let g = orifice_poly(w, &coeffs, w.fma(r, pick(*ic), w.splat(-1.0)));
                 // A choked lane (never in the top range) takes the root of k^2 p_u rho_u.
                 let choked = w.lt(r, self.choked_ratio);
                 if w.any(choked) {
@@ -419,7 +421,7 @@ impl<W: Wide> Air2Lanes<W> {
             } else {
                 // Every lane in the top range: the same values as the general branch,
                 // without its selections.
-                poly14(w, &self.orifice_top, w.fma(r, ic[3], w.splat(-1.0)))
+                orifice_poly(w, &self.orifice_top, w.fma(r, ic[3], w.splat(-1.0)))
             };
             w.select(linear, lin, g)
         } else {
@@ -460,6 +462,7 @@ impl SpringLaw for Air2 {
         let mut min_travel = [0.0; LANES];
         let mut max_travel = [0.0; LANES];
         let mut series = [[0.0; LANES]; CHAMBER_TERMS];
+        let mut series_res = [[0.0; LANES]; RESERVOIR_TERMS];
         for i in 0..LANES {
             match springs[i].stroke_m() {
                 Some((lo, hi)) => {
@@ -468,9 +471,12 @@ impl SpringLaw for Air2 {
                 }
                 None => ok[i] = false,
             }
-            let c: [f64; CHAMBER_TERMS] = series_coeffs(springs[i].params.polytropic_n);
-            for k in 0..CHAMBER_TERMS {
-                series[k][i] = c[k];
+            let n = springs[i].params.polytropic_n;
+            for (k, c) in chamber_coeffs(n).into_iter().enumerate() {
+                series[k][i] = c;
+            }
+            for (k, c) in reservoir_coeffs(n).into_iter().enumerate() {
+                series_res[k][i] = c;
             }
         }
         let ranges = GammaRanges::new();
@@ -489,7 +495,7 @@ impl SpringLaw for Air2 {
                 s.flow_coefficient_m2 * s.flow_coefficient_m2 * s.params.p0_pa * s.rho0_kg_m3
             }),
             series_n: series.map(|c| w.load(&c)),
-            series_res: std::array::from_fn(|k| w.load(&series[k])),
+            series_res: series_res.map(|c| w.load(&c)),
             ratio_edges: ranges.edges.map(|e| w.splat(e)),
             ratio_inv_centre: ranges.centres.map(|c| w.splat(1.0 / c)),
             orifice_top: orifice_table()[3].map(|c| w.splat(c)),

@@ -1,8 +1,9 @@
 //! The short series of the `air2` kernel ([`super::Air2`]): the chambers' polytropic
 //! powers `(1 + x)^n` as binomial series about rest, and the orifice law's analytic part
-//! `G(r)` as Taylor series about the centres of four ranges of the pressure ratio, so that
-//! a stage needs one square root and no `powf` (which stays the fallback of a lane outside
-//! the series' domain). The scalar forms (`chamber_series`, `orifice_series`, ...) give
+//! `G(r)` as Taylor series about the centres of four ranges of the pressure ratio, each
+//! economised on its domain ([`economise`]: the Chebyshev truncation of the long series,
+//! full double accuracy for 3-4 terms fewer), so that a stage needs one square root and
+//! no `powf` (which stays the fallback of a lane outside the series' domain). The scalar forms (`chamber_series`, `orifice_series`, ...) give
 //! the lanes' bits on one value, for the accuracy tests.
 //!
 //! ```
@@ -17,7 +18,7 @@
 //! ```
 
 use super::air2::GAMMA;
-use crate::fastmath::{estrin_lanes, BinomialSeries, SERIES_X_MAX, SERIES_X_MIN};
+use crate::fastmath::{economise, estrin_lanes, SERIES_X_MAX, SERIES_X_MIN};
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
 
@@ -53,43 +54,67 @@ impl Default for GammaRanges {
     }
 }
 
-/// Coefficients `C(e, 1) ..` of `(1 + x)^e` the chamber series keep: 13 terms over the
-/// whole domain `[SERIES_X_MIN, SERIES_X_MAX]` (truncation below 5e-18 at |x| = 0.0875
-/// for the exponents `n` in `[1, 1.67]`, against 1e-22 for
-/// the 16 of [`BinomialSeries`]), 8 for the reservoir near its rest density (below 2e-18
-/// for |x| <= [`RESERVOIR_X_MAX`]).
-pub const CHAMBER_TERMS: usize = 13;
+/// Coefficients of the chambers' polynomial `P` in `(1 + x)^e = 1 + x P(x)`: 10 over the
+/// whole domain `[SERIES_X_MIN, SERIES_X_MAX]`, economised ([`economise`]) from the
+/// binomial series, whose truncation after 10 terms would leave 3e-15 at the domain's
+/// ends (13 terms for 1e-18); economised, 10 leave 3e-18 (mpmath's Chebyshev fit of
+/// degree 9 to `((1 + x)^e - 1) / x` on the domain, times |x|: 3.1e-18 at `e = 1.4`,
+/// 1.9e-18 at 1.67; 9 terms would leave 1e-16, measured 1.85 epsilons with the rounding
+/// against 1.0 for 10). 7 for the reservoir near its rest density (below 1e-18 for |x| <=
+/// [`RESERVOIR_X_MAX`]; the Taylor series needed 8, and 6 economised gave 1.97 epsilons).
+pub const CHAMBER_TERMS: usize = 10;
 /// Terms of the reservoir's short series.
-pub const RESERVOIR_TERMS: usize = 8;
+pub const RESERVOIR_TERMS: usize = 7;
 /// The reservoir's density stays within 2 % of rest unless it is small: outside, the
-/// 13-term series (or `powf`) takes over, lane by lane.
+/// chambers' series (or `powf`) takes over, lane by lane.
 pub const RESERVOIR_X_MAX: f64 = 0.02;
+/// Terms of the binomial and orifice Taylor series that [`economise`] shortens (their
+/// truncation below 1e-25 on the domain).
+const TAYLOR_TERMS: usize = 24;
 
-/// The first `N` coefficients of the series of `(1 + x)^e`.
-pub fn series_coeffs<const N: usize>(exponent: f64) -> [f64; N] {
-    let c = BinomialSeries::new(exponent).coeffs;
-    std::array::from_fn(|k| c[k])
+/// The `N` coefficients of `P` in `(1 + x)^e = 1 + x P(x)` on `[lo, hi]`, economised
+/// from the binomial series `P(x) = sum_k C(e, k + 1) x^k`.
+pub fn power_coeffs<const N: usize>(exponent: f64, lo: f64, hi: f64) -> [f64; N] {
+    let mut taylor = [0.0; TAYLOR_TERMS];
+    let mut c = 1.0;
+    for (k, out) in taylor.iter_mut().enumerate() {
+        // C(e, k + 1) = C(e, k) (e - k) / (k + 1)
+        c = c * (exponent - k as f64) / (k + 1) as f64;
+        *out = c;
+    }
+    economise(&taylor, lo, hi)
 }
 
-/// `1 + x P(x)`, `P` the 13 coefficients `c` (degree 12), by Estrin's scheme.
+/// The chambers' coefficients of `(1 + x)^e` over the series' domain.
+pub fn chamber_coeffs(exponent: f64) -> [f64; CHAMBER_TERMS] {
+    power_coeffs(exponent, SERIES_X_MIN, SERIES_X_MAX)
+}
+
+/// The reservoir's coefficients of `(1 + x)^e` for `|x| <=` [`RESERVOIR_X_MAX`].
+pub fn reservoir_coeffs(exponent: f64) -> [f64; RESERVOIR_TERMS] {
+    power_coeffs(exponent, -RESERVOIR_X_MAX, RESERVOIR_X_MAX)
+}
+
+/// `1 + x P(x)`, `P` the chambers' coefficients `c`, by Estrin's scheme.
 #[inline(always)]
-pub(super) fn series13<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::V {
+pub(super) fn chamber_power<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::V {
     w.fma(x, estrin_lanes(w, c, x), w.splat(1.0))
 }
 
-/// `1 + x P(x)`, `P` the 8 coefficients `c` (degree 7), by Estrin's scheme. (As two
+/// `1 + x P(x)`, `P` the reservoir's coefficients `c`, by Estrin's scheme. (As two
 /// Horner chains in `x^2`, fewer instructions and a longer chain, the kernel ran 1.25x
-/// slower, measured: the reservoir's power is on the stage's chain too.)
+/// slower, measured with 8 terms: the reservoir's power is on the stage's chain too.)
 #[inline(always)]
-pub(super) fn series8<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
+pub(super) fn reservoir_power<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
     w.fma(x, estrin_lanes(w, c, x), w.splat(1.0))
 }
 
-/// Coefficients of the orifice's series: degree 13 (truncation below 4e-18 over the
-/// domain, against `G` of about 0.5; degree 12 would leave 5e-17).
-pub const ORIFICE_TERMS: usize = 14;
+/// Coefficients of the orifice's polynomial: degree 9, economised from the Taylor series
+/// (below 2e-16 relative over the domain, mpmath's Chebyshev fit of degree 9 to `G` about
+/// the top centre; the Taylor series would need degree 13 for 7e-17, 9 leaves 3e-12).
+pub const ORIFICE_TERMS: usize = 10;
 
-/// The Taylor coefficients in `x = r / c - 1` about `r = c` of the analytic part of the
+/// The coefficients in `x = r / c - 1` about `r = c` of the analytic part of the
 /// orifice law, `G(r) = phi(r) / sqrt(1 - r) = sqrt((r^(2/gamma) - r^((gamma+1)/gamma))
 /// / (1 - r))`: the singular `sqrt(1 - r)` is left to the kernel's one square root.
 ///
@@ -98,6 +123,8 @@ pub const ORIFICE_TERMS: usize = 14;
 /// step scales the error by `x0 < 1`; upward, it would grow by `1 / x0`); `G^2 = Q / c`
 /// and `G` by the series' square root. `G` is analytic on the disc `|x| < 1` (its nearest
 /// singularity is `r = 0`), so the truncation falls like that of the chambers' powers.
+/// The Taylor series' first [`TAYLOR_TERMS`] are then economised ([`economise`]) on the
+/// series' domain of `x`.
 pub fn orifice_series_coeffs(centre: f64) -> [f64; ORIFICE_TERMS] {
     const K: usize = 400;
     let (a, b) = (2.0 / GAMMA, (GAMMA + 1.0) / GAMMA);
@@ -116,14 +143,14 @@ pub fn orifice_series_coeffs(centre: f64) -> [f64; ORIFICE_TERMS] {
     for k in (0..K - 1).rev() {
         q[k] = x0 * q[k + 1] - numerator[k + 1];
     }
-    let p: [f64; ORIFICE_TERMS] = std::array::from_fn(|k| q[k] / centre);
-    let mut g = [0.0; ORIFICE_TERMS];
+    let p: [f64; TAYLOR_TERMS] = std::array::from_fn(|k| q[k] / centre);
+    let mut g = [0.0; TAYLOR_TERMS];
     g[0] = p[0].sqrt();
-    for k in 1..ORIFICE_TERMS {
+    for k in 1..TAYLOR_TERMS {
         let cross: f64 = (1..k).map(|j| g[j] * g[k - j]).sum();
         g[k] = (p[k] - cross) / (2.0 * g[0]);
     }
-    g
+    economise(&g, SERIES_X_MIN, SERIES_X_MAX)
 }
 
 /// [`orifice_series_coeffs`] of the four ranges of [`GammaRanges`], computed once.
@@ -132,9 +159,9 @@ pub(super) fn orifice_table() -> &'static [[f64; ORIFICE_TERMS]; 4] {
     TABLE.get_or_init(|| GammaRanges::new().centres.map(orifice_series_coeffs))
 }
 
-/// The degree-13 polynomial with coefficients `c`, by Estrin's scheme.
+/// The orifice's polynomial with coefficients `c`, by Estrin's scheme.
 #[inline(always)]
-pub(super) fn poly14<W: Wide>(w: W, c: &[W::V; ORIFICE_TERMS], x: W::V) -> W::V {
+pub(super) fn orifice_poly<W: Wide>(w: W, c: &[W::V; ORIFICE_TERMS], x: W::V) -> W::V {
     estrin_lanes(w, c, x)
 }
 
@@ -145,21 +172,21 @@ pub fn orifice_series(r: f64) -> f64 {
     let k = ranges.edges.iter().filter(|e| r >= **e).count();
     let c = orifice_table()[k].map(|c| [c; LANES]);
     let x = r.mul_add(1.0 / ranges.centres[k], -1.0);
-    poly14(Portable, &c, [x; LANES])[0]
+    orifice_poly(Portable, &c, [x; LANES])[0]
 }
 
-/// `(1 + x)^exponent` by the kernel's 13-term series, for `x` in `[SERIES_X_MIN,
+/// `(1 + x)^exponent` by the kernel's chamber series, for `x` in `[SERIES_X_MIN,
 /// SERIES_X_MAX]`: the lanes' bits on one value (for tests of its accuracy).
 pub fn chamber_series(exponent: f64, x: f64) -> f64 {
-    let c = series_coeffs::<CHAMBER_TERMS>(exponent).map(|c| [c; LANES]);
-    series13(Portable, &c, [x; LANES])[0]
+    let c = chamber_coeffs(exponent).map(|c| [c; LANES]);
+    chamber_power(Portable, &c, [x; LANES])[0]
 }
 
-/// `(1 + x)^exponent` by the reservoir's 8-term series, for `|x| <=`
+/// `(1 + x)^exponent` by the reservoir's short series, for `|x| <=`
 /// [`RESERVOIR_X_MAX`]: the lanes' bits on one value.
 pub fn reservoir_series(exponent: f64, x: f64) -> f64 {
-    let c = series_coeffs::<RESERVOIR_TERMS>(exponent).map(|c| [c; LANES]);
-    series8(Portable, &c, [x; LANES])[0]
+    let c = reservoir_coeffs(exponent).map(|c| [c; LANES]);
+    reservoir_power(Portable, &c, [x; LANES])[0]
 }
 
 /// `pow` with `f64::powf(base, exponent(i))` in the lanes `out` (NaN stays NaN).

@@ -36,10 +36,10 @@ pub use air::{
     STROKE_MEMO_SPRINGS,
 };
 pub use air2::{
-    chamber_series, choked_ratio, flow_function, flow_ratio_function, orifice_mass_flow_kg_s,
-    orifice_series, orifice_series_coeffs, reservoir_series, Air2, Air2Linear, Air2Spring, BagMass,
-    GammaRanges, CHAMBER_TERMS, GAMMA, GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO, ORIFICE_TERMS,
-    RESERVOIR_TERMS, RESERVOIR_X_MAX,
+    chamber_coeffs, chamber_series, choked_ratio, flow_function, flow_ratio_function,
+    orifice_mass_flow_kg_s, orifice_series, orifice_series_coeffs, power_coeffs, reservoir_coeffs,
+    reservoir_series, Air2, Air2Linear, Air2Spring, BagMass, GammaRanges, CHAMBER_TERMS, GAMMA,
+    GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO, ORIFICE_TERMS, RESERVOIR_TERMS, RESERVOIR_X_MAX,
 };
 pub use groundhook::{c_gnd_n_s_per_m, Groundhook};
 pub use hybrid::Hybrid;
