@@ -100,7 +100,8 @@ pub(crate) fn outside_series_domain<W: crate::simd::Wide>(w: W, x: W::V) -> W::M
 }
 
 /// `sum_k c[k] x^k` (`N` coefficients, `1 <= N <= 16`) in eight lanes by Estrin's scheme,
-/// the one order every lane series of the kernel uses: neighbours pair as
+/// the order of the lane series of the kernel (`air2`'s powers split it in two, its
+/// `series_power`): neighbours pair as
 /// `c[k] + c[k + 1] x`, those pairs pair with `x^2`, then `x^4` and `x^8`, and a block
 /// without an upper half is carried up a level unchanged. The chain is four levels deep
 /// where Horner's would be `N - 1`. For `N = 16` it has the bits of [`eval_series`]'s

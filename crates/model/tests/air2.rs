@@ -250,17 +250,20 @@ mod kernel_series {
     }
 
     /// The kernel's economised series (10 terms for the chambers, 7 for the reservoir near
-    /// rest) stay within two epsilons (relative) of `powf` over their domains: their
+    /// rest) stay within 2.5 epsilons (relative) of `powf` over their domains: their
     /// truncation (below 1e-17) is under the rounding.
     #[test]
     fn the_air2_series_are_powf_to_a_few_rounding_errors() {
         for n in [1.0, 1.1, 1.2, 1.381, 1.4, 1.5, 1.67] {
             let w13 = worst(chamber_series, n, SERIES_X_MIN, SERIES_X_MAX);
             let w8 = worst(reservoir_series, n, -RESERVOIR_X_MAX, RESERVOIR_X_MAX);
-            // Measured (2026-12-24) at most 1.0 epsilon for both: one rounding of the result
-            // (9 and 6 terms gave 1.85 and 1.97).
-            assert!(w13 < 2.0, "chambers, n = {n}: {w13} epsilons");
-            assert!(w8 < 2.0, "reservoir, n = {n}: {w8} epsilons");
+            // Measured (2026-12-24) at most 2.00 epsilons for both, 1.97-2.00 at n >= 1.1:
+            // two roundings of the result, of the leading `1 + x A(x)` and of the sum
+            // with the tail (`series_power`), and powf's own. (With Estrin's scheme and a
+            // last `fma`, one rounding, 1.0: 9 and 6 terms then gave 1.85 and 1.97; the 1
+            // folded into Estrin's first pair, 2.8.)
+            assert!(w13 < 2.5, "chambers, n = {n}: {w13} epsilons");
+            assert!(w8 < 2.5, "reservoir, n = {n}: {w8} epsilons");
         }
     }
 

@@ -49,7 +49,7 @@ pub use super::air2_series::{
     reservoir_coeffs, reservoir_series, GammaRanges, CHAMBER_TERMS, ORIFICE_TERMS, RESERVOIR_TERMS,
     RESERVOIR_X_MAX,
 };
-use super::air2_series::{chamber_power, orifice_poly, orifice_table, powf_lanes, reservoir_power};
+use super::air2_series::{orifice_poly, orifice_table, powf_lanes, series_power};
 use super::{effective_area_m2, effective_area_slope_m, gather, AirSpring, AirSpringParams};
 use super::{Extra, ExtraScalar, SpringLaw, AE_AT_REST_M2};
 use crate::fastmath::outside_series_domain;
@@ -319,6 +319,8 @@ pub struct Air2Lanes<W: Wide> {
     /// `1 / (rho_0 V_r)` and `M / (rho_0 V_r)`: the reservoir's `rho_r / rho_0`.
     inv_res_mass: W::V,
     total_over_res_mass: W::V,
+    /// `M / (rho_0 V_r) - 1`: the reservoir's `rho_r / rho_0 - 1`, less `m_b / (rho_0 V_r)`.
+    total_over_res_mass_less_one: W::V,
     rest_mass: W::V,
     total_mass: W::V,
     /// `k^2 P0 rho_0`, `k` the flow coefficient: `k^2 p_u rho_u = flow_sq (p_u / P0)
@@ -346,27 +348,41 @@ impl<W: Wide> Air2Lanes<W> {
     ///
     /// Each lane's value depends on that lane alone (a lane's series, its fallback, its
     /// range of the pressure ratio), so a car gives the same bits in any chunk.
+    ///
+    /// The stage's chain runs from `m_b` through the bag's power to the flow and the next
+    /// stage's `m_b`, so `1 / (rho_0 V_b)`, which waits for the travel only, is divided
+    /// off it and `x_b` is one `fma` of `m_b` (measured 2026-12-24 on an AVX-512 Zen 5
+    /// host: the kernel is bound by that chain there, 8 % faster for this alone).
     #[inline(always)]
     fn force(&self, w: W, travel_m: W::V, m_b: W::V) -> (W::V, W::V) {
         let one = w.splat(1.0);
         let dh = w.neg(travel_m);
         let ae = effective_area(w, dh);
         let vb = w.mul(ae, w.add(self.h0, travel_m));
-        // rho / rho_0 of each chamber.
+        // rho / rho_0 of each chamber, and the bag's rho / rho_0 - 1 straight from m_b.
         // A chamber emptied by an unstable step holds no pressure rather than a NaN, so
-        // that the step's end finds the mass out of range (`flow_unstable`); NaN passes
-        // through (`max` gives its second operand then).
+        // that the step's end finds the mass out of range (`flow_unstable`): its x is
+        // below -1, outside the series' domain, and powf takes the clamped ratio. NaN
+        // passes through (`max` gives its second operand then).
         let zero = w.splat(0.0);
-        let ratio_b = w.max(zero, w.div(m_b, w.mul(self.rho0, vb)));
+        let inv_bag = w.div(one, w.mul(self.rho0, vb));
+        let x_b = w.fma(m_b, inv_bag, w.splat(-1.0));
+        let ratio_b = w.max(zero, w.mul(m_b, inv_bag));
         let ratio_r = w.max(
             zero,
             w.fma(w.neg(m_b), self.inv_res_mass, self.total_over_res_mass),
         );
         // (rho / rho_0)^n: the bag by the chambers' series, the reservoir by its short
-        // one near rest; further out the chambers' series, then powf, lane by lane.
-        let (x_b, x_r) = (w.sub(ratio_b, one), w.sub(ratio_r, one));
-        let mut s_b = chamber_power(w, &self.series_n, x_b);
-        let mut s_r = reservoir_power(w, &self.series_res, x_r);
+        // one near rest; further out the chambers' series, then powf, lane by lane. The
+        // reservoir's x, as the bag's, is one `fma` of `m_b`: its power would otherwise
+        // come last (its ratio, clamp and difference before the series).
+        let x_r = w.fma(
+            w.neg(m_b),
+            self.inv_res_mass,
+            self.total_over_res_mass_less_one,
+        );
+        let mut s_b = series_power(w, &self.series_n, x_b);
+        let mut s_r = series_power(w, &self.series_res, x_r);
         let out_b = outside_series_domain(w, x_b);
         let far_r = w.not(w.le(w.abs(x_r), w.splat(RESERVOIR_X_MAX)));
         if w.any(w.or(out_b, far_r)) {
@@ -375,15 +391,17 @@ impl<W: Wide> Air2Lanes<W> {
                 s_b = powf_lanes(w, s_b, out_b, ratio_b, |i| n[i]);
             }
             if w.any(far_r) {
-                let full = chamber_power(w, &self.series_n, x_r);
+                let full = series_power(w, &self.series_n, x_r);
                 let full = powf_lanes(w, full, outside_series_domain(w, x_r), ratio_r, |i| n[i]);
                 s_r = w.select(far_r, full, s_r);
             }
         }
         // p_u >= p_d; the pressure ratio is that of the powers (P0 cancels).
         let bag_up = w.ge(s_b, s_r);
-        let s_u = w.select(bag_up, s_b, s_r);
-        let s_d = w.select(bag_up, s_r, s_b);
+        // The larger and the smaller power, without waiting for the comparison (a NaN
+        // power takes the other's value here and stays in the force).
+        let s_u = w.max(s_b, s_r);
+        let s_d = w.min(s_b, s_r);
         let ratio_u = w.select(bag_up, ratio_b, ratio_r);
         // mdot = k sqrt(p_u rho_u) psi(r). Below the linear ratio psi(r) = sqrt(1 - r)
         // G(r), G analytic ([`orifice_series_coeffs`]), and k^2 p_u rho_u (1 - r) =
@@ -448,7 +466,9 @@ pub struct Air2Scalar {
 impl SpringLaw for Air2 {
     const KIND: SpringKind = SpringKind::Air2;
     // Measured (sweep run, sweeps/bench/air2_passive.yaml): pairing chunks gives 1.01x
-    // on 1 and 2 threads, no gain, for twice the kernel code.
+    // on 1 and 2 threads, no gain, for twice the kernel code; on a Zen 5 (2026-12-24,
+    // paired wall ratios) 0.98 / 0.94 the time before the stage's chain was shortened,
+    // 1.07 / 1.00 after.
     const PAIRED: bool = false;
     // Measured (README, Performance): air2_passive against air_passive.
     const STEP_COST: u32 = 6;
@@ -489,6 +509,9 @@ impl SpringLaw for Air2 {
             static_force: each(&|s| s.static_force_n),
             inv_res_mass: each(&|s| 1.0 / (s.rho0_kg_m3 * s.reservoir_m3)),
             total_over_res_mass: each(&|s| s.total_mass_kg() / (s.rho0_kg_m3 * s.reservoir_m3)),
+            total_over_res_mass_less_one: each(&|s| {
+                s.total_mass_kg() / (s.rho0_kg_m3 * s.reservoir_m3) - 1.0
+            }),
             rest_mass: each(&|s| s.rest_bag_mass_kg()),
             total_mass: each(&|s| s.total_mass_kg()),
             flow_sq: each(&|s| {

@@ -3,8 +3,9 @@
 //! `G(r)` as Taylor series about the centres of four ranges of the pressure ratio, each
 //! economised on its domain ([`economise`]: the Chebyshev truncation of the long series,
 //! full double accuracy for 3-4 terms fewer), so that a stage needs one square root and
-//! no `powf` (which stays the fallback of a lane outside the series' domain). The scalar forms (`chamber_series`, `orifice_series`, ...) give
-//! the lanes' bits on one value, for the accuracy tests.
+//! no `powf` (which stays the fallback of a lane outside the series' domain). The scalar
+//! forms (`chamber_series`, `orifice_series`, ...) give the lanes' bits on one value, for
+//! the accuracy tests.
 //!
 //! ```
 //! use quarter_sweep_model::laws::{chamber_series, orifice_series, GammaRanges};
@@ -95,18 +96,59 @@ pub fn reservoir_coeffs(exponent: f64) -> [f64; RESERVOIR_TERMS] {
     power_coeffs(exponent, -RESERVOIR_X_MAX, RESERVOIR_X_MAX)
 }
 
-/// `1 + x P(x)`, `P` the chambers' coefficients `c`, by Estrin's scheme.
+/// `1 + x P(x)`, `P` the `N` coefficients `c` of one of the power series (5 to 12), as
+/// `(1 + x A(x)) + x^5 B(x)`, `A` the first four terms and `B` the rest, each by Estrin's
+/// scheme: the chain is one level shorter than Estrin's over all of `P` and a last `fma`
+/// (four levels against five: the powers are on the stage's chain), for two roundings
+/// instead of one, the leading `1 + x A` and its sum with the small tail `x^5 B`.
+/// Measured 2026-12-24 against `powf`: at most 2.0 epsilons (one rounding gave 1.0;
+/// folding the 1 into Estrin's first pair instead, as short, 2.8). (As two Horner chains
+/// in `x^2`, fewer instructions and a longer chain, the kernel ran 1.25x slower, measured
+/// with the reservoir's 8 terms.)
 #[inline(always)]
-pub(super) fn chamber_power<W: Wide>(w: W, c: &[W::V; CHAMBER_TERMS], x: W::V) -> W::V {
-    w.fma(x, estrin_lanes(w, c, x), w.splat(1.0))
+pub(super) fn series_power<W: Wide, const N: usize>(w: W, c: &[W::V; N], x: W::V) -> W::V {
+    const {
+        assert!(
+            N >= 5 && N <= 12,
+            "the power series here take 5 to 12 terms"
+        )
+    };
+    let x2 = w.mul(x, x);
+    let x4 = w.mul(x2, x2);
+    let x5 = w.mul(x4, x);
+    let lo = w.fma(pair(w, c, 2, x), x2, pair(w, c, 0, x));
+    let hi0 = if 6 < N {
+        w.fma(pair(w, c, 6, x), x2, pair(w, c, 4, x))
+    } else {
+        pair(w, c, 4, x)
+    };
+    let hi = if 8 < N {
+        let hi1 = if 10 < N {
+            w.fma(pair(w, c, 10, x), x2, pair(w, c, 8, x))
+        } else {
+            pair(w, c, 8, x)
+        };
+        w.fma(hi1, x4, hi0)
+    } else {
+        hi0
+    };
+    w.fma(x5, hi, w.fma(x, lo, w.splat(1.0)))
 }
 
-/// `1 + x P(x)`, `P` the reservoir's coefficients `c`, by Estrin's scheme. (As two
-/// Horner chains in `x^2`, fewer instructions and a longer chain, the kernel ran 1.25x
-/// slower, measured with 8 terms: the reservoir's power is on the stage's chain too.)
+/// `c[k] + c[k + 1] x`, or `c[k]` alone at the end (a function, so that it is always
+/// inlined).
 #[inline(always)]
-pub(super) fn reservoir_power<W: Wide>(w: W, c: &[W::V; RESERVOIR_TERMS], x: W::V) -> W::V {
-    w.fma(x, estrin_lanes(w, c, x), w.splat(1.0))
+fn pair<W: Wide, const N: usize>(w: W, c: &[W::V; N], k: usize, x: W::V) -> W::V {
+    if k + 1 < N {
+        w.fma(c[k + 1], x, c[k])
+    } else {
+        c[k]
+    }
+}
+
+/// [`series_power`] on one value: the lanes' bits.
+fn series_value<const N: usize>(c: &[f64; N], x: f64) -> f64 {
+    series_power(Portable, &c.map(|c| [c; LANES]), [x; LANES])[0]
 }
 
 /// Coefficients of the orifice's polynomial: degree 9, economised from the Taylor series
@@ -178,15 +220,13 @@ pub fn orifice_series(r: f64) -> f64 {
 /// `(1 + x)^exponent` by the kernel's chamber series, for `x` in `[SERIES_X_MIN,
 /// SERIES_X_MAX]`: the lanes' bits on one value (for tests of its accuracy).
 pub fn chamber_series(exponent: f64, x: f64) -> f64 {
-    let c = chamber_coeffs(exponent).map(|c| [c; LANES]);
-    chamber_power(Portable, &c, [x; LANES])[0]
+    series_value(&chamber_coeffs(exponent), x)
 }
 
 /// `(1 + x)^exponent` by the reservoir's short series, for `|x| <=`
 /// [`RESERVOIR_X_MAX`]: the lanes' bits on one value.
 pub fn reservoir_series(exponent: f64, x: f64) -> f64 {
-    let c = reservoir_coeffs(exponent).map(|c| [c; LANES]);
-    reservoir_power(Portable, &c, [x; LANES])[0]
+    series_value(&reservoir_coeffs(exponent), x)
 }
 
 /// `pow` with `f64::powf(base, exponent(i))` in the lanes `out` (NaN stays NaN).
