@@ -483,6 +483,9 @@ impl SpringLaw for Air2 {
         let mut max_travel = [0.0; LANES];
         let mut series = [[0.0; LANES]; CHAMBER_TERMS];
         let mut series_res = [[0.0; LANES]; RESERVOIR_TERMS];
+        // The series of one exponent, economised once for a run of lanes that share it (a
+        // chunk usually has one: 1 % of a bench run went to `economise` lane by lane).
+        let mut last: Option<(u64, [f64; CHAMBER_TERMS], [f64; RESERVOIR_TERMS])> = None;
         for i in 0..LANES {
             match springs[i].stroke_m() {
                 Some((lo, hi)) => {
@@ -492,10 +495,18 @@ impl SpringLaw for Air2 {
                 None => ok[i] = false,
             }
             let n = springs[i].params.polytropic_n;
-            for (k, c) in chamber_coeffs(n).into_iter().enumerate() {
+            let (chamber, reservoir) = match last {
+                Some((bits, c, r)) if bits == n.to_bits() => (c, r),
+                _ => {
+                    let (c, r) = (chamber_coeffs(n), reservoir_coeffs(n));
+                    last = Some((n.to_bits(), c, r));
+                    (c, r)
+                }
+            };
+            for (k, c) in chamber.into_iter().enumerate() {
                 series[k][i] = c;
             }
-            for (k, c) in reservoir_coeffs(n).into_iter().enumerate() {
+            for (k, c) in reservoir.into_iter().enumerate() {
                 series_res[k][i] = c;
             }
         }
