@@ -140,7 +140,7 @@ pub(crate) fn estrin_lanes<W: crate::simd::Wide, const N: usize>(
 /// [`estrin_lanes`]'s block of the 8 coefficients from `lo` (4, 2 below): an upper half
 /// past the end is left out. Functions, not closures, so that they are always inlined.
 #[inline(always)]
-fn estrin3<W: crate::simd::Wide, const N: usize>(
+pub(crate) fn estrin3<W: crate::simd::Wide, const N: usize>(
     w: W,
     c: &[W::V; N],
     lo: usize,
@@ -158,7 +158,7 @@ fn estrin3<W: crate::simd::Wide, const N: usize>(
 }
 
 #[inline(always)]
-fn estrin2<W: crate::simd::Wide, const N: usize>(
+pub(crate) fn estrin2<W: crate::simd::Wide, const N: usize>(
     w: W,
     c: &[W::V; N],
     lo: usize,

@@ -19,7 +19,7 @@
 //! ```
 
 use super::air2::GAMMA;
-use crate::fastmath::{economise, estrin_lanes, SERIES_X_MAX, SERIES_X_MIN};
+use crate::fastmath::{economise, estrin2, estrin3, estrin_lanes, SERIES_X_MAX, SERIES_X_MIN};
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
 
@@ -116,34 +116,11 @@ pub(super) fn series_power<W: Wide, const N: usize>(w: W, c: &[W::V; N], x: W::V
     let x2 = w.mul(x, x);
     let x4 = w.mul(x2, x2);
     let x5 = w.mul(x4, x);
-    let lo = w.fma(pair(w, c, 2, x), x2, pair(w, c, 0, x));
-    let hi0 = if 6 < N {
-        w.fma(pair(w, c, 6, x), x2, pair(w, c, 4, x))
-    } else {
-        pair(w, c, 4, x)
-    };
-    let hi = if 8 < N {
-        let hi1 = if 10 < N {
-            w.fma(pair(w, c, 10, x), x2, pair(w, c, 8, x))
-        } else {
-            pair(w, c, 8, x)
-        };
-        w.fma(hi1, x4, hi0)
-    } else {
-        hi0
-    };
+    // A: Estrin's block of the coefficients 0-3; B: the block of 4-11 (its missing upper
+    // parts left out, as in `estrin_lanes`).
+    let lo = estrin2(w, c, 0, [x, x2]);
+    let hi = estrin3(w, c, 4, [x, x2, x4]);
     w.fma(x5, hi, w.fma(x, lo, w.splat(1.0)))
-}
-
-/// `c[k] + c[k + 1] x`, or `c[k]` alone at the end (a function, so that it is always
-/// inlined).
-#[inline(always)]
-fn pair<W: Wide, const N: usize>(w: W, c: &[W::V; N], k: usize, x: W::V) -> W::V {
-    if k + 1 < N {
-        w.fma(c[k + 1], x, c[k])
-    } else {
-        c[k]
-    }
 }
 
 /// [`series_power`] on one value: the lanes' bits.
