@@ -176,12 +176,13 @@ mod linearisation {
 
 mod kernel_flow {
     use super::*;
-    use quarter_sweep_model::laws::{Air2, GammaRanges, SpringLaw};
+    use quarter_sweep_model::laws::{Air2, ExponentSeries, GammaRanges, SpringLaw};
 
-    /// The ranges of the kernel's `r^(1/gamma)` reach down past the choking ratio and up
-    /// to 1, each within the binomial series' domain about its centre.
+    /// The ranges of the kernel's density ratio `q = rho_d / rho_u` reach down past the
+    /// choking ratio (in `q`, `r*^(1/n) >= r*` for `n >= 1`) and up to 1, each within the
+    /// binomial series' domain about its centre.
     #[test]
-    fn the_pressure_ratio_ranges_cover_the_unchoked_flow() {
+    fn the_density_ratio_ranges_cover_the_unchoked_flow() {
         let g = GammaRanges::new();
         assert!(g.centres[0] * (1.0 - 0.075) <= choked_ratio(), "{g:?}");
         assert!((g.centres[3] * 1.0875 - 1.0).abs() < 1e-15, "{g:?}");
@@ -189,139 +190,207 @@ mod kernel_flow {
             // Each range starts where the one below ends.
             assert!((g.edges[k] - g.centres[k] * 1.0875).abs() < 1e-15, "{g:?}");
         }
+        for n in [1.0, 1.381, 1.67] {
+            let s = ExponentSeries::new(n);
+            assert!(
+                s.choked_q >= choked_ratio() && s.choked_q < g.edges[2],
+                "{s:?}"
+            );
+            assert!(
+                s.linear_q >= LINEAR_RATIO && s.linear_q > g.edges[2],
+                "{s:?}"
+            );
+            // The memo gives what it would compute.
+            assert_eq!(ExponentSeries::cached(n), s);
+            assert_eq!(ExponentSeries::cached(n), s);
+        }
     }
 
     /// The kernel's mass flow (series for every power) equals the scalar law's (`powf`)
-    /// at pressure ratios from 0.03 to 1 either way: choked, through all four ranges of
-    /// `r^(1/gamma)`, and linear.
+    /// at pressure ratios from 0.03 to 1 either way, for the smallest, the default and the
+    /// largest polytropic exponent: choked, through all four ranges of `q`, and linear.
     #[test]
     fn the_kernel_s_flow_is_the_orifice_law_at_every_pressure_ratio() {
-        let car = CarParams::default();
-        let kernel = Air2::scalar_kernel_order(&car).unwrap();
-        let reference = Air2::scalar(&car).unwrap();
-        let s = Air2Spring::of(&car);
-        let total = s.total_mass_kg();
-        let mut lowest = 1.0f64;
-        let mut flows = Vec::new();
-        for i in 1..4000 {
-            let m_b = total * f64::from(i) / 4000.0;
-            let [(p_b, _), (p_r, _)] = s.chambers(0.0, m_b);
-            lowest = lowest.min(p_b.min(p_r) / p_b.max(p_r));
-            let (_, got) = Air2::force_scalar(&kernel, 0.0, &m_b);
-            let (_, want) = Air2::force_scalar(&reference, 0.0, &m_b);
-            flows.push((got, want));
+        for n in [1.0, 1.381, 1.67] {
+            let car = CarParams::default().with(Param::PolytropicN, n);
+            let kernel = Air2::scalar_kernel_order(&car).unwrap();
+            let reference = Air2::scalar(&car).unwrap();
+            let s = Air2Spring::of(&car);
+            let total = s.total_mass_kg();
+            let mut lowest = 1.0f64;
+            let mut flows = Vec::new();
+            for i in 1..4000 {
+                let m_b = total * f64::from(i) / 4000.0;
+                let [(p_b, _), (p_r, _)] = s.chambers(0.0, m_b);
+                lowest = lowest.min(p_b.min(p_r) / p_b.max(p_r));
+                let (_, got) = Air2::force_scalar(&kernel, 0.0, &m_b);
+                let (_, want) = Air2::force_scalar(&reference, 0.0, &m_b);
+                flows.push((got, want));
+            }
+            assert!(lowest < 0.05, "ratios down to {lowest}");
+            // Against the largest flow (the choked one): near equal pressures the flow is
+            // proportional to 1 - r, where the pressures' last-bit differences (series
+            // against powf) are amplified by 1 / (1 - r), a cancellation the formula has
+            // either way.
+            let scale = flows.iter().map(|f| f.1.abs()).fold(0.0, f64::max);
+            let worst = flows
+                .iter()
+                .map(|(g, w)| (g - w).abs() / scale)
+                .fold(0.0, f64::max);
+            // Measured 2026-12-24 with Phi_n of the density ratio: 9.9e-16, 7.2e-16 and
+            // 5.0e-16 at n = 1, 1.381, 1.67 (5.2e-16 at 1.381 with G of the pressure
+            // ratio before).
+            assert!(
+                worst < 1e-14,
+                "n = {n}: worst difference {worst:e} of the choked flow"
+            );
         }
-        assert!(lowest < 0.05, "ratios down to {lowest}");
-        // Against the largest flow (the choked one): near equal pressures the flow is
-        // proportional to 1 - r, where the pressures' last-bit differences (series against
-        // powf) are amplified by 1 / (1 - r), a cancellation the formula has either way.
-        let scale = flows.iter().map(|f| f.1.abs()).fold(0.0, f64::max);
-        let worst = flows
-            .iter()
-            .map(|(g, w)| (g - w).abs() / scale)
-            .fold(0.0, f64::max);
-        // Measured 5.2e-16 with the orifice series G (6.2e-16 with r^(1/gamma), 5.4e-16 with
-        // the 16-term series, both before it on 2026-12-18).
-        assert!(
-            worst < 1e-14,
-            "worst difference {worst:e} of the choked flow"
-        );
     }
 }
 
 mod kernel_series {
     use quarter_sweep_model::laws::{
-        chamber_series, choked_ratio, flow_function, orifice_series, orifice_series_coeffs,
-        reservoir_series, GammaRanges, GAMMA, LINEAR_RATIO, RESERVOIR_X_MAX,
+        chamber_series, choked_ratio, flow_function, flow_series, flow_series_coeffs,
+        linear_series, GammaRanges, GAMMA, LINEAR_RATIO, LINEAR_X_MAX, LINEAR_X_MIN,
     };
     use quarter_sweep_model::{SERIES_X_MAX, SERIES_X_MIN};
 
-    /// Relative difference from `powf`, in units of the double epsilon.
+    /// Relative difference, in units of the double epsilon.
     fn eps_off(got: f64, want: f64) -> f64 {
         ((got - want) / want).abs() / f64::EPSILON
     }
 
-    /// The worst relative difference from `powf` over a grid of `x` in `[lo, hi]`.
-    fn worst(series: impl Fn(f64, f64) -> f64, exponent: f64, lo: f64, hi: f64) -> f64 {
+    /// The worst relative difference of `series(exponent, x)` from `reference(x)` over a
+    /// grid of `x` in `[lo, hi]`.
+    fn worst(
+        series: impl Fn(f64, f64) -> f64,
+        reference: impl Fn(f64) -> f64,
+        exponent: f64,
+        lo: f64,
+        hi: f64,
+    ) -> f64 {
         (0..=40_000)
             .map(|i| lo + (hi - lo) * f64::from(i) / 40_000.0)
-            .map(|x| eps_off(series(exponent, x), (1.0 + x).powf(exponent)))
+            .map(|x| eps_off(series(exponent, x), reference(x)))
             .fold(0.0, f64::max)
     }
 
-    /// The kernel's economised series (10 terms for the chambers, 7 for the reservoir near
-    /// rest) stay within 2.5 epsilons (relative) of `powf` over their domains: their
-    /// truncation (below 1e-17) is under the rounding.
+    /// `(1 - q^n) / (1 - q)` without cancellation: `-expm1(n ln q) / (1 - q)`, `1 - q`
+    /// exact near 1.
+    fn linear_reference(n: f64, q: f64) -> f64 {
+        -(n * q.ln()).exp_m1() / (1.0 - q)
+    }
+
+    /// The kernel's economised power series (10 terms for `(1 + x)^n` and for the
+    /// upstream chamber's `(1 + x)^(n/2)`) stay within 2.5 epsilons (relative) of `powf`
+    /// over their domain, and the linear region's 5 terms of `(1 - q^n) / (1 - q)` within
+    /// 4 of its reference: their truncation (below 1e-17) is under the rounding.
     #[test]
     fn the_air2_series_are_powf_to_a_few_rounding_errors() {
         for n in [1.0, 1.1, 1.2, 1.381, 1.4, 1.5, 1.67] {
-            let w13 = worst(chamber_series, n, SERIES_X_MIN, SERIES_X_MAX);
-            let w8 = worst(reservoir_series, n, -RESERVOIR_X_MAX, RESERVOIR_X_MAX);
-            // Measured (2026-12-24) at most 2.00 epsilons for both, 1.97-2.00 at n >= 1.1:
-            // two roundings of the result, of the leading `1 + x A(x)` and of the sum
-            // with the tail (`series_power`), and powf's own. (With Estrin's scheme and a
-            // last `fma`, one rounding, 1.0: 9 and 6 terms then gave 1.85 and 1.97; the 1
-            // folded into Estrin's first pair, 2.8.)
-            assert!(w13 < 2.5, "chambers, n = {n}: {w13} epsilons");
-            assert!(w8 < 2.5, "reservoir, n = {n}: {w8} epsilons");
+            let power = |e: f64| move |x: f64| (1.0 + x).powf(e);
+            let w = worst(chamber_series, power(n), n, SERIES_X_MIN, SERIES_X_MAX);
+            let half = worst(
+                chamber_series,
+                power(0.5 * n),
+                0.5 * n,
+                SERIES_X_MIN,
+                SERIES_X_MAX,
+            );
+            let lin = worst(
+                |n, x| linear_series(n, 1.0 + x),
+                |x| linear_reference(n, 1.0 + x),
+                n,
+                LINEAR_X_MIN,
+                -1e-9,
+            );
+            // Measured (2026-12-24) at most 2.00 epsilons for the powers: two roundings of
+            // the result, of the leading `1 + x A(x)` and of the sum with the tail
+            // (`series_power`), and powf's own. (With Estrin's scheme and a last `fma`, one
+            // rounding, 1.0: 9 terms then gave 1.85; the 1 folded into Estrin's first
+            // pair, 2.8.)
+            assert!(w < 2.5, "(1 + x)^n, n = {n}: {w} epsilons");
+            assert!(half < 2.5, "(1 + x)^(n/2), n = {n}: {half} epsilons");
+            // Measured at most 2.67 (n = 1.5; the half powers 1.00): the reference's own
+            // three roundings (ln, expm1, the division) are most of it.
+            assert!(lin < 4.0, "(1 - q^n) / (1 - q), n = {n}: {lin} epsilons");
         }
+        // The linear region's domain is the kernel's: 0.995^(1/n) - 1 for n >= 1 and a
+        // rounding above 1.
+        const { assert!(LINEAR_X_MIN < LINEAR_RATIO - 1.0 && LINEAR_X_MAX > 0.0) };
     }
 
-    /// The truncation matters where it should: the reservoir's series is not accurate over
-    /// the chambers' whole domain (so the kernel must fall back to the chambers' there).
+    /// The truncation matters where it should: the linear region's short series is not
+    /// accurate over the top range of `q` (so the kernel must not take it there).
     #[test]
-    fn the_reservoir_series_is_short_only_near_rest() {
-        let w = worst(reservoir_series, 1.4, SERIES_X_MIN, SERIES_X_MAX);
-        // Measured 37,922 epsilons (2026-12-24; 2662 with the 8 Taylor terms before).
+    fn the_linear_series_is_short_only_in_the_linear_region() {
+        let w = worst(
+            |n, x| linear_series(n, 1.0 + x),
+            |x| linear_reference(1.4, 1.0 + x),
+            1.4,
+            SERIES_X_MIN,
+            -0.01,
+        );
+        // Measured 4.8e7 epsilons (2026-12-24).
         assert!(w > 100.0, "{w} epsilons");
     }
 
-    /// `G(r) = phi(r) / sqrt(1 - r)` without the textbook form's cancellation as `r -> 1`:
-    /// `r^(2/gamma) - r^((gamma+1)/gamma) = r^(2/gamma) (1 - r^(2/7))`, and `1 - r^(2/7) =
-    /// -expm1((2/7) ln r)`; `1 - r` is exact for `r` in `[0.5, 1]`.
-    fn g_reference(r: f64) -> f64 {
+    /// `Phi_n(q) = psi(q^n) / sqrt(1 - q)` without the textbook form's cancellation as
+    /// `q -> 1`: `q^(na) - q^(nb) = q^(na) (1 - q^(n (b - a)))`, `a = 2 / gamma`, `b =
+    /// (gamma + 1) / gamma`, and `1 - q^(n (b - a)) = -expm1(n (b - a) ln q)`; `1 - q` is
+    /// exact for `q` in `[0.5, 1]`.
+    fn phi_reference(n: f64, q: f64) -> f64 {
         let a = 2.0 / GAMMA;
         let b = (GAMMA + 1.0) / GAMMA;
-        (r.powf(a) * -((b - a) * r.ln()).exp_m1() / (1.0 - r)).sqrt()
+        (q.powf(n * a) * -(n * (b - a) * q.ln()).exp_m1() / (1.0 - q)).sqrt()
     }
 
-    /// The orifice's series (the kernel's `G`, range by range) is the flow function: within
-    /// a few roundings of [`g_reference`] from the choking ratio to the linear ratio, and
-    /// that reference is `phi(r) / sqrt(1 - r)` of the scalar law.
+    /// The orifice's series (the kernel's `Phi_n`, range by range) is the flow function:
+    /// within a few roundings of [`phi_reference`] from the choking to the linear ratio,
+    /// and that reference is `phi(q^n) / sqrt(1 - q)` of the scalar law.
     #[test]
     fn the_orifice_series_is_the_flow_function() {
-        let r_star = choked_ratio();
-        let rs = (0..=40_000).map(|i| r_star + (LINEAR_RATIO - r_star) * f64::from(i) / 40_000.0);
-        let mut worst = 0.0f64;
-        for r in rs {
-            worst = worst.max(eps_off(orifice_series(r), g_reference(r)));
-            let textbook = flow_function(r) / (1.0 - r).sqrt();
-            // The textbook form loses up to 2e-14 to its subtraction near 0.995.
-            assert!(
-                ((g_reference(r) - textbook) / textbook).abs() < 1e-13,
-                "r = {r}"
-            );
+        for n in [1.0, 1.381, 1.67] {
+            let (q_star, q_lin) = (choked_ratio().powf(1.0 / n), LINEAR_RATIO.powf(1.0 / n));
+            let qs = (0..=40_000).map(|i| q_star + (q_lin - q_star) * f64::from(i) / 40_000.0);
+            let mut worst = 0.0f64;
+            for q in qs {
+                worst = worst.max(eps_off(flow_series(n, q), phi_reference(n, q)));
+                let textbook = flow_function(q.powf(n)) / (1.0 - q).sqrt();
+                // The textbook form loses up to 2e-14 to its subtraction near 0.995.
+                assert!(
+                    ((phi_reference(n, q) - textbook) / textbook).abs() < 1e-13,
+                    "n = {n}, q = {q}"
+                );
+            }
+            // Measured 2026-12-24: 4.0, 4.7 and 5.1 epsilons at n = 1, 1.381, 1.67 (4.0
+            // for G of the pressure ratio before): the roundings of the reference and the
+            // series, and the economised degree 9's 1 epsilon.
+            assert!(worst < 8.0, "Phi_{n} on [q*, q_lin]: {worst} epsilons");
         }
-        // Measured 4.0 epsilons (2026-12-24; 3.3 with the Taylor series of degree 13): the
-        // roundings of the reference and the series, and the economised degree 9's 1 epsilon.
-        assert!(worst < 8.0, "G on [r*, 0.995]: {worst} epsilons");
     }
 
-    /// Each range's series starts at `G(c)` and follows the shape of `G`: its slope at the
-    /// centre against a central difference of the reference.
+    /// Each range's series starts at `Phi_n(c)` and follows the shape of `Phi_n`: its
+    /// slope at the centre against a central difference of the reference.
     #[test]
-    fn the_orifice_coefficients_are_g_and_its_slope_at_each_centre() {
-        for c in GammaRanges::new().centres {
-            let g = orifice_series_coeffs(c);
-            assert!(eps_off(g[0], g_reference(c)) < 4.0, "G({c}) = {}", g[0]);
-            // dG/dx = c dG/dr; h = 1e-5 leaves a truncation near 1e-10.
-            let h = 1e-5;
-            let slope = c * (g_reference(c + h) - g_reference(c - h)) / (2.0 * h);
-            assert!(
-                ((g[1] - slope) / slope).abs() < 1e-8,
-                "c = {c}: {} against {slope}",
-                g[1]
-            );
+    fn the_orifice_coefficients_are_phi_and_its_slope_at_each_centre() {
+        for n in [1.0, 1.381, 1.67] {
+            for c in GammaRanges::new().centres {
+                let g = flow_series_coeffs(n, c);
+                // Measured 2026-12-24 at most 5.2 epsilons (n = 1.381, the lowest centre):
+                // the reference's roundings, and the economisation moves the constant term
+                // by its Chebyshev tail.
+                let off = eps_off(g[0], phi_reference(n, c));
+                assert!(off < 8.0, "n = {n}: Phi({c}) = {} ({off} epsilons)", g[0]);
+                // dPhi/dx = c dPhi/dq; h = 1e-5 leaves a truncation near 1e-10.
+                let h = 1e-5;
+                let slope = c * (phi_reference(n, c + h) - phi_reference(n, c - h)) / (2.0 * h);
+                assert!(
+                    ((g[1] - slope) / slope).abs() < 1e-8,
+                    "n = {n}, c = {c}: {} against {slope}",
+                    g[1]
+                );
+            }
         }
         // gamma enters as 1.4.
         assert_eq!(GAMMA, 1.4);

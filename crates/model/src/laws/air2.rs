@@ -45,14 +45,14 @@
 use super::air::effective_area;
 pub use super::air2_linear::Air2Linear;
 pub use super::air2_series::{
-    chamber_coeffs, chamber_series, orifice_series, orifice_series_coeffs, power_coeffs,
-    reservoir_coeffs, reservoir_series, GammaRanges, CHAMBER_TERMS, ORIFICE_TERMS, RESERVOIR_TERMS,
-    RESERVOIR_X_MAX,
+    chamber_coeffs, chamber_series, flow_series, flow_series_coeffs, linear_coeffs, linear_series,
+    power_coeffs, ExponentSeries, GammaRanges, CHAMBER_TERMS, LINEAR_TERMS, LINEAR_X_MAX,
+    LINEAR_X_MIN, ORIFICE_TERMS,
 };
-use super::air2_series::{orifice_poly, orifice_table, powf_lanes, series_power};
+use super::air2_series::{orifice_poly, powf_lanes, series_power};
 use super::{effective_area_m2, effective_area_slope_m, gather, AirSpring, AirSpringParams};
 use super::{Extra, ExtraScalar, SpringLaw, AE_AT_REST_M2};
-use crate::fastmath::outside_series_domain;
+use crate::fastmath::{estrin_lanes, outside_series_domain, SERIES_X_MAX, SERIES_X_MIN};
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
 use crate::{CarParams, Param, SpringKind};
@@ -303,12 +303,13 @@ impl ExtraScalar for f64 {
 #[derive(Clone, Copy, Debug)]
 pub struct Air2;
 
-/// Constants of an `air2` chunk. The chambers' powers `(rho / rho_0)^n` are economised
-/// binomial series about 1 ([`chamber_coeffs`]; the reservoir's a shorter one near rest,
-/// [`reservoir_coeffs`]), with
-/// `f64::powf` for a lane outside the series' domain; the orifice law is one square root
-/// times the series of its analytic part `G(r)` ([`orifice_series_coeffs`]) about the
-/// centre of `r`'s range ([`GammaRanges`]), which never needs `powf`.
+/// Constants of an `air2` chunk. Every power of a chamber's `rho / rho_0` is an
+/// economised binomial series about 1 ([`chamber_coeffs`]), with `f64::powf` for a lane
+/// outside the series' domain; the orifice law is one square root times the upstream
+/// chamber's `(rho_u / rho_0)^(n/2)` and the series of its analytic part `Phi_n(q)` in the
+/// density ratio ([`flow_series_coeffs`]) about the centre of `q`'s range
+/// ([`GammaRanges`]), which never needs `powf`. The series depend on `n`, so they are per
+/// lane ([`ExponentSeries`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Air2Lanes<W: Wide> {
     p0: W::V,
@@ -316,8 +317,9 @@ pub struct Air2Lanes<W: Wide> {
     h0: W::V,
     rho0: W::V,
     static_force: W::V,
-    /// `1 / (rho_0 V_r)` and `M / (rho_0 V_r)`: the reservoir's `rho_r / rho_0`.
-    inv_res_mass: W::V,
+    /// `-1 / (rho_0 V_r)`: the reservoir's `rho_r / rho_0` per kg in the bag.
+    neg_inv_res_mass: W::V,
+    /// `M / (rho_0 V_r)`: the reservoir's `rho_r / rho_0` with the bag empty.
     total_over_res_mass: W::V,
     /// `M / (rho_0 V_r) - 1`: the reservoir's `rho_r / rho_0 - 1`, less `m_b / (rho_0 V_r)`.
     total_over_res_mass_less_one: W::V,
@@ -327,17 +329,20 @@ pub struct Air2Lanes<W: Wide> {
     /// (rho_u / rho_0)`.
     flow_sq: W::V,
     series_n: [W::V; CHAMBER_TERMS],
-    series_res: [W::V; RESERVOIR_TERMS],
-    /// The orifice's `G(r)` by range reduction ([`GammaRanges`]): the lower edges of the
-    /// upper three ranges, each range's `1 / c`, and the top range's series.
+    series_half: [W::V; CHAMBER_TERMS],
+    /// The orifice's `Phi_n(q)` by range reduction ([`GammaRanges`]): the lower edges of
+    /// the upper three ranges, each range's `1 / c`, and each range's series.
     ratio_edges: [W::V; 3],
     ratio_inv_centre: [W::V; 4],
-    orifice_top: [W::V; ORIFICE_TERMS],
+    flow: [[W::V; ORIFICE_TERMS]; 4],
+    /// `(1 - q^n) / (1 - q)` in the linear region.
+    linear_series: [W::V; LINEAR_TERMS],
     /// `phi(0.995) / 0.005` and `phi(r*)`: `psi`'s linear slope and choked value.
     linear_slope: W::V,
     choked_phi: W::V,
-    linear_ratio: W::V,
-    choked_ratio: W::V,
+    /// `0.995^(1/n)` and `r*^(1/n)`: the linear and the choked region in `q`.
+    linear_q: W::V,
+    choked_q: W::V,
     min_travel: W::V,
     max_travel: W::V,
     n: [f64; LANES],
@@ -347,105 +352,125 @@ impl<W: Wide> Air2Lanes<W> {
     /// `(F_sp, dm_b/dt)` at `travel_m` with `m_b` in the bag.
     ///
     /// Each lane's value depends on that lane alone (a lane's series, its fallback, its
-    /// range of the pressure ratio), so a car gives the same bits in any chunk.
+    /// range of the density ratio), so a car gives the same bits in any chunk.
     ///
-    /// The stage's chain runs from `m_b` through the bag's power to the flow and the next
-    /// stage's `m_b`, so `1 / (rho_0 V_b)`, which waits for the travel only, is divided
-    /// off it and `x_b` is one `fma` of `m_b` (measured 2026-12-24 on an AVX-512 Zen 5
-    /// host: the kernel is bound by that chain there, 8 % faster for this alone).
+    /// The stage's chain runs from `m_b` through the flow to the next stage's `m_b`, so
+    /// everything that can wait for `m_b` alone does: with `q = rho_d / rho_u`, `r = q^n`
+    /// and `Delta = (rho_u - rho_d) / rho_0` (the difference of the chambers' `x`, each
+    /// one `fma` of `m_b`), `k sqrt(p_u rho_u) psi(r) = k sqrt(P0 rho_0 Delta) (rho_u /
+    /// rho_0)^(n/2) Phi_n(q)`, so the square root and the division for `q` wait for `m_b`
+    /// only, beside the one power series on the flow's chain (measured 2026-12-24 on an
+    /// AVX-512 Zen 5 host, where the kernel is bound by that chain: 0.79x the time of the
+    /// form in the pressure ratio; on the AVX2 kernel, bound by its count of operations,
+    /// 1.02x). `1 / (rho_0 V_b)`, which waits for the travel only, is divided off it.
     #[inline(always)]
     fn force(&self, w: W, travel_m: W::V, m_b: W::V) -> (W::V, W::V) {
         let one = w.splat(1.0);
-        let dh = w.neg(travel_m);
-        let ae = effective_area(w, dh);
+        let ae = effective_area(w, w.neg(travel_m));
         let vb = w.mul(ae, w.add(self.h0, travel_m));
-        // rho / rho_0 of each chamber, and the bag's rho / rho_0 - 1 straight from m_b.
-        // A chamber emptied by an unstable step holds no pressure rather than a NaN, so
-        // that the step's end finds the mass out of range (`flow_unstable`): its x is
-        // below -1, outside the series' domain, and powf takes the clamped ratio. NaN
-        // passes through (`max` gives its second operand then).
-        let zero = w.splat(0.0);
+        // rho / rho_0 of each chamber, and rho / rho_0 - 1 straight from m_b. A chamber
+        // emptied by an unstable step holds no pressure rather than a NaN, so that the
+        // step's end finds the mass out of range (`flow_unstable`): its x is below -1,
+        // outside the series' domain, and powf takes the clamped ratio (clamped there
+        // only: elsewhere a negative ratio gives a finite flow). NaN passes through.
         let inv_bag = w.div(one, w.mul(self.rho0, vb));
         let x_b = w.fma(m_b, inv_bag, w.splat(-1.0));
-        let ratio_b = w.max(zero, w.mul(m_b, inv_bag));
-        let ratio_r = w.max(
-            zero,
-            w.fma(w.neg(m_b), self.inv_res_mass, self.total_over_res_mass),
-        );
-        // (rho / rho_0)^n: the bag by the chambers' series, the reservoir by its short
-        // one near rest; further out the chambers' series, then powf, lane by lane. The
-        // reservoir's x, as the bag's, is one `fma` of `m_b`: its power would otherwise
-        // come last (its ratio, clamp and difference before the series).
         let x_r = w.fma(
-            w.neg(m_b),
-            self.inv_res_mass,
+            m_b,
+            self.neg_inv_res_mass,
             self.total_over_res_mass_less_one,
         );
+        // Both chambers follow one polytropic law, so the denser one has the higher
+        // pressure: it is upstream.
+        let bag_up = w.ge(x_b, x_r);
+        let x_u = w.max(x_b, x_r);
+        let x_d = w.min(x_b, x_r);
+        // (rho / rho_0)^n of the bag (its force) and (rho_u / rho_0)^(n/2) upstream, by
+        // the chambers' series, or powf lane by lane outside their domain (one test of
+        // the pair's extremes first).
         let mut s_b = series_power(w, &self.series_n, x_b);
-        let mut s_r = series_power(w, &self.series_res, x_r);
-        let out_b = outside_series_domain(w, x_b);
-        let far_r = w.not(w.le(w.abs(x_r), w.splat(RESERVOIR_X_MAX)));
-        if w.any(w.or(out_b, far_r)) {
-            let n = &self.n;
+        let mut t_u = series_power(w, &self.series_half, x_u);
+        let inside = w.and(
+            w.ge(x_d, w.splat(SERIES_X_MIN)),
+            w.le(x_u, w.splat(SERIES_X_MAX)),
+        );
+        if w.any(w.not(inside)) {
+            let (n, zero) = (&self.n, w.splat(0.0));
+            let out_b = outside_series_domain(w, x_b);
             if w.any(out_b) {
-                s_b = powf_lanes(w, s_b, out_b, ratio_b, |i| n[i]);
+                s_b = powf_lanes(w, s_b, out_b, w.max(zero, w.mul(m_b, inv_bag)), |i| n[i]);
             }
-            if w.any(far_r) {
-                let full = series_power(w, &self.series_n, x_r);
-                let full = powf_lanes(w, full, outside_series_domain(w, x_r), ratio_r, |i| n[i]);
-                s_r = w.select(far_r, full, s_r);
+            let out_u = outside_series_domain(w, x_u);
+            if w.any(out_u) {
+                t_u = powf_lanes(w, t_u, out_u, w.max(zero, w.add(x_u, one)), |i| 0.5 * n[i]);
             }
         }
-        // p_u >= p_d; the pressure ratio is that of the powers (P0 cancels).
-        let bag_up = w.ge(s_b, s_r);
-        // The larger and the smaller power, without waiting for the comparison (a NaN
-        // power takes the other's value here and stays in the force).
-        let s_u = w.max(s_b, s_r);
-        let s_d = w.min(s_b, s_r);
-        let ratio_u = w.select(bag_up, ratio_b, ratio_r);
-        // mdot = k sqrt(p_u rho_u) psi(r). Below the linear ratio psi(r) = sqrt(1 - r)
-        // G(r), G analytic ([`orifice_series_coeffs`]), and k^2 p_u rho_u (1 - r) =
-        // flow_sq (rho_u / rho_0) (s_u - s_d): the square root waits for the powers only,
-        // beside the ratio's division and G's series. In the linear region the root is of
-        // k^2 p_u rho_u, times phi(0.995) (1 - r) / 0.005; choked, times phi(r*). The
-        // linear region is told by a product, not by r, so the root need not wait for it.
-        let linear = w.gt(s_d, w.mul(self.linear_ratio, s_u));
-        let root_arg = w.select(linear, s_u, w.sub(s_u, s_d));
-        let mut root = w.sqrt(w.mul(self.flow_sq, w.mul(ratio_u, root_arg)));
-        let r = w.div(s_d, s_u);
-        let lin = w.mul(self.linear_slope, w.sub(one, r));
-        let factor = if w.any(w.not(linear)) {
-            // G on [r*, 1] about the centre c of r's range: r / c - 1 stays inside the
-            // series' domain.
-            let (e, ic) = (&self.ratio_edges, &self.ratio_inv_centre);
-            let in3 = w.ge(r, e[2]);
-            let g = if w.any(w.not(in3)) {
-                let (in1, in2) = (w.ge(r, e[0]), w.ge(r, e[1]));
-                let pick = |v: [W::V; 4]| {
-                    w.select(in3, v[3], w.select(in2, v[2], w.select(in1, v[1], v[0])))
-                };
-                let table = orifice_table();
-                let coeffs = std::array::from_fn(|j| pick(table.map(|c| w.splat(c[j]))));
-                let g = orifice_poly(w, &coeffs, w.fma(r, pick(*ic), w.splat(-1.0)));
-                // A choked lane (never in the top range) takes the root of k^2 p_u rho_u.
-                let choked = w.lt(r, self.choked_ratio);
-                if w.any(choked) {
-                    let full = w.sqrt(w.mul(self.flow_sq, w.mul(ratio_u, s_u)));
-                    root = w.select(choked, full, root);
-                    w.select(choked, self.choked_phi, g)
-                } else {
-                    g
-                }
-            } else {
-                // Every lane in the top range: the same values as the general branch,
-                // without its selections.
-                orifice_poly(w, &self.orifice_top, w.fma(r, ic[3], w.splat(-1.0)))
+        // mdot = k sqrt(p_u rho_u) psi(q^n) = sqrt(flow_sq Delta) t_u Phi_n(q) below the
+        // linear region; there, psi = phi(0.995) (1 - r) / 0.005 with 1 - r = (1 - q)
+        // S_n(q) and 1 - q = Delta / (rho_u / rho_0), so the root takes Delta^2 / (rho_u /
+        // rho_0); choked, psi = phi(r*) and the root takes rho_u / rho_0.
+        let ratio_b = w.mul(m_b, inv_bag);
+        let ratio_r = w.fma(m_b, self.neg_inv_res_mass, self.total_over_res_mass);
+        let ratio_u = w.max(ratio_b, ratio_r);
+        let delta = w.sub(x_u, x_d);
+        let q = w.div(w.min(ratio_b, ratio_r), ratio_u);
+        let mut root = w.sqrt(w.mul(self.flow_sq, delta));
+        let (e, ic) = (&self.ratio_edges, &self.ratio_inv_centre);
+        let in3 = w.ge(q, e[2]);
+        let mut factor = if w.any(w.not(in3)) {
+            let (in1, in2) = (w.ge(q, e[0]), w.ge(q, e[1]));
+            let pick = |k: usize| {
+                w.select(
+                    in3,
+                    self.flow[3][k],
+                    w.select(
+                        in2,
+                        self.flow[2][k],
+                        w.select(in1, self.flow[1][k], self.flow[0][k]),
+                    ),
+                )
             };
-            w.select(linear, lin, g)
+            let coeffs = [
+                pick(0),
+                pick(1),
+                pick(2),
+                pick(3),
+                pick(4),
+                pick(5),
+                pick(6),
+                pick(7),
+                pick(8),
+                pick(9),
+            ];
+            let inv_c = w.select(
+                in3,
+                ic[3],
+                w.select(in2, ic[2], w.select(in1, ic[1], ic[0])),
+            );
+            let g = orifice_poly(w, &coeffs, w.fma(q, inv_c, w.splat(-1.0)));
+            // A choked lane (never in the top range) takes the root of flow_sq rho_u / rho_0.
+            let choked = w.lt(q, self.choked_q);
+            if w.any(choked) {
+                let full = w.sqrt(w.mul(self.flow_sq, ratio_u));
+                root = w.select(choked, full, root);
+                w.select(choked, self.choked_phi, g)
+            } else {
+                g
+            }
         } else {
-            lin
+            // Every lane in the top range: the same values as the general branch, without
+            // its selections.
+            orifice_poly(w, &self.flow[3], w.fma(q, ic[3], w.splat(-1.0)))
         };
-        let mdot = w.mul(root, factor);
+        let linear = w.gt(q, self.linear_q);
+        if w.any(linear) {
+            let lin_root = w.sqrt(w.mul(self.flow_sq, w.mul(delta, w.div(delta, ratio_u))));
+            root = w.select(linear, lin_root, root);
+            // q - 1 is exact (Sterbenz).
+            let s = estrin_lanes(w, &self.linear_series, w.sub(q, one));
+            factor = w.select(linear, w.mul(self.linear_slope, s), factor);
+        }
+        let mdot = w.mul(factor, w.mul(root, t_u));
         let dm_b = w.select(bag_up, w.neg(mdot), mdot);
         // p_b - Pa = P0 s_b - Pa.
         let gauge = w.fma(self.p0, s_b, self.neg_pa);
@@ -481,11 +506,6 @@ impl SpringLaw for Air2 {
         let mut ok = [true; LANES];
         let mut min_travel = [0.0; LANES];
         let mut max_travel = [0.0; LANES];
-        let mut series = [[0.0; LANES]; CHAMBER_TERMS];
-        let mut series_res = [[0.0; LANES]; RESERVOIR_TERMS];
-        // The series of one exponent, economised once for a run of lanes that share it (a
-        // chunk usually has one: 1 % of a bench run went to `economise` lane by lane).
-        let mut last: Option<(u64, [f64; CHAMBER_TERMS], [f64; RESERVOIR_TERMS])> = None;
         for i in 0..LANES {
             match springs[i].stroke_m() {
                 Some((lo, hi)) => {
@@ -494,31 +514,18 @@ impl SpringLaw for Air2 {
                 }
                 None => ok[i] = false,
             }
-            let n = springs[i].params.polytropic_n;
-            let (chamber, reservoir) = match last {
-                Some((bits, c, r)) if bits == n.to_bits() => (c, r),
-                _ => {
-                    let (c, r) = (chamber_coeffs(n), reservoir_coeffs(n));
-                    last = Some((n.to_bits(), c, r));
-                    (c, r)
-                }
-            };
-            for (k, c) in chamber.into_iter().enumerate() {
-                series[k][i] = c;
-            }
-            for (k, c) in reservoir.into_iter().enumerate() {
-                series_res[k][i] = c;
-            }
         }
+        let series = springs.map(|s| ExponentSeries::cached(s.params.polytropic_n));
         let ranges = GammaRanges::new();
         let each = |f: &dyn Fn(&Air2Spring) -> f64| w.load(&springs.map(|s| f(&s)));
+        let per = |f: &dyn Fn(&ExponentSeries) -> f64| w.load(&series.map(|s| f(&s)));
         let lanes = Air2Lanes {
             p0: gather(w, cars, |c| c[Param::P0]),
             neg_pa: gather(w, cars, |c| -c[Param::Pa]),
             h0: gather(w, cars, |c| c[Param::H0]),
             rho0: each(&|s| s.rho0_kg_m3),
             static_force: each(&|s| s.static_force_n),
-            inv_res_mass: each(&|s| 1.0 / (s.rho0_kg_m3 * s.reservoir_m3)),
+            neg_inv_res_mass: each(&|s| -1.0 / (s.rho0_kg_m3 * s.reservoir_m3)),
             total_over_res_mass: each(&|s| s.total_mass_kg() / (s.rho0_kg_m3 * s.reservoir_m3)),
             total_over_res_mass_less_one: each(&|s| {
                 s.total_mass_kg() / (s.rho0_kg_m3 * s.reservoir_m3) - 1.0
@@ -528,15 +535,16 @@ impl SpringLaw for Air2 {
             flow_sq: each(&|s| {
                 s.flow_coefficient_m2 * s.flow_coefficient_m2 * s.params.p0_pa * s.rho0_kg_m3
             }),
-            series_n: series.map(|c| w.load(&c)),
-            series_res: series_res.map(|c| w.load(&c)),
+            series_n: std::array::from_fn(|k| per(&|s| s.chamber[k])),
+            series_half: std::array::from_fn(|k| per(&|s| s.half[k])),
             ratio_edges: ranges.edges.map(|e| w.splat(e)),
             ratio_inv_centre: ranges.centres.map(|c| w.splat(1.0 / c)),
-            orifice_top: orifice_table()[3].map(|c| w.splat(c)),
+            flow: std::array::from_fn(|r| std::array::from_fn(|k| per(&|s| s.flow[r][k]))),
+            linear_series: std::array::from_fn(|k| per(&|s| s.linear[k])),
             linear_slope: w.splat(flow_ratio_function_slope()),
             choked_phi: w.splat(flow_function(choked_ratio())),
-            linear_ratio: w.splat(LINEAR_RATIO),
-            choked_ratio: w.splat(choked_ratio()),
+            linear_q: per(&|s| s.linear_q),
+            choked_q: per(&|s| s.choked_q),
             min_travel: w.load(&min_travel),
             max_travel: w.load(&max_travel),
             n: springs.map(|s| s.params.polytropic_n),

@@ -1,32 +1,36 @@
 //! The short series of the `air2` kernel ([`super::Air2`]): the chambers' polytropic
-//! powers `(1 + x)^n` as binomial series about rest, and the orifice law's analytic part
-//! `G(r)` as Taylor series about the centres of four ranges of the pressure ratio, each
-//! economised on its domain ([`economise`]: the Chebyshev truncation of the long series,
-//! full double accuracy for 3-4 terms fewer), so that a stage needs one square root and
-//! no `powf` (which stays the fallback of a lane outside the series' domain). The scalar
-//! forms (`chamber_series`, `orifice_series`, ...) give the lanes' bits on one value, for
-//! the accuracy tests.
+//! powers `(1 + x)^e` as binomial series about rest, and the orifice law as a function of
+//! the density ratio `q = rho_d / rho_u`, `Phi_n(q) = psi(q^n) / sqrt(1 - q)`, as Taylor
+//! series about the centres of four ranges of `q`, each economised on its domain
+//! ([`economise`]: the Chebyshev truncation of the long series, full double accuracy for
+//! 3-4 terms fewer), so that a stage needs one square root and no `powf` (which stays the
+//! fallback of a lane outside the series' domain). All of them depend on the polytropic
+//! exponent `n`, so a chunk takes them per lane ([`ExponentSeries`], computed once per
+//! exponent). The scalar forms (`chamber_series`, `flow_series`, ...) give the lanes' bits
+//! on one value, for the accuracy tests.
 //!
 //! ```
-//! use quarter_sweep_model::laws::{chamber_series, orifice_series, GammaRanges};
+//! use quarter_sweep_model::laws::{chamber_series, flow_series, GammaRanges};
 //!
 //! // (1 + x)^1.4 at 5 % compression, against powf.
 //! assert!((chamber_series(1.4, 0.05) - 1.05_f64.powf(1.4)).abs() < 1e-15);
-//! // The ranges cover the pressure ratio from choking to 1.
+//! // The ranges cover the density ratio from choking to 1.
 //! let ranges = GammaRanges::new();
 //! assert!(ranges.centres.windows(2).all(|c| c[0] < c[1]));
-//! assert!(orifice_series(0.9).is_finite());
+//! assert!(flow_series(1.4, 0.9).is_finite());
 //! ```
 
 use super::air2::GAMMA;
 use crate::fastmath::{economise, estrin2, estrin3, estrin_lanes, SERIES_X_MAX, SERIES_X_MIN};
 use crate::lanes::LANES;
 use crate::simd::{Portable, Wide};
+use std::cell::RefCell;
 
-/// Four ranges of the pressure ratio that cover `[r*, 1]`, each `[c (1 + SERIES_X_MIN),
-/// c (1 + SERIES_X_MAX)]` about its centre `c`, the top one ending at 1: on range `k`,
-/// `x = r / c_k - 1` is inside the series' domain, where the orifice's
-/// [`orifice_series_coeffs`] about `c_k` hold (the powers of `r` have the same domain).
+/// Four ranges of the density ratio `q` that cover `[q*, 1]` (`q* = r*^(1/n)` at or above
+/// the choking pressure ratio `r*` for `n >= 1`), each `[c (1 + SERIES_X_MIN), c (1 +
+/// SERIES_X_MAX)]` about its centre `c`, the top one ending at 1: on range `k`, `x = q /
+/// c_k - 1` is inside the series' domain, where the orifice's [`flow_series_coeffs`] about
+/// `c_k` hold.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GammaRanges {
     /// The centres `c_0 < ... < c_3`.
@@ -61,14 +65,16 @@ impl Default for GammaRanges {
 /// ends (13 terms for 1e-18); economised, 10 leave 3e-18 (mpmath's Chebyshev fit of
 /// degree 9 to `((1 + x)^e - 1) / x` on the domain, times |x|: 3.1e-18 at `e = 1.4`,
 /// 1.9e-18 at 1.67; 9 terms would leave 1e-16, measured 1.85 epsilons with the rounding
-/// against 1.0 for 10). 7 for the reservoir near its rest density (below 1e-18 for |x| <=
-/// [`RESERVOIR_X_MAX`]; the Taylor series needed 8, and 6 economised gave 1.97 epsilons).
+/// against 1.0 for 10). The same 10 serve the upstream chamber's `(1 + x)^(n/2)`.
 pub const CHAMBER_TERMS: usize = 10;
-/// Terms of the reservoir's short series.
-pub const RESERVOIR_TERMS: usize = 7;
-/// The reservoir's density stays within 2 % of rest unless it is small: outside, the
-/// chambers' series (or `powf`) takes over, lane by lane.
-pub const RESERVOIR_X_MAX: f64 = 0.02;
+/// Terms of the linear region's `(1 - q^n) / (1 - q)`, on `q - 1` in
+/// [`LINEAR_X_MIN`]`..`[`LINEAR_X_MAX`].
+pub const LINEAR_TERMS: usize = 5;
+/// The linear region's `q - 1` reaches down to `0.995^(1/n) - 1 >= -0.005` (and a rounding
+/// above 0).
+pub const LINEAR_X_MIN: f64 = -0.0052;
+/// See [`LINEAR_X_MIN`].
+pub const LINEAR_X_MAX: f64 = 0.0002;
 /// Terms of the binomial and orifice Taylor series that [`economise`] shortens (their
 /// truncation below 1e-25 on the domain).
 const TAYLOR_TERMS: usize = 24;
@@ -91,9 +97,10 @@ pub fn chamber_coeffs(exponent: f64) -> [f64; CHAMBER_TERMS] {
     power_coeffs(exponent, SERIES_X_MIN, SERIES_X_MAX)
 }
 
-/// The reservoir's coefficients of `(1 + x)^e` for `|x| <=` [`RESERVOIR_X_MAX`].
-pub fn reservoir_coeffs(exponent: f64) -> [f64; RESERVOIR_TERMS] {
-    power_coeffs(exponent, -RESERVOIR_X_MAX, RESERVOIR_X_MAX)
+/// The linear region's `S_n(q) = (1 - q^n) / (1 - q)`: with `x = q - 1`, `(1 + x)^n = 1 +
+/// x P(x)` gives `S_n = P(x)`, so these are [`power_coeffs`] on the region's `x`.
+pub fn linear_coeffs(exponent: f64) -> [f64; LINEAR_TERMS] {
+    power_coeffs(exponent, LINEAR_X_MIN, LINEAR_X_MAX)
 }
 
 /// `1 + x P(x)`, `P` the `N` coefficients `c` of one of the power series (5 to 12), as
@@ -133,20 +140,22 @@ fn series_value<const N: usize>(c: &[f64; N], x: f64) -> f64 {
 /// the top centre; the Taylor series would need degree 13 for 7e-17, 9 leaves 3e-12).
 pub const ORIFICE_TERMS: usize = 10;
 
-/// The coefficients in `x = r / c - 1` about `r = c` of the analytic part of the
-/// orifice law, `G(r) = phi(r) / sqrt(1 - r) = sqrt((r^(2/gamma) - r^((gamma+1)/gamma))
-/// / (1 - r))`: the singular `sqrt(1 - r)` is left to the kernel's one square root.
+/// The coefficients in `x = q / c - 1` about `q = c` of the analytic part of the orifice
+/// law in the density ratio `q = rho_d / rho_u` (the pressure ratio is `r = q^n`):
+/// `Phi_n(q) = psi(q^n) / sqrt(1 - q) = sqrt((q^(2n/gamma) - q^(n(gamma+1)/gamma)) / (1 -
+/// q))`: the singular `sqrt(1 - q)` is left to the kernel's one square root. At `n = 1`
+/// this is `G(r) = phi(r) / sqrt(1 - r)` of the pressure ratio.
 ///
-/// The numerator's binomial series `N(x)` vanishes at `r = 1`, `x0 = (1 - c) / c`, so
+/// The numerator's binomial series `N(x)` vanishes at `q = 1`, `x0 = (1 - c) / c`, so
 /// `N = (x0 - x) Q` with `Q_k = x0 Q_{k+1} - N_{k+1}`, taken downward from 400 terms (each
-/// step scales the error by `x0 < 1`; upward, it would grow by `1 / x0`); `G^2 = Q / c`
-/// and `G` by the series' square root. `G` is analytic on the disc `|x| < 1` (its nearest
-/// singularity is `r = 0`), so the truncation falls like that of the chambers' powers.
-/// The Taylor series' first [`TAYLOR_TERMS`] are then economised ([`economise`]) on the
-/// series' domain of `x`.
-pub fn orifice_series_coeffs(centre: f64) -> [f64; ORIFICE_TERMS] {
+/// step scales the error by `x0 < 1`; upward, it would grow by `1 / x0`); `Phi^2 = Q / c`
+/// and `Phi` by the series' square root. `Phi` is analytic on the disc `|x| < 1` (its
+/// nearest singularity is `q = 0`), so the truncation falls like that of the chambers'
+/// powers. The Taylor series' first [`TAYLOR_TERMS`] are then economised ([`economise`])
+/// on the series' domain of `x`.
+pub fn flow_series_coeffs(exponent: f64, centre: f64) -> [f64; ORIFICE_TERMS] {
     const K: usize = 400;
-    let (a, b) = (2.0 / GAMMA, (GAMMA + 1.0) / GAMMA);
+    let (a, b) = (exponent * 2.0 / GAMMA, exponent * (GAMMA + 1.0) / GAMMA);
     let (ca, cb) = (centre.powf(a), centre.powf(b));
     // N_j = c^a C(a, j) - c^b C(b, j).
     let mut numerator = [0.0; K];
@@ -172,10 +181,63 @@ pub fn orifice_series_coeffs(centre: f64) -> [f64; ORIFICE_TERMS] {
     economise(&g, SERIES_X_MIN, SERIES_X_MAX)
 }
 
-/// [`orifice_series_coeffs`] of the four ranges of [`GammaRanges`], computed once.
-pub(super) fn orifice_table() -> &'static [[f64; ORIFICE_TERMS]; 4] {
-    static TABLE: std::sync::OnceLock<[[f64; ORIFICE_TERMS]; 4]> = std::sync::OnceLock::new();
-    TABLE.get_or_init(|| GammaRanges::new().centres.map(orifice_series_coeffs))
+/// Every series of one polytropic exponent `n` that the kernel takes, with the density
+/// ratios where the orifice law changes form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExponentSeries {
+    /// `(1 + x)^n`, [`chamber_coeffs`].
+    pub chamber: [f64; CHAMBER_TERMS],
+    /// `(1 + x)^(n/2)`, [`chamber_coeffs`] of `n / 2`.
+    pub half: [f64; CHAMBER_TERMS],
+    /// [`flow_series_coeffs`] about each centre of [`GammaRanges`].
+    pub flow: [[f64; ORIFICE_TERMS]; 4],
+    /// [`linear_coeffs`].
+    pub linear: [f64; LINEAR_TERMS],
+    /// `0.995^(1/n)`: above it the flow is linear in the pressure difference.
+    pub linear_q: f64,
+    /// `r*^(1/n)`: below it the flow is choked.
+    pub choked_q: f64,
+}
+
+impl ExponentSeries {
+    /// The series of exponent `n`.
+    pub fn new(exponent: f64) -> Self {
+        let ranges = GammaRanges::new();
+        Self {
+            chamber: chamber_coeffs(exponent),
+            half: chamber_coeffs(0.5 * exponent),
+            flow: ranges.centres.map(|c| flow_series_coeffs(exponent, c)),
+            linear: linear_coeffs(exponent),
+            linear_q: super::air2::LINEAR_RATIO.powf(1.0 / exponent),
+            choked_q: super::air2::choked_ratio().powf(1.0 / exponent),
+        }
+    }
+
+    /// [`ExponentSeries::new`], remembered per thread: a sweep takes few exponents, and
+    /// computing one took 3 % of a bench run when each chunk did (measured 2026-12-24,
+    /// `perf record` of `sweeps/bench/air2_passive.yaml`). At most [`Self::MEMO_SIZE`]
+    /// are kept; the values are those of `new` whatever the memo holds.
+    pub fn cached(exponent: f64) -> Self {
+        thread_local! {
+            static MEMO: RefCell<Vec<(u64, ExponentSeries)>> = const { RefCell::new(Vec::new()) };
+        }
+        let bits = exponent.to_bits();
+        MEMO.with(|memo| {
+            let mut memo = memo.borrow_mut();
+            if let Some((_, s)) = memo.iter().find(|(b, _)| *b == bits) {
+                return *s;
+            }
+            let s = Self::new(exponent);
+            if memo.len() >= Self::MEMO_SIZE {
+                memo.clear();
+            }
+            memo.push((bits, s));
+            s
+        })
+    }
+
+    /// The most exponents [`ExponentSeries::cached`] keeps per thread.
+    pub const MEMO_SIZE: usize = 64;
 }
 
 /// The orifice's polynomial with coefficients `c`, by Estrin's scheme.
@@ -184,26 +246,27 @@ pub(super) fn orifice_poly<W: Wide>(w: W, c: &[W::V; ORIFICE_TERMS], x: W::V) ->
     estrin_lanes(w, c, x)
 }
 
-/// The kernel's `G(r)` ([`orifice_series_coeffs`]) for `r` in `[r*, 1]`, on the range
+/// The kernel's `Phi_n(q)` ([`flow_series_coeffs`]) for `q` in `[q*, 1]`, on the range
 /// the kernel takes: the lanes' bits on one value (for tests of its accuracy).
-pub fn orifice_series(r: f64) -> f64 {
+pub fn flow_series(exponent: f64, q: f64) -> f64 {
     let ranges = GammaRanges::new();
-    let k = ranges.edges.iter().filter(|e| r >= **e).count();
-    let c = orifice_table()[k].map(|c| [c; LANES]);
-    let x = r.mul_add(1.0 / ranges.centres[k], -1.0);
+    let k = ranges.edges.iter().filter(|e| q >= **e).count();
+    let c = flow_series_coeffs(exponent, ranges.centres[k]).map(|c| [c; LANES]);
+    let x = q.mul_add(1.0 / ranges.centres[k], -1.0);
     orifice_poly(Portable, &c, [x; LANES])[0]
+}
+
+/// The kernel's `(1 - q^n) / (1 - q)` of the linear region ([`linear_coeffs`]) at `q`:
+/// the lanes' bits on one value.
+pub fn linear_series(exponent: f64, q: f64) -> f64 {
+    let c = linear_coeffs(exponent).map(|c| [c; LANES]);
+    estrin_lanes(Portable, &c, [q - 1.0; LANES])[0]
 }
 
 /// `(1 + x)^exponent` by the kernel's chamber series, for `x` in `[SERIES_X_MIN,
 /// SERIES_X_MAX]`: the lanes' bits on one value (for tests of its accuracy).
 pub fn chamber_series(exponent: f64, x: f64) -> f64 {
     series_value(&chamber_coeffs(exponent), x)
-}
-
-/// `(1 + x)^exponent` by the reservoir's short series, for `|x| <=`
-/// [`RESERVOIR_X_MAX`]: the lanes' bits on one value.
-pub fn reservoir_series(exponent: f64, x: f64) -> f64 {
-    series_value(&reservoir_coeffs(exponent), x)
 }
 
 /// `pow` with `f64::powf(base, exponent(i))` in the lanes `out` (NaN stays NaN).

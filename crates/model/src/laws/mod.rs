@@ -36,10 +36,10 @@ pub use air::{
     STROKE_MEMO_SPRINGS,
 };
 pub use air2::{
-    chamber_coeffs, chamber_series, choked_ratio, flow_function, flow_ratio_function,
-    orifice_mass_flow_kg_s, orifice_series, orifice_series_coeffs, power_coeffs, reservoir_coeffs,
-    reservoir_series, Air2, Air2Linear, Air2Spring, BagMass, GammaRanges, CHAMBER_TERMS, GAMMA,
-    GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO, ORIFICE_TERMS, RESERVOIR_TERMS, RESERVOIR_X_MAX,
+    chamber_coeffs, chamber_series, choked_ratio, flow_function, flow_ratio_function, flow_series,
+    flow_series_coeffs, linear_coeffs, linear_series, orifice_mass_flow_kg_s, power_coeffs, Air2,
+    Air2Linear, Air2Spring, BagMass, ExponentSeries, GammaRanges, CHAMBER_TERMS, GAMMA,
+    GAS_CONSTANT_J_PER_KG_K, LINEAR_RATIO, LINEAR_TERMS, LINEAR_X_MAX, LINEAR_X_MIN, ORIFICE_TERMS,
 };
 pub use groundhook::{c_gnd_n_s_per_m, Groundhook};
 pub use hybrid::Hybrid;
