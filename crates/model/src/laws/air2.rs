@@ -319,15 +319,13 @@ pub struct Air2Lanes<W: Wide> {
     static_force: W::V,
     /// `-1 / (rho_0 V_r)`: the reservoir's `rho_r / rho_0` per kg in the bag.
     neg_inv_res_mass: W::V,
-    /// `M / (rho_0 V_r)`: the reservoir's `rho_r / rho_0` with the bag empty.
-    total_over_res_mass: W::V,
     /// `M / (rho_0 V_r) - 1`: the reservoir's `rho_r / rho_0 - 1`, less `m_b / (rho_0 V_r)`.
     total_over_res_mass_less_one: W::V,
     rest_mass: W::V,
     total_mass: W::V,
-    /// `k^2 P0 rho_0`, `k` the flow coefficient: `k^2 p_u rho_u = flow_sq (p_u / P0)
-    /// (rho_u / rho_0)`.
-    flow_sq: W::V,
+    /// `k sqrt(P0 rho_0)`, `k` the flow coefficient, is a factor of each range's series
+    /// (`flow`), of `linear_slope` and of `choked_flow`: the flow is the root of a ratio of
+    /// densities times them.
     series_n: [W::V; CHAMBER_TERMS],
     series_half: [W::V; CHAMBER_TERMS],
     /// The orifice's `Phi_n(q)` by range reduction ([`GammaRanges`]): the lower edges of
@@ -337,9 +335,10 @@ pub struct Air2Lanes<W: Wide> {
     flow: [[W::V; ORIFICE_TERMS]; 4],
     /// `(1 - q^n) / (1 - q)` in the linear region.
     linear_series: [W::V; LINEAR_TERMS],
-    /// `phi(0.995) / 0.005` and `phi(r*)`: `psi`'s linear slope and choked value.
+    /// `phi(0.995) / 0.005` and `phi(r*)`, `psi`'s linear slope and choked value, times
+    /// `k sqrt(P0 rho_0)`.
     linear_slope: W::V,
-    choked_phi: W::V,
+    choked_flow: W::V,
     /// `0.995^(1/n)` and `r*^(1/n)`: the linear and the choked region in `q`.
     linear_q: W::V,
     choked_q: W::V,
@@ -405,71 +404,77 @@ impl<W: Wide> Air2Lanes<W> {
                 t_u = powf_lanes(w, t_u, out_u, w.max(zero, w.add(x_u, one)), |i| 0.5 * n[i]);
             }
         }
-        // mdot = k sqrt(p_u rho_u) psi(q^n) = sqrt(flow_sq Delta) t_u Phi_n(q) below the
-        // linear region; there, psi = phi(0.995) (1 - r) / 0.005 with 1 - r = (1 - q)
-        // S_n(q) and 1 - q = Delta / (rho_u / rho_0), so the root takes Delta^2 / (rho_u /
-        // rho_0); choked, psi = phi(r*) and the root takes rho_u / rho_0.
-        let ratio_b = w.mul(m_b, inv_bag);
-        let ratio_r = w.fma(m_b, self.neg_inv_res_mass, self.total_over_res_mass);
-        let ratio_u = w.max(ratio_b, ratio_r);
+        // mdot = k sqrt(p_u rho_u) psi(q^n) = sqrt(Delta) t_u k sqrt(P0 rho_0) Phi_n(q)
+        // below the linear region; there, psi = phi(0.995) (1 - r) / 0.005 with 1 - r =
+        // (1 - q) S_n(q) and 1 - q = Delta / (rho_u / rho_0), so the root takes Delta^2 /
+        // (rho_u / rho_0); choked, psi = phi(r*) and the root takes rho_u / rho_0.
+        let ratio_u = w.add(x_u, one);
         let delta = w.sub(x_u, x_d);
-        let q = w.div(w.min(ratio_b, ratio_r), ratio_u);
-        let mut root = w.sqrt(w.mul(self.flow_sq, delta));
+        let q = w.div(w.add(x_d, one), ratio_u);
+        let mut root = w.sqrt(delta);
         let (e, ic) = (&self.ratio_edges, &self.ratio_inv_centre);
         let in3 = w.ge(q, e[2]);
-        let mut factor = if w.any(w.not(in3)) {
-            let (in1, in2) = (w.ge(q, e[0]), w.ge(q, e[1]));
-            let pick = |k: usize| {
-                w.select(
-                    in3,
-                    self.flow[3][k],
-                    w.select(
-                        in2,
-                        self.flow[2][k],
-                        w.select(in1, self.flow[1][k], self.flow[0][k]),
-                    ),
-                )
-            };
-            let coeffs = [
-                pick(0),
-                pick(1),
-                pick(2),
-                pick(3),
-                pick(4),
-                pick(5),
-                pick(6),
-                pick(7),
-                pick(8),
-                pick(9),
-            ];
-            let inv_c = w.select(
-                in3,
-                ic[3],
-                w.select(in2, ic[2], w.select(in1, ic[1], ic[0])),
-            );
-            let g = orifice_poly(w, &coeffs, w.fma(q, inv_c, w.splat(-1.0)));
-            // A choked lane (never in the top range) takes the root of flow_sq rho_u / rho_0.
-            let choked = w.lt(q, self.choked_q);
-            if w.any(choked) {
-                let full = w.sqrt(w.mul(self.flow_sq, ratio_u));
-                root = w.select(choked, full, root);
-                w.select(choked, self.choked_phi, g)
-            } else {
-                g
-            }
-        } else {
-            // Every lane in the top range: the same values as the general branch, without
-            // its selections.
-            orifice_poly(w, &self.flow[3], w.fma(q, ic[3], w.splat(-1.0)))
-        };
         let linear = w.gt(q, self.linear_q);
-        if w.any(linear) {
-            let lin_root = w.sqrt(w.mul(self.flow_sq, w.mul(delta, w.div(delta, ratio_u))));
-            root = w.select(linear, lin_root, root);
-            // q - 1 is exact (Sterbenz).
-            let s = estrin_lanes(w, &self.linear_series, w.sub(q, one));
-            factor = w.select(linear, w.mul(self.linear_slope, s), factor);
-        }
+        // Every lane in the top range and none linear (most stages), one test. (The top
+        // range's series is written out twice: as a closure it was not inlined into the
+        // vector code, 7x slower.)
+        let x_top = w.fma(q, ic[3], w.splat(-1.0));
+        let factor = if !w.any(w.or(w.not(in3), linear)) {
+            orifice_poly(w, &self.flow[3], x_top)
+        } else {
+            let mut factor = if w.any(w.not(in3)) {
+                let (in1, in2) = (w.ge(q, e[0]), w.ge(q, e[1]));
+                let pick = |k: usize| {
+                    w.select(
+                        in3,
+                        self.flow[3][k],
+                        w.select(
+                            in2,
+                            self.flow[2][k],
+                            w.select(in1, self.flow[1][k], self.flow[0][k]),
+                        ),
+                    )
+                };
+                let coeffs = [
+                    pick(0),
+                    pick(1),
+                    pick(2),
+                    pick(3),
+                    pick(4),
+                    pick(5),
+                    pick(6),
+                    pick(7),
+                    pick(8),
+                    pick(9),
+                ];
+                let inv_c = w.select(
+                    in3,
+                    ic[3],
+                    w.select(in2, ic[2], w.select(in1, ic[1], ic[0])),
+                );
+                let g = orifice_poly(w, &coeffs, w.fma(q, inv_c, w.splat(-1.0)));
+                // A choked lane (never in the top range) takes the root of rho_u / rho_0.
+                let choked = w.lt(q, self.choked_q);
+                if w.any(choked) {
+                    root = w.select(choked, w.sqrt(ratio_u), root);
+                    w.select(choked, self.choked_flow, g)
+                } else {
+                    g
+                }
+            } else {
+                // Every lane in the top range: the same values as the general branch,
+                // without its selections.
+                orifice_poly(w, &self.flow[3], x_top)
+            };
+            if w.any(linear) {
+                let lin_root = w.sqrt(w.mul(delta, w.div(delta, ratio_u)));
+                root = w.select(linear, lin_root, root);
+                // q - 1 is exact (Sterbenz).
+                let s = estrin_lanes(w, &self.linear_series, w.sub(q, one));
+                factor = w.select(linear, w.mul(self.linear_slope, s), factor);
+            }
+            factor
+        };
         let mdot = w.mul(factor, w.mul(root, t_u));
         let dm_b = w.select(bag_up, w.neg(mdot), mdot);
         // p_b - Pa = P0 s_b - Pa.
@@ -516,6 +521,9 @@ impl SpringLaw for Air2 {
             }
         }
         let series = springs.map(|s| ExponentSeries::cached(s.params.polytropic_n));
+        // k sqrt(P0 rho_0).
+        let flow_k =
+            springs.map(|s| s.flow_coefficient_m2 * (s.params.p0_pa * s.rho0_kg_m3).sqrt());
         let ranges = GammaRanges::new();
         let each = |f: &dyn Fn(&Air2Spring) -> f64| w.load(&springs.map(|s| f(&s)));
         let per = |f: &dyn Fn(&ExponentSeries) -> f64| w.load(&series.map(|s| f(&s)));
@@ -526,23 +534,23 @@ impl SpringLaw for Air2 {
             rho0: each(&|s| s.rho0_kg_m3),
             static_force: each(&|s| s.static_force_n),
             neg_inv_res_mass: each(&|s| -1.0 / (s.rho0_kg_m3 * s.reservoir_m3)),
-            total_over_res_mass: each(&|s| s.total_mass_kg() / (s.rho0_kg_m3 * s.reservoir_m3)),
             total_over_res_mass_less_one: each(&|s| {
                 s.total_mass_kg() / (s.rho0_kg_m3 * s.reservoir_m3) - 1.0
             }),
             rest_mass: each(&|s| s.rest_bag_mass_kg()),
             total_mass: each(&|s| s.total_mass_kg()),
-            flow_sq: each(&|s| {
-                s.flow_coefficient_m2 * s.flow_coefficient_m2 * s.params.p0_pa * s.rho0_kg_m3
-            }),
             series_n: std::array::from_fn(|k| per(&|s| s.chamber[k])),
             series_half: std::array::from_fn(|k| per(&|s| s.half[k])),
             ratio_edges: ranges.edges.map(|e| w.splat(e)),
             ratio_inv_centre: ranges.centres.map(|c| w.splat(1.0 / c)),
-            flow: std::array::from_fn(|r| std::array::from_fn(|k| per(&|s| s.flow[r][k]))),
+            flow: std::array::from_fn(|r| {
+                std::array::from_fn(|k| {
+                    w.load(&std::array::from_fn(|i| series[i].flow[r][k] * flow_k[i]))
+                })
+            }),
             linear_series: std::array::from_fn(|k| per(&|s| s.linear[k])),
-            linear_slope: w.splat(flow_ratio_function_slope()),
-            choked_phi: w.splat(flow_function(choked_ratio())),
+            linear_slope: w.load(&flow_k.map(|k| k * flow_ratio_function_slope())),
+            choked_flow: w.load(&flow_k.map(|k| k * flow_function(choked_ratio()))),
             linear_q: per(&|s| s.linear_q),
             choked_q: per(&|s| s.choked_q),
             min_travel: w.load(&min_travel),
