@@ -46,6 +46,9 @@ fn varied_car(i: usize) -> CarParams {
     car[Param::SpringStiffness] = 18_000.0 + 10_000.0 * u(3);
     car[Param::P0] = 0.6e6 + 0.25e6 * u(4);
     car[Param::ZetaSky] = 0.1 + 0.9 * u(5);
+    // The air springs' exponent (air2's series are per lane by it) and air2's orifice.
+    car[Param::PolytropicN] = 1.0 + 0.67 * u(6);
+    car[Param::OrificeDiameter] = 0.005 + 0.02 * u(7);
     car
 }
 
