@@ -97,7 +97,11 @@ fn derivatives<W: Wide, S: SpringLaw>(
 ) -> (ChunkState<W, S>, W::V) {
     // Spring plus damper force on the body, downwards, in one fused multiply-add.
     let f_susp = w.fma(c, w.sub(y.v_s, y.v_u), f_sp);
-    let f_t = m.tire.force(w, y.x_u, z);
+    let f_t = if S::TIRE_CAP_BY_BRANCH && W::ONE_REGISTER {
+        m.tire.force_by_branch(w, y.x_u, z)
+    } else {
+        m.tire.force(w, y.x_u, z)
+    };
     let a_s = w.mul(f_susp, m.neg_inv_ms);
     let a_u = w.mul(w.sub(f_susp, f_t), m.inv_mu);
     let d = State {

@@ -46,6 +46,10 @@ pub trait Wide: Copy {
     /// does everywhere: true for [`Portable`], whose step costs so much more than the
     /// timing's branch that a second loop would only be compiled code.
     const ONE_TIME_LOOP: bool = false;
+    /// Whether a value is one register (AVX-512's `zmm`): there the kernels wait on their
+    /// dependency chains more than on their count of operations, which is what a law's
+    /// choices between the two go by (for one: [`crate::SpringLaw::TIRE_CAP_BY_BRANCH`]).
+    const ONE_REGISTER: bool = false;
     /// Eight booleans.
     type M: Copy;
     /// All lanes `x`.
@@ -215,6 +219,7 @@ macro_rules! lanewise {
 }
 
 impl<S: Simd, const N: usize> Wide for Packed<S, N> {
+    const ONE_REGISTER: bool = N == 1;
     type V = [S::f64s; N];
     type M = [S::m64s; N];
     #[inline(always)]

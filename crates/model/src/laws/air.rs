@@ -361,6 +361,7 @@ impl SpringLaw for Air {
     // Measured (sweep run, sweeps/bench): pairing air chunks is 3 % slower (2.88e8 vs
     // 2.95e8 car-steps/s on 2 threads).
     const PAIRED: bool = false;
+    const TIRE_CAP_BY_BRANCH: bool = false;
     // About a third of the linear spring's car-steps per second (README, Performance).
     const STEP_COST: u32 = 3;
     type Lanes<W: Wide> = AirLanes<W>;

@@ -500,6 +500,7 @@ impl SpringLaw for Air2 {
     // paired wall ratios) 0.98 / 0.94 the time before the stage's chain was shortened,
     // 1.07 / 1.00 after.
     const PAIRED: bool = false;
+    const TIRE_CAP_BY_BRANCH: bool = false;
     // Measured (README, Performance): air2_passive against air_passive.
     const STEP_COST: u32 = 6;
     type Lanes<W: Wide> = Air2Lanes<W>;

@@ -12,6 +12,7 @@ pub struct Linear;
 impl SpringLaw for Linear {
     const KIND: SpringKind = SpringKind::Linear;
     const PAIRED: bool = true;
+    const TIRE_CAP_BY_BRANCH: bool = true;
     const STEP_COST: u32 = 1;
     type Lanes<W: Wide> = W::V;
     type State<W: Wide> = ();

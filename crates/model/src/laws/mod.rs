@@ -107,6 +107,14 @@ pub trait SpringLaw: 'static {
     /// spring's short dependency chains overlap; the air spring keeps too many values live
     /// for it).
     const PAIRED: bool;
+    /// Whether, on a back end whose value is one register ([`Wide::ONE_REGISTER`]:
+    /// AVX-512), the tire's cap is taken by a branch on "a lane reached it" instead of one
+    /// `min` per stage (the same bits either way). Measured per law, 2026-12-24 on an
+    /// AVX-512 Zen 5 host, `scripts/bench_ab.py`: the `min` cost the linear spring 3.5-4 %
+    /// of its wall time and the branch 0-2 %; on `air` and `air2` the branch was 1.5-7 %
+    /// slower than the `min`; on the AVX2 kernel it was no better for the linear spring
+    /// (0.98-0.99 the time with `passive`, 1.01-1.04 with `skyhook`).
+    const TIRE_CAP_BY_BRANCH: bool;
     /// Relative cost of one car-step against the linear spring's 1 (measured kernel
     /// throughput, README Performance): what shards balance.
     const STEP_COST: u32;

@@ -12,7 +12,9 @@
 //! (unilateral), negative where a bilateral tire pulls the wheel down, which no road can.
 //! While the wheel touches the road the two laws give the same bits: `min(f, W) = f`.
 //! In the lanes the cap is one `min` per stage, with `W = +inf` for a bilateral tire, so
-//! one kernel serves both.
+//! one kernel serves both; for the linear spring on AVX-512 the `min` is taken only in a
+//! stage where a lane reaches the cap (the same bits:
+//! [`crate::SpringLaw::TIRE_CAP_BY_BRANCH`]).
 //!
 //! ```
 //! use quarter_sweep_model::laws::{tire_force_scalar, Contact};
@@ -114,5 +116,19 @@ impl<V: Copy> TireLanes<V> {
     #[inline(always)]
     pub fn force<W: Wide<V = V>>(&self, w: W, x_u: V, z: f64) -> V {
         w.min(w.mul(self.ku, w.sub(x_u, w.splat(z))), self.cap)
+    }
+
+    /// [`TireLanes::force`] with the `min` taken only when a lane reaches the cap (or is
+    /// NaN): the same bits, and the test's branch is off the stage's chain where the `min`
+    /// was on it. Which of the two pays depends on the spring
+    /// ([`crate::SpringLaw::TIRE_CAP_BY_BRANCH`]).
+    #[inline(always)]
+    pub fn force_by_branch<W: Wide<V = V>>(&self, w: W, x_u: V, z: f64) -> V {
+        let f = w.mul(self.ku, w.sub(x_u, w.splat(z)));
+        if w.any(w.not(w.lt(f, self.cap))) {
+            w.min(f, self.cap)
+        } else {
+            f
+        }
     }
 }
