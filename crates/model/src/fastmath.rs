@@ -212,6 +212,37 @@ pub fn economise<const N: usize>(taylor: &[f64], lo: f64, hi: f64) -> [f64; N] {
         (1..=len).contains(&N) && len <= M && lo < hi,
         "economise takes 1 <= N <= {len} <= {M} terms and lo < hi"
     );
+    // `f64::mul_add` is a library call in a build without FMA, an instruction inside
+    // AVX2 + FMA's target features: the same bits (both round once), and a sweep that
+    // gives every car its own exponent economises seven series per car (measured
+    // 2026-12-24: the calls were 5 % of such a run).
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = pulp::x86::V3::try_new() {
+        return pulp::Simd::vectorize(v3, Economise::<N> { taylor, lo, hi });
+    }
+    economise_body(taylor, lo, hi)
+}
+
+/// [`economise`] in a target-feature context.
+struct Economise<'a, const N: usize> {
+    taylor: &'a [f64],
+    lo: f64,
+    hi: f64,
+}
+
+impl<const N: usize> pulp::WithSimd for Economise<'_, N> {
+    type Output = [f64; N];
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> [f64; N] {
+        economise_body(self.taylor, self.lo, self.hi)
+    }
+}
+
+/// The work of [`economise`], its arguments checked.
+#[inline(always)]
+fn economise_body<const N: usize>(taylor: &[f64], lo: f64, hi: f64) -> [f64; N] {
+    const M: usize = ECONOMISE_MAX_TERMS;
+    let len = taylor.len();
     let (mid, half) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
     // q(t) = p(mid + half t), t in [-1, 1].
     let mut q = [0.0; M];
@@ -272,6 +303,7 @@ pub fn economise<const N: usize>(taylor: &[f64], lo: f64, hi: f64) -> [f64; N] {
 
 /// The coefficients of `p(x + s)` from those of `p(x)`, in place (repeated synthetic
 /// division).
+#[inline(always)]
 fn taylor_shift(c: &mut [f64], s: f64) {
     let n = c.len();
     for i in 0..n {

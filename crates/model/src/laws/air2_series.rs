@@ -147,8 +147,9 @@ pub const ORIFICE_TERMS: usize = 10;
 /// this is `G(r) = phi(r) / sqrt(1 - r)` of the pressure ratio.
 ///
 /// The numerator's binomial series `N(x)` vanishes at `q = 1`, `x0 = (1 - c) / c`, so
-/// `N = (x0 - x) Q` with `Q_k = x0 Q_{k+1} - N_{k+1}`, taken downward from 400 terms (each
-/// step scales the error by `x0 < 1`; upward, it would grow by `1 / x0`); `Phi^2 = Q / c`
+/// `N = (x0 - x) Q` with `Q_k = x0 Q_{k+1} - N_{k+1}`, taken downward from where `x0`'s
+/// powers have fallen below 1e-24 (each step scales the error by `x0 < 1`; upward, it
+/// would grow by `1 / x0`); `Phi^2 = Q / c`
 /// and `Phi` by the series' square root. `Phi` is analytic on the disc `|x| < 1` (its
 /// nearest singularity is `q = 0`), so the truncation falls like that of the chambers'
 /// powers. The Taylor series' first [`TAYLOR_TERMS`] are then economised ([`economise`])
@@ -157,18 +158,22 @@ pub fn flow_series_coeffs(exponent: f64, centre: f64) -> [f64; ORIFICE_TERMS] {
     const K: usize = 400;
     let (a, b) = (exponent * 2.0 / GAMMA, exponent * (GAMMA + 1.0) / GAMMA);
     let (ca, cb) = (centre.powf(a), centre.powf(b));
+    let x0 = (1.0 - centre) / centre;
+    // The downward recurrence forgets its start by x0 per term: x0^m below 1e-24 past the
+    // Taylor terms taken (48 terms about the top centre, 234 about the lowest; a sweep
+    // that gives every car its own exponent computes these per car).
+    let len = (TAYLOR_TERMS + 1 + (-55.3 / x0.ln()).ceil() as usize).min(K);
     // N_j = c^a C(a, j) - c^b C(b, j).
     let mut numerator = [0.0; K];
     let (mut binom_a, mut binom_b) = (1.0, 1.0);
-    for (j, n) in numerator.iter_mut().enumerate() {
+    for (j, n) in numerator[..len].iter_mut().enumerate() {
         *n = ca * binom_a - cb * binom_b;
         let (jf, next) = (j as f64, (j + 1) as f64);
         binom_a *= (a - jf) / next;
         binom_b *= (b - jf) / next;
     }
-    let x0 = (1.0 - centre) / centre;
     let mut q = [0.0; K];
-    for k in (0..K - 1).rev() {
+    for k in (0..len - 1).rev() {
         q[k] = x0 * q[k + 1] - numerator[k + 1];
     }
     let p: [f64; TAYLOR_TERMS] = std::array::from_fn(|k| q[k] / centre);
