@@ -384,6 +384,7 @@ impl<W: Wide> Air2Lanes<W> {
         let bag_up = w.ge(x_b, x_r);
         let x_u = w.max(x_b, x_r);
         let x_d = w.min(x_b, x_r);
+        let ratio_u = w.add(x_u, one);
         // (rho / rho_0)^n of the bag (its force) and (rho_u / rho_0)^(n/2) upstream, by
         // the chambers' series, or powf lane by lane outside their domain (one test of
         // the pair's extremes first).
@@ -401,14 +402,13 @@ impl<W: Wide> Air2Lanes<W> {
             }
             let out_u = outside_series_domain(w, x_u);
             if w.any(out_u) {
-                t_u = powf_lanes(w, t_u, out_u, w.max(zero, w.add(x_u, one)), |i| 0.5 * n[i]);
+                t_u = powf_lanes(w, t_u, out_u, w.max(zero, ratio_u), |i| 0.5 * n[i]);
             }
         }
         // mdot = k sqrt(p_u rho_u) psi(q^n) = sqrt(Delta) t_u k sqrt(P0 rho_0) Phi_n(q)
         // below the linear region; there, psi = phi(0.995) (1 - r) / 0.005 with 1 - r =
         // (1 - q) S_n(q) and 1 - q = Delta / (rho_u / rho_0), so the root takes Delta^2 /
         // (rho_u / rho_0); choked, psi = phi(r*) and the root takes rho_u / rho_0.
-        let ratio_u = w.add(x_u, one);
         let delta = w.sub(x_u, x_d);
         let q = w.div(w.add(x_d, one), ratio_u);
         let mut root = w.sqrt(delta);
