@@ -518,7 +518,7 @@ fn execute(
             .collect();
         writeln!(
             stdout,
-            "{} runs: {} ok{}; {:.2} s wall on {} thread(s), {:.3e} car-steps/s",
+            "{} runs: {} ok{}; {:.2} s wall on {} thread(s), {:.3e} car-steps/s ({} kernel)",
             summary.runs,
             summary.status_counts[0].1,
             if flagged.is_empty() {
@@ -528,7 +528,8 @@ fn execute(
             },
             summary.wall_s,
             summary.threads,
-            summary.car_steps_per_s()
+            summary.car_steps_per_s(),
+            summary.backend
         )?;
         writeln!(stdout, "results: {}", summary.results_path.display())?;
         if let Some(ts) = &summary.timeseries_path {

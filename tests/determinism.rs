@@ -94,3 +94,81 @@ fn bad_shards_are_refused() {
         assert!(e.contains("expected K/N with 1 <= K <= N"), "{bad}: {e}");
     }
 }
+
+/// `sweep run` with `QUARTER_SWEEP_BACKEND` set: the exit status, stderr and the run's
+/// summary stored in the results footer (`None` if no results were written).
+fn run_on_backend(spec: &Path, out: &Path, backend: &str) -> (bool, String, Option<String>) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .args(["run", &spec.display().to_string(), "--out"])
+        .arg(out)
+        .args(["--quiet", "--threads", "2"])
+        .env("QUARTER_SWEEP_BACKEND", backend)
+        .output()
+        .expect("run sweep");
+    let results = out.join("results.parquet");
+    let summary = results
+        .exists()
+        .then(|| read_parquet(&results).1["quarter_sweep.summary"].clone());
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        summary,
+    )
+}
+
+/// `QUARTER_SWEEP_BACKEND` picks the kernels' instruction set: each back end this CPU
+/// runs gives the default's bits, results and time series, and the run's summary names
+/// the one used; one it does not run, or a word that is not a back end, is refused with
+/// the allowed words before anything is written.
+#[test]
+fn every_back_end_gives_identical_results() {
+    let s = Scratch::new();
+    let spec = s.spec("small.yaml", SMALL);
+    let reference_dir = s.path().join("auto");
+    let (ok, err, summary) = run_on_backend(&spec, &reference_dir, "auto");
+    assert!(ok, "{err}");
+    let summary = summary.expect("results written");
+    let fastest = ["avx512", "avx2", "portable"]
+        .into_iter()
+        .find(|b| summary.contains(&format!("\"backend\": \"{b}\"")))
+        .unwrap_or_else(|| panic!("the summary names the back end: {summary}"));
+    let reference = concat(&read_parquet(&reference_dir.join("results.parquet")).0);
+    let series = concat(&read_parquet(&crate::util::timeseries_of(&reference_dir)).0);
+    let mut ran = Vec::new();
+    for backend in ["avx512", "avx2", "portable"] {
+        let dir = s.path().join(backend);
+        let (ok, err, summary) = run_on_backend(&spec, &dir, backend);
+        if !ok {
+            // Only one this CPU lacks, so faster than the one it picked by default.
+            assert!(
+                err.contains("asks for a back end this CPU does not run") && err.contains(fastest),
+                "{backend}: {err}"
+            );
+            assert!(summary.is_none(), "{backend}: nothing written on refusal");
+            continue;
+        }
+        ran.push(backend);
+        let summary = summary.expect("results written");
+        assert!(
+            summary.contains(&format!("\"backend\": \"{backend}\"")),
+            "{backend}: {summary}"
+        );
+        let got = concat(&read_parquet(&dir.join("results.parquet")).0);
+        assert_eq!(got, reference, "results on {backend}");
+        let got_series = concat(&read_parquet(&crate::util::timeseries_of(&dir)).0);
+        assert_eq!(got_series, series, "time series on {backend}");
+    }
+    assert!(
+        ran.contains(&"portable") && ran.contains(&fastest),
+        "{ran:?}"
+    );
+    let dir = s.path().join("bogus");
+    let (ok, err, summary) = run_on_backend(&spec, &dir, "sse9");
+    assert!(!ok, "an unknown back end is an error");
+    assert!(
+        err.contains("QUARTER_SWEEP_BACKEND=\"sse9\" is not a back end")
+            && err.contains("avx512, avx2, portable or auto"),
+        "{err}"
+    );
+    assert!(summary.is_none() && !dir.exists(), "nothing written");
+}

@@ -9,6 +9,8 @@ use quarter_sweep_model::{
     Backend, CarParams, ControlMode, Cutoff, Iso8608, ModelKind, Param, Road, RoadClass,
 };
 
+/// 21 cars: three chunks on the SIMD back ends, the first two stepped side by side where
+/// the spring pairs chunks (`SpringLaw::PAIRED`), the third alone and padded.
 fn cars() -> Vec<CarParams> {
     (0..21)
         .map(|i| {

@@ -13,7 +13,7 @@
 use crate::lanes::{ChunkObserver, LaneOutcome, LANES};
 use crate::laws::{DamperLaw, SpringLaw};
 use crate::rk4::{Kernel, KernelBuild};
-use crate::simd::{dispatch_avx512, dispatch_on, Backend};
+use crate::simd::{dispatch_on, dispatch_simd, Backend};
 use crate::{CarParams, ControlMode, RoadProfile};
 
 /// Calls the macro `$go!(SpringType, DamperType)` for a run-time [`ModelKind`]: the one
@@ -85,11 +85,15 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver, B: KernelBuil
     let mut out = Vec::with_capacity(n_chunks);
     let mut chunk = 0;
     while chunk < n_chunks {
-        if !B::COMPACT && S::PAIRED && backend == Backend::Avx512 && chunk + 1 < n_chunks {
-            // Two chunks side by side: their dependency chains overlap in the CPU. Only
-            // with AVX-512's 32 registers: with AVX2's 16 the pair's state lives in memory
-            // and a lone chunk runs faster (measured, 2026-12-18, AMD EPYC Zen 3:
-            // linear_passive 4.6 % faster on one thread, linear_skyhook 1.6 %).
+        if !B::COMPACT && S::PAIRED && backend != Backend::Portable && chunk + 1 < n_chunks {
+            // Two chunks side by side: their dependency chains overlap in the CPU. On AVX2
+            // the pair's state lives in memory, which for the linear spring is no slower
+            // than a lone chunk's spills and does not hang on where the register allocator
+            // put them: measured 2026-12-24 on an AMD EPYC Zen 5 (its AVX2 kernel, by
+            // QUARTER_SWEEP_BACKEND=avx2), 0.89x / 0.96x the time of a lone chunk for
+            // linear_passive / linear_skyhook, where the lone chunk's tire `min` had cost
+            // 11 % (README, Performance; on a Zen 3 host before the tire's cap existed, a
+            // lone chunk was 4.6 % faster).
             let ((ca, la), (cb, lb)) = (chunk_cars(cars, chunk), chunk_cars(cars, chunk + 1));
             let mut oa = make_observer(chunk, la);
             let mut ob = make_observer(chunk + 1, lb);
@@ -100,7 +104,7 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver, B: KernelBuil
                 obs: [&mut oa, &mut ob],
                 laws: std::marker::PhantomData,
             };
-            let [ra, rb] = dispatch_avx512(kernel).ok()?;
+            let [ra, rb] = dispatch_simd(backend, kernel).ok()?;
             out.push((ra[..la].to_vec(), oa));
             out.push((rb[..lb].to_vec(), ob));
             chunk += 2;

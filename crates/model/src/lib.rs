@@ -69,4 +69,4 @@ pub use road::{
     SEED_CUTOFF_HZ,
 };
 pub use scalar::{simulate_car_scalar, simulate_car_scalar_kernel_order};
-pub use simd::{dispatch, dispatch_on, Backend, Portable, Wide, WideOp};
+pub use simd::{dispatch, dispatch_on, Backend, BackendError, Portable, Wide, WideOp, BACKEND_ENV};

@@ -371,8 +371,8 @@ pub trait KernelBuild: sealed::Sealed {
 }
 
 /// The sweep's hot path: one time loop per control timing (on the SIMD back ends; the
-/// portable one has one loop, [`Wide::ONE_TIME_LOOP`]), and on AVX-512 two chunks side by
-/// side for a spring that gains by it.
+/// portable one has one loop, [`Wide::ONE_TIME_LOOP`]), and on the SIMD back ends two
+/// chunks side by side for a spring that gains by it ([`crate::SpringLaw::PAIRED`]).
 #[derive(Debug)]
 pub enum Hot {}
 

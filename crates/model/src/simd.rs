@@ -137,10 +137,96 @@ pub enum Backend {
     Portable,
 }
 
+/// The environment variable that picks the back end instead of the fastest one:
+/// `avx512`, `avx2`, `portable` or `auto` (the default; unset or empty means `auto`).
+/// Every back end gives the same bits, so it changes only the speed: for measuring one
+/// instruction set on a host that has a faster one, or checking that claim.
+pub const BACKEND_ENV: &str = "QUARTER_SWEEP_BACKEND";
+
+/// A [`BACKEND_ENV`] this process cannot honour.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BackendError {
+    /// Not one of the words.
+    #[error(
+        "{BACKEND_ENV}={value:?} is not a back end: use one of avx512, avx2, portable or auto"
+    )]
+    Unknown {
+        /// The variable's value.
+        value: String,
+    },
+    /// A back end this CPU does not run.
+    #[error("{BACKEND_ENV}={} asks for a back end this CPU does not run (it runs: {})", .backend.name(), .runs.join(", "))]
+    Unavailable {
+        /// The back end asked for.
+        backend: Backend,
+        /// The back ends this CPU runs, fastest first.
+        runs: Vec<&'static str>,
+    },
+}
+
 impl Backend {
-    /// The fastest back end this CPU runs.
+    /// Every back end, fastest first.
+    pub const ALL: [Self; 3] = [Self::Avx512, Self::Avx2Fma, Self::Portable];
+
+    /// Its name in [`BACKEND_ENV`] and in a run's summary.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Avx512 => "avx512",
+            Self::Avx2Fma => "avx2",
+            Self::Portable => "portable",
+        }
+    }
+
+    /// The back end the kernels run on: the one [`BACKEND_ENV`] names, or else the
+    /// fastest this CPU runs ([`Backend::fastest`]). Read once per process. An unusable
+    /// value falls back to the fastest here: the entry points that start work call
+    /// [`Backend::requested`] first and report it instead.
     pub fn detected() -> Self {
-        [Self::Avx512, Self::Avx2Fma]
+        static CHOSEN: std::sync::OnceLock<Backend> = std::sync::OnceLock::new();
+        *CHOSEN.get_or_init(|| {
+            Self::requested()
+                .ok()
+                .flatten()
+                .unwrap_or_else(Self::fastest)
+        })
+    }
+
+    /// The back end [`BACKEND_ENV`] asks for (`None`: unset, empty or `auto`), or why it
+    /// cannot be had.
+    pub fn requested() -> Result<Option<Self>, BackendError> {
+        let value = std::env::var_os(BACKEND_ENV).unwrap_or_default();
+        Self::parse_request(&value.to_string_lossy())
+    }
+
+    /// [`Backend::requested`] of a given value.
+    pub fn parse_request(value: &str) -> Result<Option<Self>, BackendError> {
+        let word = value.trim();
+        if word.is_empty() || word == "auto" {
+            return Ok(None);
+        }
+        let backend = Self::ALL
+            .into_iter()
+            .find(|b| b.name() == word)
+            .ok_or_else(|| BackendError::Unknown {
+                value: value.to_string(),
+            })?;
+        if backend.available() {
+            Ok(Some(backend))
+        } else {
+            Err(BackendError::Unavailable {
+                backend,
+                runs: Self::ALL
+                    .into_iter()
+                    .filter(|b| b.available())
+                    .map(Self::name)
+                    .collect(),
+            })
+        }
+    }
+
+    /// The fastest back end this CPU runs.
+    pub fn fastest() -> Self {
+        Self::ALL
             .into_iter()
             .find(|b| b.available())
             .unwrap_or(Self::Portable)
@@ -172,28 +258,29 @@ pub fn dispatch<Op: WideOp>(op: Op) -> Op::Output {
 /// back ends give the same bits; this is how the tests check it.
 pub fn dispatch_on<Op: WideOp>(backend: Backend, op: Op) -> Result<Op::Output, Op> {
     match backend {
+        Backend::Portable => Ok(op.run(Portable)),
+        simd => dispatch_simd(simd, op),
+    }
+}
+
+/// [`dispatch_on`] for the two SIMD back ends alone (AVX-512 and AVX2 + FMA): the paired
+/// kernels call it, since the portable back end does not run them (so they are not
+/// compiled for it, where they would be dead code).
+pub(crate) fn dispatch_simd<Op: WideOp>(backend: Backend, op: Op) -> Result<Op::Output, Op> {
+    match backend {
         #[cfg(target_arch = "x86_64")]
-        Backend::Avx512 => dispatch_avx512(op),
+        Backend::Avx512 => match pulp::x86::V4::try_new() {
+            Some(v4) => Ok(Simd::vectorize(v4, OnSimd(Packed::<_, 1>(v4), op))),
+            None => Err(op),
+        },
         #[cfg(target_arch = "x86_64")]
         Backend::Avx2Fma => match pulp::x86::V3::try_new() {
             Some(v3) => Ok(Simd::vectorize(v3, OnSimd(Packed::<_, 2>(v3), op))),
             None => Err(op),
         },
-        Backend::Portable => Ok(op.run(Portable)),
         #[allow(unreachable_patterns)]
         _ => Err(op),
     }
-}
-
-/// [`dispatch_on`] for AVX-512 alone (its AVX-512 arm): the paired kernels call it, since
-/// no other back end runs them (so they are not compiled for the others, where they would
-/// be dead code).
-pub(crate) fn dispatch_avx512<Op: WideOp>(op: Op) -> Result<Op::Output, Op> {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(v4) = pulp::x86::V4::try_new() {
-        return Ok(Simd::vectorize(v4, OnSimd(Packed::<_, 1>(v4), op)));
-    }
-    Err(op)
 }
 
 /// Enters `pulp`'s target-feature context, then runs the op with the concrete back end.

@@ -163,6 +163,9 @@ pub enum RunError {
         #[source]
         source: std::io::Error,
     },
+    /// `QUARTER_SWEEP_BACKEND` names a back end this process cannot use.
+    #[error(transparent)]
+    Backend(#[from] quarter_sweep_model::BackendError),
     /// The thread pool could not be built.
     #[error("building a pool of {threads} threads: {message}")]
     Pool {

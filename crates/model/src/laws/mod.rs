@@ -103,9 +103,10 @@ impl ExtraScalar for () {
 pub trait SpringLaw: 'static {
     /// Its name in specs and output.
     const KIND: SpringKind;
-    /// Whether two chunks step side by side on AVX-512 (measured per law: the linear
-    /// spring's short dependency chains overlap; the air spring keeps too many values live
-    /// for it).
+    /// Whether two chunks step side by side on the SIMD back ends (measured per law: the
+    /// linear spring's short dependency chains overlap; the air spring keeps too many
+    /// values live for it, on AVX-512, and on AVX2 a pair of `air_skyhook` chunks took
+    /// 1.15x a lone chunk's time).
     const PAIRED: bool;
     /// Whether, on a back end whose value is one register ([`Wide::ONE_REGISTER`]:
     /// AVX-512), the tire's cap is taken by a branch on "a lane reached it" instead of one

@@ -16,7 +16,7 @@ use dataset::{foreign_dataset, published_is, relative_to_cwd};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use publish::{part_counts, run_batch, test_pause, BatchOutput, Output};
 use quarter_sweep_analysis::{footer_metadata, ResultsSchema};
-use quarter_sweep_model::{LaneStatus, RoadProfile, StatusCounts};
+use quarter_sweep_model::{Backend, LaneStatus, RoadProfile, StatusCounts};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -144,6 +144,8 @@ pub struct RunSummary {
     pub car_steps: u128,
     /// Threads used.
     pub threads: usize,
+    /// The kernels' back end ([`Backend::name`]: `avx512`, `avx2` or `portable`).
+    pub backend: &'static str,
     /// The results file.
     pub results_path: PathBuf,
     /// The time-series file, if any run was recorded.
@@ -164,14 +166,15 @@ impl RunSummary {
             .map(|(k, v)| format!("\"{k}\": {v}"))
             .collect();
         format!(
-            "{{\"runs\": {}, \"resumed_runs\": {}, \"status\": {{{}}}, \"wall_s\": {:.3}, \"car_steps\": {}, \"car_steps_per_s\": {:.4e}, \"threads\": {}}}",
+            "{{\"runs\": {}, \"resumed_runs\": {}, \"status\": {{{}}}, \"wall_s\": {:.3}, \"car_steps\": {}, \"car_steps_per_s\": {:.4e}, \"threads\": {}, \"backend\": \"{}\"}}",
             self.runs,
             self.resumed_runs,
             counts.join(", "),
             self.wall_s,
             self.car_steps,
             self.car_steps_per_s(),
-            self.threads
+            self.threads,
+            self.backend
         )
     }
 }
@@ -283,6 +286,9 @@ pub(crate) fn build_pool(
     threads: usize,
     oversubscribe: bool,
 ) -> Result<(rayon::ThreadPool, usize), RunError> {
+    // Before any work: a back end asked for and not to be had is an error, not a silent
+    // fallback to another instruction set.
+    Backend::requested()?;
     let threads = worker_threads(threads, oversubscribe)?;
     // With one worker per allowed core, pin worker i to core i: otherwise the scheduler
     // may start both workers on one core and move one only after milliseconds.
@@ -391,6 +397,7 @@ pub fn run(plan: &Plan, opts: &RunOptions) -> Result<RunSummary, RunError> {
         wall_s: started.elapsed().as_secs_f64(),
         car_steps: u128::from(total - resumed_runs) * plan.spec.simulation.n_steps as u128,
         threads,
+        backend: Backend::detected().name(),
         results_path: results_path.clone(),
         timeseries_path: None,
     };
