@@ -269,6 +269,15 @@ class TestErrors:
         monkeypatch.delenv("QUARTER_SWEEP_TEST_PANIC")
         assert qs.run(SMOKE).height == 45
 
+    def test_a_back_end_that_cannot_be_had_is_an_engine_error(self, monkeypatch):
+        monkeypatch.setenv("QUARTER_SWEEP_BACKEND", "sse9")
+        with pytest.raises(qs.EngineError, match="QUARTER_SWEEP_BACKEND=.*sse9.*not a back end"):
+            qs.run(SMOKE)
+        # A word the CPU runs is accepted (the back end itself is fixed at the first run
+        # of the process).
+        monkeypatch.setenv("QUARTER_SWEEP_BACKEND", "portable")
+        assert qs.run(SMOKE).height == 45
+
     def test_engine_errors_are_runtime_errors(self):
         with pytest.raises(qs.EngineError, match="oversubscribe") as info:
             qs.run(SMOKE, threads=100_000)
