@@ -40,7 +40,7 @@ import polars as pl
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
-from bench_numpy import workload  # noqa: E402  (the bench spec of a model)
+from bench_numpy import host_cpu, workload  # noqa: E402  (the bench spec of a model)
 
 SEED_MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook", "air2_passive"]
 
@@ -117,6 +117,8 @@ def main(argv: list[str] | None = None) -> int:
         (m if not args.b_model else f"{m} / {args.b_model}", workload(m)[0], workload(args.b_model or m)[0])
         for m in args.models
     ]
+    backend = os.environ.get("QUARTER_SWEEP_BACKEND") or "auto"
+    print(f"host: {host_cpu()}; QUARTER_SWEEP_BACKEND={backend}")
     print(f"{'workload':<32}{'threads':>8}{'pairs':>6}{'A/B median':>12}{'min':>8}{'max':>8}  results")
     for name, spec_a, spec_b in jobs:
         for threads in args.threads:

@@ -307,6 +307,36 @@ def peer_rates(model: str, df: pl.DataFrame, threads: int, repeat: int, exe: Pat
     return out
 
 
+def host_cpu() -> str:
+    """The CPU as /proc/cpuinfo names it (model name, family and model), and the cores."""
+    fields: dict[str, str] = {}
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if not line.strip():
+                    break
+                key, _, value = line.partition(":")
+                fields.setdefault(key.strip(), value.strip())
+    except OSError:
+        pass
+    name = fields.get("model name", "unknown CPU")
+    flags = fields.get("flags", "").split()
+    isa = "AVX-512" if "avx512f" in flags else "AVX2 + FMA" if "avx2" in flags and "fma" in flags else "no AVX2"
+    return (f"{name} (family {fields.get('cpu family', '?')} model {fields.get('model', '?')}), "
+            f"{isa}, {os.cpu_count()} cores")
+
+
+def kernel_of(results: str) -> str:
+    """The back end a run used, from its results footer's summary ("?" if absent)."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    meta = pq.read_metadata(results).metadata or {}
+    summary = meta.get(b"quarter_sweep.summary")
+    return json.loads(summary).get("backend", "?") if summary else "?"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep", default=str(ROOT / "target" / "release" / "sweep"), help="the sweep binary")
@@ -322,7 +352,8 @@ def main() -> int:
     peer_dir = tempfile.TemporaryDirectory()
     c_peer = Path(peer_dir.name) / "quarter_car"
     c_peer = c_peer if args.peers and build_c_peer(c_peer) else None
-    print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}")
+    print(f"host: {host_cpu()}; sweep threads: {args.threads} (0 = all cores)")
+    print(f"{'model':<16}{'sweep car-steps/s':>20}{'(min-max)':>22}{'numpy car-steps/s':>20}{'ratio':>8}{'max rel diff':>14}  kernel")
     for model in args.models:
         spec, fixed = workload(model)
         walls = []
@@ -333,6 +364,7 @@ def main() -> int:
                 subprocess.run([args.sweep, "run", str(spec), "--out", out, "--threads", args.threads, "--quiet"], check=True)
                 walls.append(time.perf_counter() - t0)
                 df = pl.read_parquet(os.path.join(out, "results.parquet"))
+                kernel = kernel_of(os.path.join(out, "results.parquet"))
         n_steps, dt, warm = 10_000, 1e-3, 1000
         rates = sorted(df.height * n_steps / w for w in walls)
         ours = rates[len(rates) // 2]
@@ -343,7 +375,7 @@ def main() -> int:
         np_wall = time.perf_counter() - t0
         worst = compare(sub, theirs, 1e-9)
         numpy_rate = sub.height * n_steps / np_wall
-        print(f"{model:<16}{ours:>20.3e}{spread:>22}{numpy_rate:>20.3e}{ours / numpy_rate:>8.1f}{worst:>14.1e}")
+        print(f"{model:<16}{ours:>20.3e}{spread:>22}{numpy_rate:>20.3e}{ours / numpy_rate:>8.1f}{worst:>14.1e}  {kernel}")
         if args.peers and model in PEER_PARAMS:
             for peer, rate, diff in peer_rates(model, df, peer_threads, max(1, args.peer_repeat), c_peer):
                 if diff > 1e-9:

@@ -29,8 +29,10 @@ def test_a_binary_against_itself_gives_identical_results_and_a_ratio_near_one(tm
     sweep = sweep_binary()
     assert bench_ab.main([sweep, sweep, "--spec", str(spec), "--threads", "1", "--pairs", "3"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0].startswith("workload") and len(lines) == 2
-    fields = lines[1].split()
+    # The host line names the CPU (every figure names its machine), then the table.
+    assert lines[0].startswith("host: ") and "cores" in lines[0] and "QUARTER_SWEEP_BACKEND=" in lines[0]
+    assert lines[1].startswith("workload") and len(lines) == 3
+    fields = lines[2].split()
     # workload, threads, pairs, median, min, max, "identical"
     assert fields[1:3] == ["1", "3"] and fields[-1] == "identical"
     median, lo, hi = map(float, fields[3:6])
@@ -69,5 +71,5 @@ def test_a_bench_workload_runs_by_its_model_name(capsys):
     # sweeps/bench/linear_passive.yaml, the shortest of the five (about 0.5 s a run).
     sweep = sweep_binary()
     assert bench_ab.main([sweep, sweep, "--models", "linear_passive", "--threads", "2", "--pairs", "1"]) == 0
-    fields = capsys.readouterr().out.splitlines()[1].split()
+    fields = capsys.readouterr().out.splitlines()[2].split()
     assert fields[0] == "linear_passive" and fields[-1] == "identical"
