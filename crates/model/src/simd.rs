@@ -198,9 +198,10 @@ impl Backend {
         Self::parse_request(&value.to_string_lossy())
     }
 
-    /// [`Backend::requested`] of a given value.
+    /// [`Backend::requested`] of a given value (the words in any case, blanks around
+    /// them ignored).
     pub fn parse_request(value: &str) -> Result<Option<Self>, BackendError> {
-        let word = value.trim();
+        let word = value.trim().to_ascii_lowercase();
         if word.is_empty() || word == "auto" {
             return Ok(None);
         }

@@ -3,6 +3,7 @@
 
 mod air2;
 mod air_spring;
+mod backend;
 mod fastmath;
 mod lqr;
 mod registry;
