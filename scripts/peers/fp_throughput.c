@@ -32,7 +32,7 @@ static double now(void) {
         best_;                                       \
     })
 
-#define X12(op, a, b)                                                                  \
+#define X12(op, a)                                                                  \
     op " %%" a "1,%%" a "2,%%" a "3\n\t" op " %%" a "1,%%" a "2,%%" a "4\n\t"          \
     op " %%" a "1,%%" a "2,%%" a "5\n\t" op " %%" a "1,%%" a "2,%%" a "6\n\t"          \
     op " %%" a "1,%%" a "2,%%" a "7\n\t" op " %%" a "1,%%" a "2,%%" a "8\n\t"          \
@@ -58,33 +58,23 @@ static void report(const char *what, double ghz, double ops, double t) {
     printf("  %-34s %5.2f per cycle\n", what, ops / t / 1e9 / ghz);
 }
 
-static void width(const char *name, double ghz, int zmm) {
-    printf("%s:\n", name);
-    double t;
-    if (zmm) {
-        t = BEST(LOOP(X12("vfmadd231pd", "zmm", 0)));
-        report("vfmadd231pd, independent", ghz, 12.0 * N, t);
-        t = BEST(LOOP(X12("vaddpd", "zmm", 0)));
-        report("vaddpd, independent", ghz, 12.0 * N, t);
-        t = BEST(LOOP(MIX12("zmm")));
-        report("vfmadd231pd + vaddpd, 1:1", ghz, 12.0 * N, t);
-        t = BEST(CHAIN("vfmadd231pd", "zmm"));
-        printf("  %-34s %5.2f cycles\n", "vfmadd231pd latency", t * ghz * 1e9 / (4.0 * N));
-        t = BEST(ADDCHAIN("zmm"));
-        printf("  %-34s %5.2f cycles\n", "vaddpd latency", t * ghz * 1e9 / (4.0 * N));
-    } else {
-        t = BEST(LOOP(X12("vfmadd231pd", "ymm", 0)));
-        report("vfmadd231pd, independent", ghz, 12.0 * N, t);
-        t = BEST(LOOP(X12("vaddpd", "ymm", 0)));
-        report("vaddpd, independent", ghz, 12.0 * N, t);
-        t = BEST(LOOP(MIX12("ymm")));
-        report("vfmadd231pd + vaddpd, 1:1", ghz, 12.0 * N, t);
-        t = BEST(CHAIN("vfmadd231pd", "ymm"));
-        printf("  %-34s %5.2f cycles\n", "vfmadd231pd latency", t * ghz * 1e9 / (4.0 * N));
-        t = BEST(ADDCHAIN("ymm"));
-        printf("  %-34s %5.2f cycles\n", "vaddpd latency", t * ghz * 1e9 / (4.0 * N));
+/* One register width's five figures; `a` is the register prefix, "zmm" or "ymm". */
+#define WIDTH(fn, a)                                                                  \
+    static void fn(const char *name, double ghz) {                                    \
+        printf("%s:\n", name);                                                        \
+        double t = BEST(LOOP(X12("vfmadd231pd", a)));                              \
+        report("vfmadd231pd, independent", ghz, 12.0 * N, t);                         \
+        t = BEST(LOOP(X12("vaddpd", a)));                                          \
+        report("vaddpd, independent", ghz, 12.0 * N, t);                              \
+        t = BEST(LOOP(MIX12(a)));                                                     \
+        report("vfmadd231pd + vaddpd, 1:1", ghz, 12.0 * N, t);                        \
+        t = BEST(CHAIN("vfmadd231pd", a));                                            \
+        printf("  %-34s %5.2f cycles\n", "vfmadd231pd latency", t * ghz * 1e9 / (4.0 * N)); \
+        t = BEST(ADDCHAIN(a));                                                        \
+        printf("  %-34s %5.2f cycles\n", "vaddpd latency", t * ghz * 1e9 / (4.0 * N));      \
     }
-}
+WIDTH(width_zmm, "zmm")
+WIDTH(width_ymm, "ymm")
 
 int main(void) {
     __builtin_cpu_init();
@@ -98,7 +88,7 @@ int main(void) {
         printf("no AVX2 + FMA: nothing to measure\n");
         return 0;
     }
-    if (__builtin_cpu_supports("avx512f")) width("zmm (AVX-512, 8 f64 lanes per op)", ghz, 1);
-    width("ymm (AVX2, 4 f64 lanes per op)", ghz, 0);
+    if (__builtin_cpu_supports("avx512f")) width_zmm("zmm (AVX-512, 8 f64 lanes per op)", ghz);
+    width_ymm("ymm (AVX2, 4 f64 lanes per op)", ghz);
     return 0;
 }
