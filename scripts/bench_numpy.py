@@ -26,6 +26,7 @@ implementation of the equations of DESIGN.md section 1.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import subprocess
@@ -36,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 import polars as pl
+import pyarrow.parquet as pq
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED_MODELS = ["linear_passive", "linear_skyhook", "air_passive", "air_skyhook"]
@@ -328,10 +330,6 @@ def host_cpu() -> str:
 
 def kernel_of(results: str) -> str:
     """The back end a run used, from its results footer's summary ("?" if absent)."""
-    import json
-
-    import pyarrow.parquet as pq
-
     meta = pq.read_metadata(results).metadata or {}
     summary = meta.get(b"quarter_sweep.summary")
     return json.loads(summary).get("backend", "?") if summary else "?"

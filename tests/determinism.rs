@@ -2,7 +2,9 @@
 //! sharding.
 
 use crate::end_to_end::SMALL;
-use crate::util::{concat, parquet_files, read_parquet, run_ok, sweep, Scratch};
+use crate::util::{
+    concat, parquet_files, read_parquet, run_ok, run_sweep_with_env, sweep, Scratch,
+};
 use std::path::Path;
 
 #[test]
@@ -98,13 +100,12 @@ fn bad_shards_are_refused() {
 /// `sweep run` with `QUARTER_SWEEP_BACKEND` set: the exit status, stderr and the run's
 /// summary stored in the results footer (`None` if no results were written).
 fn run_on_backend(spec: &Path, out: &Path, backend: &str) -> (bool, String, Option<String>) {
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_sweep"))
-        .args(["run", &spec.display().to_string(), "--out"])
-        .arg(out)
-        .args(["--quiet", "--threads", "2"])
-        .env("QUARTER_SWEEP_BACKEND", backend)
-        .output()
-        .expect("run sweep");
+    let o = run_sweep_with_env(
+        spec,
+        out,
+        &["--quiet", "--threads", "2"],
+        &[("QUARTER_SWEEP_BACKEND", backend)],
+    );
     let results = out.join("results.parquet");
     let summary = results
         .exists()

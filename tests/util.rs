@@ -44,14 +44,20 @@ where
 
 /// Runs `sweep run SPEC --out OUT` plus extra arguments.
 pub fn run_sweep(spec: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "run".to_string(),
-        spec.display().to_string(),
-        "--out".into(),
-        out.display().to_string(),
-    ];
-    args.extend(extra.iter().map(|s| s.to_string()));
-    sweep(&args)
+    run_sweep_with_env(spec, out, extra, &[])
+}
+
+/// [`run_sweep`] with environment variables set for the process.
+pub fn run_sweep_with_env(spec: &Path, out: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sweep"))
+        .arg("run")
+        .arg(spec)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .envs(env.iter().copied())
+        .output()
+        .expect("run sweep")
 }
 
 /// Runs `sweep run SPEC --out OUT --quiet` plus extra arguments and asserts success.
