@@ -1,6 +1,6 @@
 /* How many vector floating-point operations this core retires per cycle: the ceiling
  * under any kernel of quarter-sweep, whose car-step is a fixed count of such operations
- * (README, Performance: "What bounds the linear kernel").
+ * (README, Performance: "What bounds the linear kernel"; docs/performance-log.md in full).
  *
  *     gcc -O2 scripts/peers/fp_throughput.c -o /tmp/fp_throughput && /tmp/fp_throughput
  *

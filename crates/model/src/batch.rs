@@ -92,7 +92,7 @@ pub fn simulate_laws<S: SpringLaw, D: DamperLaw, C: ChunkObserver, B: KernelBuil
             // put them: measured 2026-12-24 on an AMD EPYC Zen 5 (its AVX2 kernel, by
             // QUARTER_SWEEP_BACKEND=avx2), 0.89x / 0.96x the time of a lone chunk for
             // linear_passive / linear_skyhook, where the lone chunk's tire `min` had cost
-            // 11 % (README, Performance; on a Zen 3 host before the tire's cap existed, a
+            // 11 % (docs/performance-log.md; on a Zen 3 host before the tire's cap existed, a
             // lone chunk was 4.6 % faster).
             let ((ca, la), (cb, lb)) = (chunk_cars(cars, chunk), chunk_cars(cars, chunk + 1));
             let mut oa = make_observer(chunk, la);

@@ -444,8 +444,8 @@ impl<S: SpringLaw, D: DamperLaw, O: ChunkObserver, B: KernelBuild, const K: usiz
         // is inlined into it): its ymm and zmm spills then go to aligned slots. On the
         // ABI's 16-byte alignment they were unaligned, at offsets that moved with the
         // callers' stack depth, so a 32-byte slot could straddle two cache lines.
-        // Measured: 7-14 % faster on four of the five bench models (README,
-        // Performance), the same bits.
+        // Measured: 7-14 % faster on four of the five bench models
+        // (docs/performance-log.md), the same bits.
         // (A `let`: `&FrameAlign([0; 64])` alone would be promoted to a static.)
         let frame_align = FrameAlign([0; 64]);
         std::hint::black_box(&frame_align);

@@ -501,7 +501,7 @@ impl SpringLaw for Air2 {
     // 1.07 / 1.00 after.
     const PAIRED: bool = false;
     const TIRE_CAP_BY_BRANCH: bool = false;
-    // Measured (README, Performance): air2_passive against air_passive.
+    // Measured (docs/performance-log.md): air2_passive against air_passive.
     const STEP_COST: u32 = 6;
     type Lanes<W: Wide> = Air2Lanes<W>;
     type State<W: Wide> = BagMass<W::V>;
