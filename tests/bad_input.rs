@@ -20,6 +20,8 @@ fn catalogue() -> Vec<(&'static str, Vec<u8>, Vec<&'static str>)> {
         ("p0 not above pa", with_roads("air_spring:\n  p0_pa: 0.1e6\n  pa_pa: 0.1e6\n"), vec![":2:", "p0_pa", "pa_pa"]),
         ("v0 below bag volume", with_roads("air_spring:\n  v0_m3: 0.01\n"), vec![":2:", "v0_m3", "A_e(0) h0"]),
         ("warmup not below duration", with_roads("simulation:\n  duration_s: 2.0\n  warmup_s: 2.0\n"), vec![":3:", "warmup_s", "duration_s"]),
+        ("a sine run shorter than the default warm-up", b"simulation:\n  duration_s: 1.5\nroads:\n  - sine: {amplitude_m: 0.02, frequency_hz: 1.5}\n".to_vec(), vec![":2:", "simulation.duration_s", "1.5", "warmup_s = 2 by default"]),
+        ("warmup not below duration on a bump", b"simulation: {duration_s: 1.5, warmup_s: 1.5}\nroads:\n  - bump: {height_m: 0.05}\n".to_vec(), vec![":1:", "simulation.warmup_s", "less than duration_s = 1.5"]),
         ("dt beyond RK4 stability", with_roads("simulation:\n  dt_s: 0.05\n"), vec![":2:", "dt_s", "RK4", "dt_s <="]),
         ("c_max beyond RK4 stability", with_roads("models: [linear_skyhook, air_lqr]\ncontrol:\n  damper_time_constant_s: 0.01\n  c_max_n_s_per_m: [5000, 2.0e5]\n"), vec![":4:", "control.c_max_n_s_per_m", "200000", "c_max_n_s_per_m <= ", "dt_s <= "]),
         ("zero LQR travel weight", with_roads("models: [linear_lqr]\ncontrol:\n  lqr_q_travel: 0\n"), vec![":3:", "control.lqr_q_travel", "> 0", "drift"]),

@@ -334,3 +334,66 @@ fn a_bump_inside_the_warm_up_is_measured() {
         "the bump is the signal: {after_warmup} vs {whole}"
     );
 }
+
+#[test]
+fn a_bump_run_shorter_than_the_default_warm_up_needs_no_warmup_key() {
+    // warmup_s (2 s by default) is the window's start on sine and iso8608 roads only, so
+    // a 1.5 s bump run without it is valid and measured over the whole run.
+    let s = Scratch::new();
+    let spec = s.spec(
+        "short_bump.yaml",
+        "simulation: {dt_s: 0.001, duration_s: 1.5}\n\
+         models: [linear_passive]\n\
+         roads:\n  - bump: {height_m: 0.05, length_m: 1.0, speed_mps: 10, t0_s: 0.5}\n\
+         record: [{road: bump}]\n",
+    );
+    let o = sweep(["check".as_ref(), spec.as_os_str()]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        text.contains("metrics over the whole run (step and bump roads)"),
+        "{text}"
+    );
+    let out = s.path().join("out");
+    run_ok(&spec, &out, &[]);
+    let t = concat(&read_parquet(&out.join("results.parquet")).0);
+    let table = t
+        .column_by_name("rms_acc_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>()
+        .value(0);
+    let ts = concat(&read_parquet(&crate::util::timeseries_of(&out)).0);
+    let a = ts
+        .column_by_name("a_s_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    assert_eq!(a.len(), 1501);
+    let whole = (a.values().iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt();
+    assert!(
+        (table - whole).abs() <= 1e-12 * whole,
+        "table {table} vs whole-run RMS {whole}"
+    );
+}
+
+#[test]
+fn sweep_check_names_each_road_kinds_window() {
+    let s = Scratch::new();
+    let spec = s.spec(
+        "mixed.yaml",
+        "simulation: {duration_s: 3.0, warmup_s: 0.5}\n\
+         models: [linear_passive]\n\
+         roads:\n  - sine: {amplitude_m: 0.02, frequency_hz: 1.5}\n  - bump: {height_m: 0.05}\n",
+    );
+    let o = sweep(["check".as_ref(), spec.as_os_str()]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        text.contains(
+            "metrics from 0.5 s on sine and iso8608 roads, over the whole run on step and bump"
+        ),
+        "{text}"
+    );
+}

@@ -155,13 +155,24 @@ pub fn check_report(plan: &Plan, threads: usize) -> String {
         printable(&spec.file),
         printable(&spec.name)
     );
+    // The window per road kind: from warmup_s on the stationary roads, the whole run on
+    // step and bump.
+    let stationary = spec.road_cases.iter().any(|r| r.kind.is_stationary());
+    let event = spec.road_cases.iter().any(|r| !r.kind.is_stationary());
+    let window = match (stationary, event) {
+        (true, false) => format!("metrics from {} s", sim.warmup_s),
+        (true, true) => format!(
+            "metrics from {} s on sine and iso8608 roads, over the whole run on step and bump",
+            sim.warmup_s
+        ),
+        _ => "metrics over the whole run (step and bump roads)".to_string(),
+    };
     let _ = writeln!(
         s,
-        "simulation: dt {} s, {} s ({} steps), metrics from {} s, control {}, seed {}",
+        "simulation: dt {} s, {} s ({} steps), {window}, control {}, seed {}",
         sim.dt_s,
         sim.duration_s,
         sim.n_steps,
-        sim.warmup_s,
         sim.control.name(),
         sim.seed
     );

@@ -52,6 +52,41 @@ pub struct Axis {
     pub designed: bool,
 }
 
+/// `warmup_s` below `duration_s`. The warm-up is the window's start on the sine and
+/// iso8608 roads only (step and bump runs are measured over `[0, duration_s]`), so a spec
+/// without them may run for less than the default warm-up; a `warmup_s` written in the
+/// spec must be below `duration_s` whatever its roads.
+fn check_warmup(
+    c: &Checker,
+    sim: &Simulation,
+    warm_loc: Option<Location>,
+    dur_loc: Location,
+    road_cases: &[RoadCase],
+) -> Result<(), SpecError> {
+    let (warmup_s, duration_s) = (sim.warmup_s, sim.duration_s);
+    if warmup_s < duration_s {
+        return Ok(());
+    }
+    match warm_loc {
+        Some(l) => Err(c.invalid(
+            &l,
+            "simulation.warmup_s",
+            warmup_s,
+            format!("warmup_s must be less than duration_s = {duration_s}"),
+        )),
+        None if road_cases.iter().any(|r| r.kind.is_stationary()) => Err(c.invalid(
+            &dur_loc,
+            "simulation.duration_s",
+            duration_s,
+            format!(
+                "more than the sine and iso8608 roads' warm-up, simulation.warmup_s = \
+                 {warmup_s} by default (or set simulation.warmup_s below {duration_s})"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// `name` is the default output directory `out/NAME`: one plain path component, so that a
 /// spec cannot write outside `out/`.
 fn check_name(c: &Checker, n: &Spanned<String>) -> Result<(), SpecError> {
@@ -317,14 +352,6 @@ impl Spec {
         let (warmup_s, warm_loc) =
             c.scalar(&sim.warmup_s, "simulation.warmup_s", 2.0, Rule::NonNegative)?;
         let dur_l = dur_loc.or(dt_loc).unwrap_or(Location::UNKNOWN);
-        if warmup_s >= duration_s {
-            return Err(c.invalid(
-                &warm_loc.unwrap_or(Location::UNKNOWN),
-                "simulation.warmup_s",
-                warmup_s,
-                format!("warmup_s must be less than duration_s = {duration_s}"),
-            ));
-        }
         let steps_f = duration_s / dt_s;
         let n_steps = steps_f.round();
         if (steps_f - n_steps).abs() > 1e-6 * n_steps.max(1.0) {
@@ -470,6 +497,7 @@ impl Spec {
         validate::stability(&c, &axes, &models, &simulation, dt_loc)?;
 
         let road_cases = roads::road_cases(&c, &raw.roads, seed)?;
+        check_warmup(&c, &simulation, warm_loc, dur_l, &road_cases)?;
 
         let mut record = Vec::new();
         for r in raw.record.iter().flatten() {
