@@ -294,6 +294,29 @@ fn check_warns_where_the_wheel_or_the_air_spring_is_likely_to_leave() {
     assert!(!text.contains("tire and stroke"), "{text}");
 }
 
+/// Runs a one-run spec that records its series: the table's `rms_acc_m_s2` and the
+/// recorded `a_s_m_s2` at every step point.
+fn table_rms_acc_and_recorded_acc(s: &Scratch, spec: &std::path::Path) -> (f64, Vec<f64>) {
+    let out = s.path().join("out");
+    run_ok(spec, &out, &[]);
+    let t = concat(&read_parquet(&out.join("results.parquet")).0);
+    let table = t
+        .column_by_name("rms_acc_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>()
+        .value(0);
+    let ts = concat(&read_parquet(&crate::util::timeseries_of(&out)).0);
+    let a = ts
+        .column_by_name("a_s_m_s2")
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    (table, a.values().to_vec())
+}
+
+fn rms(x: &[f64]) -> f64 {
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+}
+
 #[test]
 fn a_bump_inside_the_warm_up_is_measured() {
     // The bump at t0 = 1 s, inside warmup_s = 2 s: the window is the whole run, so the
@@ -306,25 +329,10 @@ fn a_bump_inside_the_warm_up_is_measured() {
          roads:\n  - bump: {height_m: 0.05, length_m: 1.0, speed_mps: 10, t0_s: 1.0}\n\
          record: [{road: bump}]\n",
     );
-    let out = s.path().join("out");
-    run_ok(&spec, &out, &[]);
-    let t = concat(&read_parquet(&out.join("results.parquet")).0);
-    let table = t
-        .column_by_name("rms_acc_m_s2")
-        .unwrap()
-        .as_primitive::<Float64Type>()
-        .value(0);
-    let ts = concat(&read_parquet(&crate::util::timeseries_of(&out)).0);
-    let a = ts
-        .column_by_name("a_s_m_s2")
-        .unwrap()
-        .as_primitive::<Float64Type>();
+    let (table, a) = table_rms_acc_and_recorded_acc(&s, &spec);
     assert_eq!(a.len(), 4001);
-    let whole = (a.values().iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt();
-    let after_warmup = {
-        let tail = &a.values()[2000..];
-        (tail.iter().map(|x| x * x).sum::<f64>() / tail.len() as f64).sqrt()
-    };
+    let whole = rms(&a);
+    let after_warmup = rms(&a[2000..]);
     assert!(
         (table - whole).abs() <= 1e-12 * whole,
         "table {table} vs whole-run RMS {whole}"
@@ -358,21 +366,9 @@ fn a_bump_run_shorter_than_the_default_warm_up_needs_no_warmup_key() {
         text.contains("metrics over the whole run (step and bump roads)"),
         "{text}"
     );
-    let out = s.path().join("out");
-    run_ok(&spec, &out, &[]);
-    let t = concat(&read_parquet(&out.join("results.parquet")).0);
-    let table = t
-        .column_by_name("rms_acc_m_s2")
-        .unwrap()
-        .as_primitive::<Float64Type>()
-        .value(0);
-    let ts = concat(&read_parquet(&crate::util::timeseries_of(&out)).0);
-    let a = ts
-        .column_by_name("a_s_m_s2")
-        .unwrap()
-        .as_primitive::<Float64Type>();
+    let (table, a) = table_rms_acc_and_recorded_acc(&s, &spec);
     assert_eq!(a.len(), 1501);
-    let whole = (a.values().iter().map(|x| x * x).sum::<f64>() / a.len() as f64).sqrt();
+    let whole = rms(&a);
     assert!(
         (table - whole).abs() <= 1e-12 * whole,
         "table {table} vs whole-run RMS {whole}"
